@@ -1,0 +1,82 @@
+cmake_minimum_required(VERSION 3.22)
+project(cgpipe VERSION 0.1.0 LANGUAGES CXX)
+
+option(CGPIPE_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(CGPIPE_BUILD_BENCH "Build the benchmarks (peers found when installed)" OFF)
+option(CGPIPE_BUILD_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+option(CGPIPE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+find_program(CGPIPE_CCACHE ccache)
+if(CGPIPE_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CGPIPE_CCACHE})
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
+include(CgpipeModule)
+
+find_package(glm REQUIRED)
+find_package(TBB REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+
+# Warnings and sanitizers live on INTERFACE targets, never in global flags.
+add_library(cgpipe_warnings INTERFACE)
+target_compile_options(cgpipe_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local
+  -Wno-missing-field-initializers)
+add_library(cgpipe_sanitize INTERFACE)
+if(CGPIPE_SANITIZE)
+  target_compile_options(cgpipe_sanitize INTERFACE -fsanitize=address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(cgpipe_sanitize INTERFACE -fsanitize=address,undefined)
+endif()
+install(TARGETS cgpipe_warnings cgpipe_sanitize EXPORT cgpipeTargets)
+
+if(CGPIPE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+if(CGPIPE_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()
+
+set(CGPIPE_DATA_DIR ${PROJECT_SOURCE_DIR}/tests/data)
+set(CGPIPE_GOLDEN_DIR ${PROJECT_SOURCE_DIR}/tests/golden)
+
+set(CGPIPE_MODULES "" CACHE INTERNAL "")
+set(CGPIPE_BENCHES "" CACHE INTERNAL "")
+# Modules, each depending only on those above it (ARCHITECTURE.md).
+add_subdirectory(libs/core)
+add_subdirectory(libs/image)
+add_subdirectory(libs/clip)
+add_subdirectory(libs/raster2d)
+
+add_library(cgpipe INTERFACE)
+add_library(cgpipe::cgpipe ALIAS cgpipe)
+target_link_libraries(cgpipe INTERFACE ${CGPIPE_MODULES})
+install(TARGETS cgpipe EXPORT cgpipeTargets)
+
+add_subdirectory(apps/cgpipe)
+add_subdirectory(fuzz)
+
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/cgpipeConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/cgpipeConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cgpipe)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/cgpipeConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(EXPORT cgpipeTargets NAMESPACE cgpipe:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cgpipe)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cgpipeConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/cgpipeConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cgpipe)

@@ -1,0 +1,1 @@
+cgpipe_add_module(core DEPS glm::glm TBB::tbb fmt::fmt)

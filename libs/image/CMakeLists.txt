@@ -1,0 +1,1 @@
+cgpipe_add_module(image DEPS cgpipe::core PRIVATE PkgConfig::DEFLATE)

@@ -1,0 +1,68 @@
+// Image<T>: a 2D array of pixels with any channel count, 8-bit or float. Row 0 is the
+// BOTTOM row (OpenGL window coordinates, SPEC.md section 1); the file writers and readers
+// flip, so files keep the top row first and texture v = 0 is row 0.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace cgpipe {
+
+// Largest image accepted anywhere (absurd sizes are an error, not an allocation).
+inline constexpr int kMaxImageDim = 65536;
+inline constexpr int64_t kMaxImagePixels = int64_t(1) << 28;  // 16384 x 16384
+
+// Throws cgpipe::Error when w x h x channels is not a sane image size.
+void check_image_size(int64_t width, int64_t height, int64_t channels);
+
+template <typename T>
+class Image {
+ public:
+  Image() = default;
+  Image(int width, int height, int channels, T fill = T{}) { reset(width, height, channels, fill); }
+
+  void reset(int width, int height, int channels, T fill = T{}) {
+    check_image_size(width, height, channels);
+    w_ = width;
+    h_ = height;
+    c_ = channels;
+    data_.assign(size_t(width) * size_t(height) * size_t(channels), fill);
+  }
+
+  int width() const { return w_; }
+  int height() const { return h_; }
+  int channels() const { return c_; }
+  bool empty() const { return data_.empty(); }
+  bool contains(int64_t x, int64_t y) const { return x >= 0 && y >= 0 && x < w_ && y < h_; }
+
+  T* data() { return data_.data(); }
+  const T* data() const { return data_.data(); }
+  size_t size() const { return data_.size(); }
+  std::span<T> values() { return data_; }
+  std::span<const T> values() const { return data_; }
+
+  // Row y (0 = bottom), channels interleaved.
+  T* row(int y) { return data_.data() + size_t(y) * size_t(w_) * size_t(c_); }
+  const T* row(int y) const { return data_.data() + size_t(y) * size_t(w_) * size_t(c_); }
+  T* pixel(int x, int y) { return row(y) + size_t(x) * size_t(c_); }
+  const T* pixel(int x, int y) const { return row(y) + size_t(x) * size_t(c_); }
+  T& at(int x, int y, int c = 0) { return pixel(x, y)[c]; }
+  const T& at(int x, int y, int c = 0) const { return pixel(x, y)[c]; }
+
+  void fill(T v) { std::fill(data_.begin(), data_.end(), v); }
+
+  bool operator==(const Image& o) const {
+    return w_ == o.w_ && h_ == o.h_ && c_ == o.c_ && data_ == o.data_;
+  }
+
+ private:
+  int w_ = 0, h_ = 0, c_ = 0;
+  std::vector<T> data_;
+};
+
+using Image8 = Image<uint8_t>;
+using ImageF = Image<float>;
+
+}  // namespace cgpipe

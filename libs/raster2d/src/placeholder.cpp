@@ -1,0 +1,1 @@
+// (replaced by the raster2d sources)
