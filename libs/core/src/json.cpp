@@ -4,6 +4,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <unordered_set>
 
 #include "cgpipe/core/error.hpp"
 #include "cgpipe/core/file.hpp"
@@ -46,7 +47,8 @@ double Value::as_number() const {
 }
 int64_t Value::as_int(int64_t lo, int64_t hi) const {
   double d = as_number();
-  if (!(d >= double(lo) && d <= double(hi)) || d != std::floor(d))
+  // double(INT64_MAX) rounds up to 2^63, which does not convert: compare below 2^63 too.
+  if (!(d >= double(lo) && d <= double(hi) && d < 0x1p63) || d != std::floor(d))
     throw Error(fmt::format("expected an integer in [{}, {}], found {}", lo, hi, d), {}, line_);
   return int64_t(d);
 }
@@ -237,6 +239,7 @@ class Parser {
     ++pos_;  // '{'
     Value v = Value::object();
     auto& members = v.members();
+    std::unordered_set<std::string> keys;
     skip_ws();
     if (pos_ < s_.size() && s_[pos_] == '}') {
       ++pos_;
@@ -247,8 +250,17 @@ class Parser {
       if (pos_ >= s_.size() || s_[pos_] != '"') error("expected a key string");
       int key_line = line_;
       std::string key = string();
-      for (const auto& m : members)
-        if (m.first == key) throw Error(fmt::format("duplicate key '{}'", key), {}, key_line);
+      // Linear search while the object is small, a hash set beyond, so that a file of a
+      // million keys does not take a trillion comparisons.
+      bool duplicate = false;
+      if (members.size() < kLinearKeySearch) {
+        for (const auto& m : members) duplicate = duplicate || m.first == key;
+      } else {
+        if (keys.empty())
+          for (const auto& m : members) keys.insert(m.first);
+        duplicate = !keys.insert(key).second;
+      }
+      if (duplicate) throw Error(fmt::format("duplicate key '{}'", key), {}, key_line);
       skip_ws();
       if (pos_ >= s_.size() || s_[pos_] != ':') error("expected ':' after a key");
       ++pos_;
@@ -294,6 +306,29 @@ class Parser {
     }
   }
 
+  // floor(log10(|x|)) of a validated JSON number text, saturated to +-2^40 (0 for zero).
+  static int64_t decimal_order(std::string_view t) {
+    size_t i = t[0] == '-' ? 1 : 0;
+    int64_t int_digits = 0, first_nonzero = -1, k = 0;
+    for (; i < t.size() && t[i] >= '0' && t[i] <= '9'; ++i, ++k, ++int_digits)
+      if (first_nonzero < 0 && t[i] != '0') first_nonzero = k;
+    if (i < t.size() && t[i] == '.')
+      for (++i; i < t.size() && t[i] >= '0' && t[i] <= '9'; ++i, ++k)
+        if (first_nonzero < 0 && t[i] != '0') first_nonzero = k;
+    if (first_nonzero < 0) return 0;
+    int64_t exp = 0;
+    if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
+      ++i;
+      bool neg = i < t.size() && t[i] == '-';
+      if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+      constexpr int64_t kCap = int64_t(1) << 40;
+      for (; i < t.size(); ++i)
+        if (exp < kCap) exp = exp * 10 + (t[i] - '0');
+      if (neg) exp = -exp;
+    }
+    return int_digits - 1 - first_nonzero + exp;
+  }
+
   double number() {
     size_t start = pos_;
     // Validate the JSON number grammar, then convert with from_chars.
@@ -319,13 +354,12 @@ class Parser {
     double d = 0;
     auto [p, ec] = std::from_chars(s_.data() + start, s_.data() + pos_, d);
     if (ec == std::errc::result_out_of_range) {
-      // Underflow to zero is harmless; overflow is not a usable number.
+      // Underflow to zero is harmless; overflow is not a usable number. Which one it is
+      // follows from the decimal order of magnitude (the exponent alone does not tell:
+      // 1000...0e-100 with 500 digits overflows).
       std::string_view text = s_.substr(start, pos_ - start);
-      bool tiny = text.find_first_of("eE") != std::string_view::npos &&
-                  text.find("e-") != std::string_view::npos;
-      if (!tiny && text.find("E-") == std::string_view::npos)
-        error(fmt::format("number {} is out of range", text));
-      d = 0;
+      if (decimal_order(text) >= 0) error(fmt::format("number {} is out of range", text));
+      d = text[0] == '-' ? -0.0 : 0.0;
     } else if (ec != std::errc() || p != s_.data() + pos_) {
       error("malformed number");
     }
@@ -410,6 +444,8 @@ class Parser {
       }
     }
   }
+
+  static constexpr size_t kLinearKeySearch = 16;
 
   std::string_view s_;
   const ParseOptions& opt_;

@@ -27,12 +27,18 @@ int thread_count() {
 void parallel_for(int64_t n, int64_t grain, const std::function<void(int64_t, int64_t)>& body) {
   if (n <= 0) return;
   if (grain < 1) grain = 1;
-  if (n <= grain || thread_count() <= 1) {
-    body(0, n);
+  // Fixed chunks [k·grain, (k+1)·grain): the same boundaries for any thread count, and no
+  // chunk longer than grain even when running serially.
+  int64_t chunks = (n - 1) / grain + 1;
+  auto chunk = [&](int64_t k) { body(k * grain, k + 1 == chunks ? n : (k + 1) * grain); };
+  if (chunks == 1 || thread_count() <= 1) {
+    for (int64_t k = 0; k < chunks; ++k) chunk(k);
     return;
   }
-  tbb::parallel_for(tbb::blocked_range<int64_t>(0, n, size_t(grain)),
-                    [&](const tbb::blocked_range<int64_t>& r) { body(r.begin(), r.end()); },
+  tbb::parallel_for(tbb::blocked_range<int64_t>(0, chunks, 1),
+                    [&](const tbb::blocked_range<int64_t>& r) {
+                      for (int64_t k = r.begin(); k < r.end(); ++k) chunk(k);
+                    },
                     tbb::simple_partitioner());
 }
 

@@ -24,7 +24,8 @@ class ThreadLimit {
 // Number of worker threads currently available.
 int thread_count();
 
-// Calls body(begin, end) over [0, n) in chunks of at most `grain` indices, in parallel.
+// Calls body(begin, end) once for each chunk [k·grain, min(n, (k+1)·grain)) of [0, n), in
+// parallel; the chunks are the same for any thread count (grain < 1 counts as 1).
 void parallel_for(int64_t n, int64_t grain, const std::function<void(int64_t, int64_t)>& body);
 
 }  // namespace cgpipe
