@@ -65,4 +65,10 @@ class Image {
 using Image8 = Image<uint8_t>;
 using ImageF = Image<float>;
 
+// The same pixels with another channel count (1 gray, 2 gray+alpha, 3 RGB, 4 RGBA): gray is
+// replicated to RGB, RGB becomes gray as the mean of r, g, b (rounded), a missing alpha is
+// opaque (255 or 1) and a dropped alpha is discarded.
+Image8 convert_channels(const Image8& img, int channels);
+ImageF convert_channels(const ImageF& img, int channels);
+
 }  // namespace cgpipe

@@ -13,8 +13,14 @@
 
 namespace cgpipe {
 
+// PNG row filters (PNG spec section 9). Adaptive picks, per row, the filter whose output
+// has the smallest sum of absolute values taken as signed bytes (the heuristic of the PNG
+// spec section 12.8 and libpng).
+enum class PngFilter { Adaptive, None, Sub, Up, Average, Paeth };
+
 struct PngOptions {
   int level = 1;  // deflate level 0..12 (libdeflate); the default favours speed
+  PngFilter filter = PngFilter::Adaptive;
 };
 
 // 8-bit images with the file's channel count (1-4). Throws cgpipe::Error(path) on failure.
@@ -30,5 +36,9 @@ void write_ppm(const std::string& path, const Image8& img);  // P5 (1 channel) o
 void write_pfm(const std::string& path, const ImageF& img);  // Pf (1 channel) or PF (3)
 // By extension: .png, .ppm/.pgm, (8-bit) — throws on an unknown extension.
 void write_image(const std::string& path, const Image8& img);
+
+// In-memory forms of the PPM/PFM writers (same bytes as the files).
+std::vector<uint8_t> encode_ppm(const Image8& img);
+std::vector<uint8_t> encode_pfm(const ImageF& img);
 
 }  // namespace cgpipe
