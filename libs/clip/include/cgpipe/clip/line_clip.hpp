@@ -17,7 +17,14 @@ struct Segment {
 };
 
 // The part of `s` inside `r` (closed), keeping the direction of `s`; a single touching
-// point comes back as [p, p]; nullopt when the segment misses the window.
+// point comes back as [p, p]; nullopt when the segment misses the window. A zero-length
+// segment is kept ([p, p]) when p is in the window. Segments with a NaN or infinite
+// coordinate, and windows that are not finite with xmin <= xmax and ymin <= ymax, give
+// nullopt (they never throw: these run in per-primitive loops; file readers reject
+// non-finite input with an error first). Crossings are computed from the original
+// endpoints with the edge coordinate snapped onto the edge, so both algorithms return
+// identical endpoints except in floating-point near-ties at a corner; coordinates up to
+// the double range (1e300 and beyond) work without overflow.
 std::optional<Segment> cohen_sutherland(const Segment& s, const Rect& r);
 std::optional<Segment> liang_barsky(const Segment& s, const Rect& r);
 
