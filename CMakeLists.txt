@@ -61,6 +61,7 @@ add_subdirectory(libs/core)
 add_subdirectory(libs/image)
 add_subdirectory(libs/clip)
 add_subdirectory(libs/raster2d)
+add_subdirectory(libs/mesh)
 
 add_library(cgpipe INTERFACE)
 add_library(cgpipe::cgpipe ALIAS cgpipe)

@@ -41,5 +41,6 @@ double now_ms();
 void add_draw_command(CLI::App& app, Context& ctx);
 void add_clip_command(CLI::App& app, Context& ctx);
 void add_diff_command(CLI::App& app, Context& ctx);
+void add_mesh_command(CLI::App& app, Context& ctx);
 
 }  // namespace cgpipe::cli

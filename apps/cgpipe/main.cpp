@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
   cli::add_draw_command(app, ctx);
   cli::add_clip_command(app, ctx);
   cli::add_diff_command(app, ctx);
+  cli::add_mesh_command(app, ctx);
 
   try {
     app.parse(argc, argv);
