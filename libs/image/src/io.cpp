@@ -179,6 +179,12 @@ void stb_info(std::span<const uint8_t> b, int& w, int& h, int& c) {
   if (!stbi_info_from_memory(b.data(), int(b.size()), &w, &h, &c))
     fail("not a supported image file ({})", stbi_failure_reason() ? stbi_failure_reason() : "unknown format");
   check_image_size(w, h, c);
+  // No compressed format stb reads expands more than about 11000:1 (GIF: a 12-bit LZW code
+  // for a 4096-byte string, each index becoming 4 bytes), so a file far smaller than its
+  // claimed pixels cannot be valid: refuse before stb allocates for them.
+  const uint64_t claimed = uint64_t(w) * uint64_t(h) * uint64_t(c);
+  if (claimed > uint64_t(16384) * b.size() + (uint64_t(1) << 20))
+    fail("image header claims {}x{} pixels, more than its {} bytes can hold", w, h, b.size());
 }
 
 template <typename T>
@@ -223,7 +229,9 @@ ImageF decode_stb_f(std::span<const uint8_t> b) {
 Image8 decode_stb_8(std::span<const uint8_t> b) {
   int w, h, c;
   stb_info(b, w, h, c);
-  if (stbi_is_hdr_from_memory(b.data(), int(b.size()))) return to_8bit(decode_stb_f(b));
+  // HDR and 16-bit files: through floats, quantized as SPEC.md says (round(clamp(c)·255)).
+  if (stbi_is_hdr_from_memory(b.data(), int(b.size())) || stbi_is_16_bit_from_memory(b.data(), int(b.size())))
+    return to_8bit(decode_stb_f(b));
   std::unique_ptr<uint8_t, StbFree> px(stbi_load_from_memory(b.data(), int(b.size()), &w, &h, &c, 0));
   if (!px) stb_fail();
   Image8 img(w, h, c);

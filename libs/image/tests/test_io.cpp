@@ -14,6 +14,10 @@
 #include "cgpipe/core/file.hpp"
 #include "cgpipe/image/io.hpp"
 
+#ifdef CGPIPE_HAVE_LIBPNG
+#include <png.h>
+#endif
+
 using namespace cgpipe;
 
 namespace {
@@ -226,6 +230,17 @@ TEST(Malformed, EveryBadFileIsAnError) {
   huge[16] = 0; huge[17] = 1; huge[18] = char(0x86); huge[19] = char(0xA0);
   huge[20] = 0; huge[21] = 1; huge[22] = char(0x86); huge[23] = char(0xA0);
   bad.push_back(huge);
+  // 16000 x 16000 passes the size limit, but 100 bytes cannot hold it: refused before any
+  // allocation for the pixels.
+  std::string claims = png;
+  claims[16] = 0; claims[17] = 0; claims[18] = char(0x3E); claims[19] = char(0x80);
+  claims[20] = 0; claims[21] = 0; claims[22] = char(0x3E); claims[23] = char(0x80);
+  try {
+    decode_image8(bytes_of(claims));
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("claims 16000x16000"), std::string::npos) << e.what();
+  }
   for (size_t i = 0; i < bad.size(); ++i) {
     EXPECT_THROW(decode_image8(bytes_of(bad[i])), Error) << "case " << i;
     EXPECT_THROW(decode_imagef(bytes_of(bad[i])), Error) << "case " << i;
@@ -234,3 +249,29 @@ TEST(Malformed, EveryBadFileIsAnError) {
   for (size_t n = 0; n < ppm.size(); n += 7) EXPECT_THROW(decode_image8(bytes_of(ppm.substr(0, n))), Error) << n;
   for (size_t n = 0; n < pfm.size(); n += 11) EXPECT_THROW(decode_imagef(bytes_of(pfm.substr(0, n))), Error) << n;
 }
+
+#ifdef CGPIPE_HAVE_LIBPNG
+// 16-bit PNG (written by libpng): floats keep 16 bits, 8-bit reads round v / 257.
+TEST(Stb, SixteenBitPng) {
+  const uint16_t px[4] = {0, 257 * 100, 257 * 100 + 128, 65535};  // 4x1 gray, top row
+  png_image im;
+  std::memset(&im, 0, sizeof im);
+  im.version = PNG_IMAGE_VERSION;
+  im.width = 4;
+  im.height = 1;
+  im.format = PNG_FORMAT_LINEAR_Y;
+  png_alloc_size_t n = 0;
+  ASSERT_TRUE(png_image_write_get_memory_size(im, n, 0, px, 0, nullptr));
+  std::vector<uint8_t> mem(n);
+  ASSERT_TRUE(png_image_write_to_memory(&im, mem.data(), &n, 0, px, 0, nullptr));
+  mem.resize(n);
+  ImageF f = decode_imagef(mem);
+  ASSERT_EQ(f.width(), 4);
+  for (int i = 0; i < 4; ++i) EXPECT_FLOAT_EQ(f.at(i, 0), float(px[i]) / 65535.0f);
+  Image8 b = decode_image8(mem);
+  EXPECT_EQ(b.at(0, 0), 0);
+  EXPECT_EQ(b.at(1, 0), 100);
+  EXPECT_EQ(b.at(2, 0), 100);  // 100.498 rounds down
+  EXPECT_EQ(b.at(3, 0), 255);
+}
+#endif
