@@ -20,7 +20,7 @@ std::vector<Vec2d> subsample_offsets(int n) {
   std::vector<Vec2d> o(static_cast<size_t>(n));
   for (int j = 0; j < s; ++j)
     for (int i = 0; i < s; ++i)
-      o[size_t(i + s * j)] = {(i + (j + 0.5) / s) / s - 0.5, (j + (i + 0.5) / s) / s - 0.5};
+      o[size_t(i + s * j)] = {(i + (s - 1 - j + 0.5) / s) / s - 0.5, (j + (i + 0.5) / s) / s - 0.5};
   return o;
 }
 

@@ -5,10 +5,11 @@
 //
 // How a shape is sampled. N = s² subsamples (s = 1..16). Subsample (i, j), i, j = 0..s−1,
 // of pixel (x, y) lies at (x, y) + o(i, j) with
-//     o(i, j) = ((i + (j + 0.5)/s)/s − 0.5,  (j + (i + 0.5)/s)/s − 0.5),
+//     o(i, j) = ((i + (s − 1 − j + 0.5)/s)/s − 0.5,  (j + (i + 0.5)/s)/s − 0.5),
 // one sample in each cell of the s×s grid, shifted within its cell so that the N samples of a
-// pixel also have N distinct x and N distinct y values (the "N-rooks" arrangement): an
-// axis-aligned edge then gets coverage in steps of 1/N, not 1/s. A subsample is inside a
+// pixel also have N distinct x and N distinct y values (the "N-rooks" arrangement; N = 4 is
+// the rotated grid (±1/8, ±3/8)): a pixel cut by one axis-aligned edge gets its exact area
+// within 1/(2N), not 1/(2s); a pixel holding a corner within 1/s. A subsample is inside a
 // shape when the shape's inside test holds at its position (polygons: the scanline fill's
 // rules; the drawing turns lines and outlines into areas). Sample k = i + s·j of every pixel
 // is produced at once by filling the shape translated by −o(i, j) at pixel centers, so a
