@@ -289,7 +289,7 @@ IndexedMesh read_ply(std::string_view data) {
             continue;
           }
           double cnt = value(e.name.c_str());
-          if (!(cnt >= 0) || cnt != std::floor(cnt) || cnt > double(body_sc.remaining()))
+          if (!(cnt >= 0) || cnt != std::floor(cnt) || cnt > double(body_bytes))
             fail_line(cur_line(), fmt::format("PLY: bad list count {}", cnt));
           for (int64_t k = 0; k < int64_t(cnt); ++k) {
             double d = value(e.name.c_str());
