@@ -42,5 +42,7 @@ void add_draw_command(CLI::App& app, Context& ctx);
 void add_clip_command(CLI::App& app, Context& ctx);
 void add_diff_command(CLI::App& app, Context& ctx);
 void add_mesh_command(CLI::App& app, Context& ctx);
+// Adds `structure` and `strips` to the `mesh` command (call after add_mesh_command).
+void add_mesh_structure_commands(CLI::App& app, Context& ctx);
 
 }  // namespace cgpipe::cli

@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
   cli::add_clip_command(app, ctx);
   cli::add_diff_command(app, ctx);
   cli::add_mesh_command(app, ctx);
+  cli::add_mesh_structure_commands(app, ctx);
 
   try {
     app.parse(argc, argv);
