@@ -31,7 +31,8 @@ void add_clip_command(CLI::App& app, Context& ctx) {
       throw;
     }
     double t2 = now_ms();
-    std::string text = result.dump() + "\n";
+    std::string text = result.dump();
+    text.push_back('\n');
     if (opt->output.empty()) {
       std::fwrite(text.data(), 1, text.size(), stdout);
     } else {
