@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "cgpipe/core/check.hpp"
+#include "cgpipe/core/error.hpp"
 
 namespace cgpipe {
 
@@ -17,7 +17,7 @@ struct Quatd {
 Quat to_float(const Quatd& q) { return {float(q.w), float(q.x), float(q.y), float(q.z)}; }
 Quatd unit(Quatd q) {
   double n = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
-  CGPIPE_CHECK_MSG(n > 0 && std::isfinite(n), "quaternion must be non-zero and finite");
+  if (!(n > 0 && std::isfinite(n))) fail("quaternion must be non-zero and finite");
   return {q.w / n, q.x / n, q.y / n, q.z / n};
 }
 }  // namespace
@@ -25,7 +25,7 @@ Quatd unit(Quatd q) {
 Quat quat_from_axis_angle(glm::vec3 axis, float degrees) {
   glm::dvec3 a(axis);
   double len = glm::length(a);
-  CGPIPE_CHECK_MSG(len > 0 && std::isfinite(len), "rotation axis must be non-zero and finite");
+  if (!(len > 0 && std::isfinite(len))) fail("rotation axis must be non-zero and finite");
   double half = double(degrees) * (std::numbers::pi / 360.0);
   double s = std::sin(half) / len;
   return to_float({std::cos(half), a.x * s, a.y * s, a.z * s});
@@ -60,7 +60,7 @@ Quat quat_from_matrix(const glm::mat4& m) { return quat_from_matrix(glm::mat3(m)
 glm::mat3 to_mat3(Quat qf) {
   Quatd q{qf.w, qf.x, qf.y, qf.z};
   double n = q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z;
-  CGPIPE_CHECK_MSG(n > 0 && std::isfinite(n), "quaternion must be non-zero and finite");
+  if (!(n > 0 && std::isfinite(n))) fail("quaternion must be non-zero and finite");
   double s = 2 / n;
   double xx = s * q.x * q.x, yy = s * q.y * q.y, zz = s * q.z * q.z;
   double xy = s * q.x * q.y, xz = s * q.x * q.z, yz = s * q.y * q.z;

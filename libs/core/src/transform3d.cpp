@@ -6,7 +6,6 @@
 #include <cmath>
 #include <numbers>
 
-#include "cgpipe/core/check.hpp"
 #include "cgpipe/core/error.hpp"
 
 namespace cgpipe::xform3d {
@@ -86,7 +85,7 @@ Mat4f rotate_z(float degrees) {
 Mat4f rotate(float degrees, Vec3f axis) {
   Vec3d a(axis);
   double len = glm::length(a);
-  CGPIPE_CHECK_MSG(len > 0 && std::isfinite(len), "rotation axis must be non-zero and finite");
+  if (!(len > 0 && std::isfinite(len))) fail("rotation axis must be non-zero and finite");
   a /= len;
   double s, c;
   sincos_degrees(degrees, s, c);
@@ -110,7 +109,7 @@ Mat4f shear(const Shear& s) {
 Mat4f reflect(Vec3f point, Vec3f normal) {
   Vec3d n(normal);
   double len = glm::length(n);
-  CGPIPE_CHECK_MSG(len > 0 && std::isfinite(len), "reflection normal must be non-zero and finite");
+  if (!(len > 0 && std::isfinite(len))) fail("reflection normal must be non-zero and finite");
   n /= len;
   // Householder reflection H = I - 2 n n^T about the plane n·p = d, d = n·point:
   // p' = H p + 2 d n.

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <vector>
 
+#include "cgpipe/core/error.hpp"
 #include "cgpipe/core/transform3d.hpp"
 #include "test_util.hpp"
 
@@ -108,6 +109,16 @@ TEST(Quaternion, MatrixRoundTripsOnAdversarialRotations) {
   Quat q = quat_from_matrix(r);
   EXPECT_NEAR(norm(q), 1.0, 1e-6);
   EXPECT_LT(quat_distance(q, quat_from_axis_angle({1, 2, 3}, 40)), 1e-3);
+}
+
+TEST(Quaternion, DegenerateInputThrows) {
+  EXPECT_THROW(quat_from_axis_angle({0, 0, 0}, 10), Error);
+  EXPECT_THROW(to_mat3(Quat{0, 0, 0, 0}), Error);
+  EXPECT_THROW(normalize(Quat{0, 0, 0, 0}), Error);
+  EXPECT_THROW(normalize(Quat{std::nanf(""), 0, 0, 0}), Error);
+  glm::mat3 nan(1.0f);
+  nan[0][1] = std::nanf("");
+  EXPECT_THROW(quat_from_matrix(nan), Error);
 }
 
 TEST(Quaternion, ProductComposesRotations) {

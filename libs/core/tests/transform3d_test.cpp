@@ -139,6 +139,14 @@ TEST(Transform3d, ReflectAcrossPlane) {
             1e-6f);
 }
 
+TEST(Transform3d, DegenerateAxesAndNormalsThrow) {
+  EXPECT_THROW(rotate(30, {0, 0, 0}), Error);
+  EXPECT_THROW(rotate(30, {0, std::nanf(""), 1}), Error);
+  EXPECT_THROW(rotate_about(30, {0, 0, 0}, {1, 2, 3}), Error);
+  EXPECT_THROW(reflect({1, 2, 3}, {0, 0, 0}), Error);
+  EXPECT_THROW(reflect({1, 2, 3}, {INFINITY, 0, 0}), Error);
+}
+
 TEST(Transform3d, ComposeAppliesLastListedFirst) {
   Mat4f t = translate({1, 2, 3}), r = rotate_z(90), s = scale({2, 1, 1});
   // SPEC: [translate, rotate, scale] scales the object first, then rotates, then translates.

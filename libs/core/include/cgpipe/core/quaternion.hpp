@@ -16,8 +16,9 @@ struct Quat {
   float w = 1, x = 0, y = 0, z = 0;
 };
 
-// Rotation by `degrees` about `axis` (need not be unit; zero is a contract violation),
-// the same rotation as xform3d::rotate(degrees, axis).
+// Rotation by `degrees` about `axis` (need not be unit), the same rotation as
+// xform3d::rotate(degrees, axis). As they come from files (glTF, scenes), a zero or
+// non-finite axis or quaternion throws cgpipe::Error here and in to_mat3/normalize/slerp.
 Quat quat_from_axis_angle(glm::vec3 axis, float degrees);
 // The rotation of a rotation matrix (the upper 3x3 of a 4x4), by Shepperd's method: the
 // largest of w², x², y², z² is taken from the diagonal so no division is ill-conditioned.
@@ -32,7 +33,7 @@ glm::mat4 to_mat4(Quat q);
 Quat operator*(Quat a, Quat b);
 inline Quat conjugate(Quat q) { return {q.w, -q.x, -q.y, -q.z}; }
 inline float dot(Quat a, Quat b) { return a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z; }
-// q / |q|; the zero quaternion is a contract violation.
+// q / |q|.
 Quat normalize(Quat q);
 // v rotated by unit q (q v q*).
 glm::vec3 rotate(Quat q, glm::vec3 v);

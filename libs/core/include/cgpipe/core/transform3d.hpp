@@ -28,8 +28,9 @@ Mat4f scale(Vec3f s);
 Mat4f rotate_x(float degrees);
 Mat4f rotate_y(float degrees);
 Mat4f rotate_z(float degrees);
-// Rotation about the axis through the origin with direction `axis` (need not be unit;
-// a zero axis is a contract violation), as glRotate(degrees, axis).
+// Rotation about the axis through the origin with direction `axis` (need not be unit), as
+// glRotate(degrees, axis). Axes and normals come from files: a zero or non-finite one
+// throws cgpipe::Error (here and in reflect).
 Mat4f rotate(float degrees, Vec3f axis);
 // Rotation about the axis through `point` with direction `axis`.
 Mat4f rotate_about(float degrees, Vec3f axis, Vec3f point);
@@ -41,8 +42,8 @@ struct Shear {
 };
 Mat4f shear(const Shear& s);
 
-// Reflection across the plane through `point` with normal `normal` (need not be unit; a zero
-// normal is a contract violation): p' = p - 2 ((p - point)·n) n for unit n.
+// Reflection across the plane through `point` with normal `normal` (need not be unit):
+// p' = p - 2 ((p - point)·n) n for unit n.
 Mat4f reflect(Vec3f point, Vec3f normal);
 
 // Composition in SPEC.md's order: a transform list applies last-listed first, so
