@@ -32,8 +32,8 @@ pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 
 # Warnings and sanitizers live on INTERFACE targets, never in global flags.
 add_library(cgpipe_warnings INTERFACE)
-target_compile_options(cgpipe_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local
-  -Wno-missing-field-initializers)
+target_compile_options(cgpipe_warnings INTERFACE -Wall -Wextra -Wpedantic
+  -Wno-missing-field-initializers $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local>)
 add_library(cgpipe_sanitize INTERFACE)
 if(CGPIPE_SANITIZE)
   target_compile_options(cgpipe_sanitize INTERFACE -fsanitize=address,undefined
@@ -62,6 +62,7 @@ add_subdirectory(libs/image)
 add_subdirectory(libs/clip)
 add_subdirectory(libs/raster2d)
 add_subdirectory(libs/mesh)
+add_subdirectory(libs/scene)
 
 add_library(cgpipe INTERFACE)
 add_library(cgpipe::cgpipe ALIAS cgpipe)
