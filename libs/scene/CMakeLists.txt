@@ -1,0 +1,1 @@
+cgpipe_add_module(scene DEPS cgpipe::mesh cgpipe::image)
