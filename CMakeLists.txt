@@ -62,7 +62,7 @@ add_subdirectory(libs/image)
 add_subdirectory(libs/clip)
 add_subdirectory(libs/raster2d)
 add_subdirectory(libs/mesh)
-add_subdirectory(libs/scene)
+add_subdirectory(libs/geometry)
 add_subdirectory(libs/scene)
 
 add_library(cgpipe INTERFACE)

@@ -1,0 +1,1 @@
+cgpipe_add_module(geometry DEPS cgpipe::mesh)
