@@ -64,6 +64,7 @@ add_subdirectory(libs/raster2d)
 add_subdirectory(libs/mesh)
 add_subdirectory(libs/geometry)
 add_subdirectory(libs/scene)
+add_subdirectory(libs/raster)
 
 add_library(cgpipe INTERFACE)
 add_library(cgpipe::cgpipe ALIAS cgpipe)

@@ -1,0 +1,1 @@
+cgpipe_add_module(raster DEPS cgpipe::scene cgpipe::clip)

@@ -1,0 +1,57 @@
+// Triangle setup and scan conversion in fixed point: edge functions (Pineda, "A Parallel
+// Algorithm for Polygon Rasterization", SIGGRAPH 1988) with 8 sub-pixel bits and 64-bit
+// evaluation, the top-left fill rule, bounding boxes clamped to the screen; and a scanline
+// rasterizer (edge intersections per scanline, spans between the active edges; Foley et
+// al., CGPP 2nd ed., 3.6) computing the very same coverage with exact integer division.
+//
+// Conventions (SPEC.md section 1): window y points up (row 0 = bottom); pixel (i, j) has
+// its center at (i + 0.5, j + 0.5); a sample is covered when inside, and a sample exactly
+// on an edge belongs to the triangle for which that edge is a top edge (horizontal, the
+// triangle below it: "top" = toward the top of the image file) or a left edge.
+#pragma once
+
+#include <glm/vec2.hpp>
+
+#include <cstdint>
+
+namespace cgpipe::raster {
+
+inline constexpr int kSubpixelBits = 8;
+inline constexpr int32_t kSubpixelOne = 1 << kSubpixelBits;
+// Window coordinates must stay within ±kMaxWindowCoord pixels (the guard band ensures it).
+inline constexpr float kMaxWindowCoord = float(1 << 21);
+
+// Window coordinate to fixed point (round to nearest 1/256 pixel, clamped to the range).
+int32_t to_fixed(float window_coord);
+
+// A triangle's edge functions E_i(p) = A_i·p.x + B_i·p.y + C_i over fixed-point p, where
+// edge i runs from vertex i+1 to vertex i+2, positive inside; bias_i = 0 for top or left
+// edges and 1 otherwise, so "E_i - bias_i >= 0" is the top-left-rule coverage test.
+struct EdgeSetup {
+  int32_t x[3], y[3];  // fixed-point vertices, counter-clockwise
+  int64_t a[3], b[3], c[3];
+  int64_t bias[3];
+  int64_t area2;  // twice the signed area in fixed-point² units (> 0)
+  int xmin, ymin, xmax, ymax;  // pixel bounding box (inclusive), clamped to the screen
+};
+
+// Sets up a triangle given in fixed point. Clockwise triangles are not accepted: returns
+// false for clockwise or zero-area triangles (the caller culls or swaps), or when the
+// clamped box is empty. screen_w/h clamp the box to [0, w) x [0, h).
+bool setup_edges(const int32_t x[3], const int32_t y[3], int screen_w, int screen_h, EdgeSetup& e);
+
+// Twice the signed area (fixed point) of (x, y): > 0 counter-clockwise.
+int64_t signed_area2(const int32_t x[3], const int32_t y[3]);
+
+// Edge-function coverage of n <= 64 consecutive samples in one row: bit k of the result is
+// sample (x0 + k, y) at fixed-point offset (ox, oy) inside the pixel (ox = oy = 128 is the
+// pixel center). Evaluated 4 or 8 samples at a time with AVX2 where the CPU has it.
+uint64_t edge_row_mask(const EdgeSetup& e, int x0, int y, int n, int32_t ox = kSubpixelOne / 2,
+                       int32_t oy = kSubpixelOne / 2);
+
+// The scanline rasterizer's span of row y: covered samples are x in [*x_begin, *x_end)
+// (empty when x_begin >= x_end), clamped to the bounding box, for the same sample offset.
+void scanline_span(const EdgeSetup& e, int y, int* x_begin, int* x_end, int32_t ox = kSubpixelOne / 2,
+                   int32_t oy = kSubpixelOne / 2);
+
+}  // namespace cgpipe::raster

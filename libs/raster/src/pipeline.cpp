@@ -1,0 +1,860 @@
+// The raster pipeline; see pipeline.hpp. The stages appear in the order of the textbook
+// pipeline: vertex_stage, front_end (clip, divide, viewport, cull, setup, bin), back_end
+// (per tile: scan conversion, interpolation, depth test, shading), then the resolve.
+#include "cgpipe/raster/pipeline.hpp"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+
+#include "cgpipe/core/camera.hpp"
+#include "cgpipe/core/check.hpp"
+#include "cgpipe/core/error.hpp"
+#include "cgpipe/core/parallel.hpp"
+#include "cgpipe/core/progress.hpp"
+#include "cgpipe/core/transform3d.hpp"
+#include "cgpipe/raster/bsp.hpp"
+#include "cgpipe/raster/homogeneous_clip.hpp"
+#include "cgpipe/raster/rasterizer.hpp"
+#include "cgpipe/scene/texture.hpp"
+
+namespace cgpipe::raster {
+
+// ---- scene preparation ----------------------------------------------------------------
+
+namespace {
+
+struct CornerKey {
+  uint32_t v, n, u;
+  bool operator==(const CornerKey&) const = default;
+};
+struct CornerKeyHash {
+  size_t operator()(const CornerKey& k) const {
+    uint64_t h = (uint64_t(k.v) * 0x9E3779B97F4A7C15ull) ^ (uint64_t(k.n) * 0xC2B2AE3D27D4EB4Full) ^
+                 (uint64_t(k.u) * 0x165667B19E3779F9ull);
+    return size_t(h ^ (h >> 29));
+  }
+};
+
+// Splits one scene object into RasterMeshes of one material each, with one vertex per
+// distinct (position, normal, uv) corner; polygons are fanned (SPEC section 3).
+void add_object(const scene::Object& obj, int num_materials, std::vector<RasterMesh>& out) {
+  const mesh::IndexedMesh& im = obj.mesh;
+  const bool per_corner = im.normals.binding == mesh::Binding::PerCorner || im.uvs.binding == mesh::Binding::PerCorner;
+  std::vector<uint32_t> corner_vertex(im.num_corners());
+  std::vector<uint32_t> vertex_source_corner;  // a corner of each new vertex
+  if (!per_corner) {
+    for (uint32_t c = 0; c < im.num_corners(); ++c) corner_vertex[c] = im.face_vertices[c];
+  } else {
+    std::unordered_map<CornerKey, uint32_t, CornerKeyHash> ids;
+    for (uint32_t c = 0; c < im.num_corners(); ++c) {
+      CornerKey k{im.face_vertices[c], im.normals.binding == mesh::Binding::PerCorner ? im.normals.indices[c] : 0u,
+                  im.uvs.binding == mesh::Binding::PerCorner ? im.uvs.indices[c] : 0u};
+      auto [it, inserted] = ids.emplace(k, uint32_t(vertex_source_corner.size()));
+      if (inserted) vertex_source_corner.push_back(c);
+      corner_vertex[c] = it->second;
+    }
+  }
+  const uint32_t num_vertices = per_corner ? uint32_t(vertex_source_corner.size()) : im.num_vertices();
+  auto source_position = [&](uint32_t v) {
+    return per_corner ? im.positions[im.face_vertices[vertex_source_corner[v]]] : im.positions[v];
+  };
+
+  // Vertex normals: the file's, else SPEC's normalized sum of incident unit face normals.
+  std::vector<glm::vec3> normals(num_vertices, glm::vec3(0));
+  if (im.normals.present()) {
+    for (uint32_t v = 0; v < num_vertices; ++v) {
+      uint32_t c = per_corner ? vertex_source_corner[v] : 0;
+      uint32_t pv = per_corner ? im.face_vertices[c] : v;
+      normals[v] = im.normals.at(c, pv);
+    }
+  } else {
+    std::vector<glm::vec3> acc(im.num_vertices(), glm::vec3(0));
+    for (uint32_t f = 0; f < im.num_faces(); ++f) {
+      auto face = im.face(mesh::FaceHandle(f));
+      if (face.size() < 3) continue;
+      glm::vec3 n(0);
+      for (size_t i = 0; i < face.size(); ++i) {  // Newell's normal
+        const glm::vec3& a = im.positions[face[i]];
+        const glm::vec3& b = im.positions[face[(i + 1) % face.size()]];
+        n += glm::vec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+      }
+      float len = glm::length(n);
+      if (len > 0) for (uint32_t v : face) acc[v] += n / len;
+    }
+    for (uint32_t v = 0; v < num_vertices; ++v) {
+      uint32_t pv = per_corner ? im.face_vertices[vertex_source_corner[v]] : v;
+      normals[v] = acc[pv];
+    }
+  }
+  for (auto& n : normals) {
+    float len = glm::length(n);
+    n = len > 0 && std::isfinite(len) ? n / len : glm::vec3(0);
+  }
+  std::vector<glm::vec2> uvs(num_vertices, glm::vec2(0));
+  if (im.uvs.present())
+    for (uint32_t v = 0; v < num_vertices; ++v) {
+      uint32_t c = per_corner ? vertex_source_corner[v] : 0;
+      uint32_t pv = per_corner ? im.face_vertices[c] : v;
+      uvs[v] = im.uvs.at(c, pv);
+    }
+
+  // Triangles grouped by material, in face order within each group.
+  std::vector<int> group_of(size_t(num_materials), -1);
+  std::vector<std::vector<uint32_t>> groups;  // corner-vertex triples
+  std::vector<int> group_material;
+  for (uint32_t f = 0; f < im.num_faces(); ++f) {
+    uint32_t n = im.face_size(mesh::FaceHandle(f));
+    if (n < 3) continue;
+    int mat = obj.material;
+    if (!im.face_materials.empty() && im.face_materials[f] >= 0) mat = im.face_materials[f];
+    CGPIPE_CHECK(mat >= 0 && mat < num_materials);
+    if (group_of[size_t(mat)] < 0) {
+      group_of[size_t(mat)] = int(groups.size());
+      groups.emplace_back();
+      group_material.push_back(mat);
+    }
+    auto& g = groups[size_t(group_of[size_t(mat)])];
+    uint32_t c0 = im.first_corner(mesh::FaceHandle(f));
+    for (uint32_t k = 1; k + 1 < n; ++k) {
+      g.push_back(corner_vertex[c0]);
+      g.push_back(corner_vertex[c0 + k]);
+      g.push_back(corner_vertex[c0 + k + 1]);
+    }
+  }
+  const glm::mat3 nm = xform3d::normal_matrix(obj.world_from_object);
+  for (size_t gi = 0; gi < groups.size(); ++gi) {
+    RasterMesh rm;
+    rm.material = group_material[gi];
+    rm.world_from_object = obj.world_from_object;
+    rm.normal_from_object = nm;
+    if (groups.size() == 1) {
+      rm.positions.resize(num_vertices);
+      for (uint32_t v = 0; v < num_vertices; ++v) rm.positions[v] = source_position(v);
+      rm.normals = normals;
+      rm.uvs = uvs;
+      rm.indices = std::move(groups[gi]);
+    } else {
+      std::vector<uint32_t> local(num_vertices, mesh::kInvalidIndex);
+      for (uint32_t v : groups[gi]) {
+        if (local[v] == mesh::kInvalidIndex) {
+          local[v] = uint32_t(rm.positions.size());
+          rm.positions.push_back(source_position(v));
+          rm.normals.push_back(normals[v]);
+          rm.uvs.push_back(uvs[v]);
+        }
+        rm.indices.push_back(local[v]);
+      }
+    }
+    out.push_back(std::move(rm));
+  }
+}
+
+}  // namespace
+
+RasterScene::RasterScene(const scene::Scene& s)
+    : image(s.image), camera(s.camera), materials(s.materials), lights(to_light_sources(s.lights)) {
+  for (const scene::Object& obj : s.objects) add_object(obj, int(materials.size()), meshes);
+}
+RasterScene::~RasterScene() = default;
+RasterScene::RasterScene(RasterScene&&) noexcept = default;
+
+uint64_t RasterScene::num_triangles() const {
+  uint64_t n = 0;
+  for (const auto& m : meshes) n += m.num_triangles();
+  return n;
+}
+
+RasterOptions RasterOptions::from_settings(const scene::RenderSettings& r) {
+  RasterOptions o;
+  o.shading = r.shading;
+  o.reflection = r.reflection;
+  o.visibility = r.visibility;
+  o.cull_backfaces = r.cull_backfaces;
+  o.rasterizer = r.rasterizer;
+  o.aa = r.aa;
+  return o;
+}
+
+glm::ivec2 ssaa_grid(int samples) {
+  CGPIPE_CHECK(samples >= 1);
+  int sy = int(std::sqrt(double(samples)));
+  while (samples % sy != 0) --sy;
+  return {samples / sy, sy};
+}
+
+std::vector<glm::ivec2> msaa_sample_positions(int samples) {
+  // Direct3D 11 standard sample positions, in 1/16 pixel from the center, y downward.
+  static constexpr int k2[][2] = {{4, 4}, {-4, -4}};
+  static constexpr int k4[][2] = {{-2, -6}, {6, -2}, {-6, 2}, {2, 6}};
+  static constexpr int k8[][2] = {{1, -3}, {-1, 3}, {5, 1}, {-3, -5}, {-5, 5}, {-7, -1}, {3, 7}, {7, -7}};
+  static constexpr int k16[][2] = {{1, 1},   {-1, -3}, {-3, 2}, {4, -1}, {-5, -2}, {2, 5},   {5, 3},   {3, -5},
+                                   {-2, 6},  {0, -7},  {-4, -6}, {-6, 4}, {-8, 0},  {7, -4},  {6, 7},   {-7, -8}};
+  std::vector<glm::ivec2> out;
+  auto from = [&](const int (*tab)[2], int n) {
+    for (int i = 0; i < n; ++i) out.push_back({(8 + tab[i][0]) * 16, (8 - tab[i][1]) * 16});
+  };
+  switch (samples) {
+    case 1: out.push_back({128, 128}); break;
+    case 2: from(k2, 2); break;
+    case 4: from(k4, 4); break;
+    case 8: from(k8, 8); break;
+    case 16: from(k16, 16); break;
+    default: {
+      glm::ivec2 g = ssaa_grid(samples);
+      for (int j = 0; j < g.y; ++j)
+        for (int i = 0; i < g.x; ++i)
+          out.push_back({(2 * i + 1) * kSubpixelOne / (2 * g.x), (2 * j + 1) * kSubpixelOne / (2 * g.y)});
+    }
+  }
+  return out;
+}
+
+// ---- the frame ----------------------------------------------------------------------
+
+namespace {
+
+constexpr int64_t kChunk = 4096;        // primitives per front-end chunk (fixed: determinism)
+constexpr float kGuardBandPixels = float(1 << 20);
+
+// Output of the vertex stage for one mesh.
+struct VertexStream {
+  std::vector<glm::vec4> clip;
+  std::vector<glm::vec3> world, normal;
+  std::vector<LightingResult> lit_front, lit_back;  // Gouraud: per-vertex lighting
+};
+
+// A triangle after clipping, the divide, the viewport, culling and setup: window space,
+// counter-clockwise, fixed point.
+struct TriRecord {
+  int32_t x[3], y[3];
+  float z[3];      // window depth in [0, 1]
+  float inv_w[3];  // 1 / w_clip
+  uint32_t mesh, triangle;
+  uint32_t order;   // index in the drawing order
+  int32_t bary;     // -1: vertex k is source vertex k; else index into Chunk::bary
+  int32_t flat;     // flat shading: index into Chunk::flat
+  uint32_t back;    // 1 when back-facing (drawn with the flipped normal)
+};
+
+struct Chunk {
+  std::vector<TriRecord> tris;
+  std::vector<Piece> bary;
+  std::vector<LightingResult> flat;
+  std::vector<glm::vec3> flat_normal;
+  std::vector<uint64_t> bins;  // (tile << 32) | triangle, sorted
+  RasterStats stats;
+};
+
+inline SurfaceMaterial surface_of(const scene::Material& m) {
+  return {m.ka, m.kd, m.ks, m.emission, m.shininess};
+}
+
+struct Frame {
+  const RasterScene* scene;
+  RasterOptions opt;
+  int width, height, samples;
+  std::vector<glm::ivec2> sample_pos;
+  glm::mat4 view_from_world, clip_from_world;
+  glm::vec3 eye;
+  Viewport viewport;
+  ClipVolume volume;
+  int tile, tiles_x, tiles_y;
+  Reflection reflection;
+  bool want_color = true;
+  unsigned aovs = 0;
+
+  std::vector<VertexStream> streams;
+  std::vector<DrawPrimitive> order;
+  std::vector<Piece> pieces;
+  std::vector<Chunk> chunks;
+
+  // Buffers: per sample color (RGB) and depth; per pixel AOVs.
+  std::vector<float> color, depth;
+  ImageF aov_depth, aov_normal, aov_albedo, aov_overdraw, aov_order;
+  uint64_t fragments = 0;
+};
+
+// -- vertex stage: model, view, projection; per-vertex lighting for Gouraud
+void vertex_stage(Frame& f) {
+  const RasterScene& s = *f.scene;
+  f.streams.resize(s.meshes.size());
+  for (size_t m = 0; m < s.meshes.size(); ++m) {
+    const RasterMesh& mesh = s.meshes[m];
+    VertexStream& vs = f.streams[m];
+    const size_t n = mesh.positions.size();
+    vs.clip.resize(n);
+    vs.world.resize(n);
+    vs.normal.resize(n);
+    const bool gouraud = f.opt.shading == scene::Shading::Gouraud;
+    vs.lit_front.resize(gouraud ? n : 0);
+    vs.lit_back.resize(gouraud && !f.opt.cull_backfaces ? n : 0);
+    const SurfaceMaterial mat = surface_of(s.materials[size_t(mesh.material)]);
+    parallel_for(int64_t(n), 4096, [&](int64_t b, int64_t e) {
+      for (int64_t i = b; i < e; ++i) {
+        glm::vec4 w = mesh.world_from_object * glm::vec4(mesh.positions[size_t(i)], 1.0f);
+        glm::vec3 world = glm::vec3(w) / w.w;
+        glm::vec3 nrm = mesh.normal_from_object * mesh.normals[size_t(i)];
+        float len = glm::length(nrm);
+        nrm = len > 0 ? nrm / len : glm::vec3(0);
+        vs.world[size_t(i)] = world;
+        vs.normal[size_t(i)] = nrm;
+        vs.clip[size_t(i)] = f.clip_from_world * glm::vec4(world, 1.0f);
+        if (gouraud) {
+          vs.lit_front[size_t(i)] = evaluate_lighting({world, nrm, f.eye}, mat, s.lights, f.reflection);
+          if (!f.opt.cull_backfaces)
+            vs.lit_back[size_t(i)] = evaluate_lighting({world, -nrm, f.eye}, mat, s.lights, f.reflection);
+        }
+      }
+    });
+  }
+}
+
+// Does the triangle reach tile [x0, x1) x [y0, y1) (pixels)? Each edge function at the
+// tile corner where it is largest, over the sample square of the tile.
+inline bool triangle_meets_tile(const EdgeSetup& e, int x0, int y0, int x1, int y1) {
+  for (int i = 0; i < 3; ++i) {
+    int64_t px = e.a[i] > 0 ? int64_t(x1) * kSubpixelOne : int64_t(x0) * kSubpixelOne;
+    int64_t py = e.b[i] > 0 ? int64_t(y1) * kSubpixelOne : int64_t(y0) * kSubpixelOne;
+    if (e.a[i] * px + e.b[i] * py + e.c[i] - e.bias[i] < 0) return false;
+  }
+  return true;
+}
+
+// -- front end: primitive assembly, clipping, divide + viewport, culling, setup, binning
+void front_end_chunk(Frame& f, int64_t chunk_index) {
+  const RasterScene& s = *f.scene;
+  Chunk& ch = f.chunks[size_t(chunk_index)];
+  const int64_t begin = chunk_index * kChunk;
+  const int64_t end = std::min<int64_t>(begin + kChunk, int64_t(f.order.size()));
+  const Piece identity{glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)};
+  ClippedVertex poly[kMaxClippedVertices];
+  for (int64_t p = begin; p < end; ++p) {
+    const DrawPrimitive& prim = f.order[size_t(p)];
+    const RasterMesh& mesh = s.meshes[prim.mesh];
+    const VertexStream& vs = f.streams[prim.mesh];
+    const uint32_t* idx = &mesh.indices[3 * size_t(prim.triangle)];
+    const Piece& B = prim.piece >= 0 ? f.pieces[size_t(prim.piece)] : identity;
+    glm::vec4 c[3];
+    for (int k = 0; k < 3; ++k) {
+      if (prim.piece < 0) {
+        c[k] = vs.clip[idx[k]];
+      } else {
+        c[k] = B[k].x * vs.clip[idx[0]] + B[k].y * vs.clip[idx[1]] + B[k].z * vs.clip[idx[2]];
+      }
+    }
+    ++ch.stats.primitives;
+    const int n = clip_triangle(c, f.volume, poly);
+    if (n == 0) continue;
+    const bool clipped = (clip_outcode(c[0], f.volume) | clip_outcode(c[1], f.volume) | clip_outcode(c[2], f.volume)) != 0;
+    ch.stats.clipped += clipped ? 1 : 0;
+    int32_t wx[kMaxClippedVertices], wy[kMaxClippedVertices];
+    float wz[kMaxClippedVertices], iw[kMaxClippedVertices];
+    glm::vec3 src_bary[kMaxClippedVertices];
+    for (int v = 0; v < n; ++v) {
+      glm::vec3 win = window_from_clip(f.viewport, poly[v].clip);  // perspective divide + viewport
+      wx[v] = to_fixed(win.x);
+      wy[v] = to_fixed(win.y);
+      wz[v] = std::clamp(win.z, 0.0f, 1.0f);
+      iw[v] = 1.0f / poly[v].clip.w;
+      const glm::vec3& b = poly[v].bary;
+      src_bary[v] = b.x * B[0] + b.y * B[1] + b.z * B[2];
+    }
+    int32_t flat_front = -1, flat_back = -1;
+    for (int k = 1; k + 1 < n; ++k) {
+      int sv[3] = {0, k, k + 1};
+      int32_t tx[3] = {wx[0], wx[k], wx[k + 1]}, ty[3] = {wy[0], wy[k], wy[k + 1]};
+      int64_t area2 = signed_area2(tx, ty);
+      if (area2 == 0) continue;
+      const bool back = area2 < 0;  // front faces are counter-clockwise in window space
+      if (back && f.opt.cull_backfaces) {
+        ++ch.stats.culled;
+        continue;
+      }
+      if (back) {
+        std::swap(sv[1], sv[2]);
+        std::swap(tx[1], tx[2]);
+        std::swap(ty[1], ty[2]);
+      }
+      EdgeSetup e;
+      if (!setup_edges(tx, ty, f.width, f.height, e)) continue;
+      TriRecord r;
+      for (int j = 0; j < 3; ++j) {
+        r.x[j] = tx[j];
+        r.y[j] = ty[j];
+        r.z[j] = wz[sv[j]];
+        r.inv_w[j] = iw[sv[j]];
+      }
+      r.mesh = prim.mesh;
+      r.triangle = prim.triangle;
+      r.order = uint32_t(p);
+      r.back = back ? 1 : 0;
+      bool identity_bary = !back && n == 3 && prim.piece < 0;
+      if (identity_bary) {
+        r.bary = -1;
+      } else {
+        r.bary = int32_t(ch.bary.size());
+        ch.bary.push_back({src_bary[sv[0]], src_bary[sv[1]], src_bary[sv[2]]});
+      }
+      r.flat = -1;
+      if (f.opt.shading == scene::Shading::Flat) {
+        int32_t& slot = back ? flat_back : flat_front;
+        if (slot < 0) {
+          // One evaluation per triangle at its centroid with the face normal.
+          const glm::vec3 &p0 = vs.world[idx[0]], &p1 = vs.world[idx[1]], &p2 = vs.world[idx[2]];
+          glm::vec3 nf = glm::cross(p1 - p0, p2 - p0);
+          float len = glm::length(nf);
+          nf = len > 0 ? nf / len : glm::vec3(0);
+          if (back) nf = -nf;
+          glm::vec3 centroid = (p0 + p1 + p2) / 3.0f;
+          slot = int32_t(ch.flat.size());
+          ch.flat.push_back(evaluate_lighting({centroid, nf, f.eye}, surface_of(s.materials[size_t(mesh.material)]),
+                                              s.lights, f.reflection));
+          ch.flat_normal.push_back(nf);
+        }
+        r.flat = slot;
+      }
+      const uint32_t ti = uint32_t(ch.tris.size());
+      ch.tris.push_back(r);
+      ++ch.stats.setup;
+      const int tx0 = e.xmin / f.tile, tx1 = e.xmax / f.tile, ty0 = e.ymin / f.tile, ty1 = e.ymax / f.tile;
+      const bool single = tx0 == tx1 && ty0 == ty1;
+      for (int ty_ = ty0; ty_ <= ty1; ++ty_)
+        for (int tx_ = tx0; tx_ <= tx1; ++tx_) {
+          if (!single && !triangle_meets_tile(e, tx_ * f.tile, ty_ * f.tile, (tx_ + 1) * f.tile, (ty_ + 1) * f.tile))
+            continue;
+          ch.bins.push_back((uint64_t(ty_ * f.tiles_x + tx_) << 32) | ti);
+        }
+    }
+  }
+  std::sort(ch.bins.begin(), ch.bins.end());
+  ch.stats.bin_entries = ch.bins.size();
+}
+
+// -- back end: one triangle over one tile
+struct TileRaster {
+  Frame& f;
+  int tx0, ty0, tx1, ty1;  // tile pixel rect [tx0, tx1) x [ty0, ty1)
+  uint64_t fragments = 0;
+
+  // Per-triangle state
+  EdgeSetup e;
+  float inv_area;
+  float z[3], inv_w[3];
+  glm::vec3 pos[3], nrm[3], mod[3], unmod[3];
+  glm::vec2 uv[3];
+  float zv[3];  // eye depth (-z_view) at the vertices
+  LightingResult flat;
+  glm::vec3 flat_normal;
+  const scene::Material* material;
+  SurfaceMaterial surface;
+  uint32_t order;
+
+  inline void lambdas(int64_t px, int64_t py, float l[3]) const {
+    for (int i = 0; i < 3; ++i) l[i] = float(e.a[i] * px + e.b[i] * py + e.c[i]) * inv_area;
+  }
+  // Perspective-correct barycentrics from screen-space ones (b_i ∝ λ_i / w_i).
+  inline void perspective(const float l[3], float b[3]) const {
+    float q0 = l[0] * inv_w[0], q1 = l[1] * inv_w[1], q2 = l[2] * inv_w[2];
+    float s = 1.0f / (q0 + q1 + q2);
+    b[0] = q0 * s;
+    b[1] = q1 * s;
+    b[2] = q2 * s;
+  }
+  inline glm::vec2 uv_at(int x, int y) const {
+    float l[3], b[3];
+    lambdas(int64_t(x) * kSubpixelOne + kSubpixelOne / 2, int64_t(y) * kSubpixelOne + kSubpixelOne / 2, l);
+    perspective(l, b);
+    return b[0] * uv[0] + b[1] * uv[1] + b[2] * uv[2];
+  }
+
+  void prepare(const Chunk& ch, const TriRecord& r) {
+    bool ok = setup_edges(r.x, r.y, f.width, f.height, e);
+    CGPIPE_CHECK(ok);
+    inv_area = float(1.0 / double(e.area2));
+    const RasterMesh& mesh = f.scene->meshes[r.mesh];
+    const VertexStream& vs = f.streams[r.mesh];
+    const uint32_t* idx = &mesh.indices[3 * size_t(r.triangle)];
+    material = &f.scene->materials[size_t(mesh.material)];
+    surface = surface_of(*material);
+    order = r.order;
+    const Piece identity{glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)};
+    const Piece& B = r.bary >= 0 ? ch.bary[size_t(r.bary)] : identity;
+    const bool gouraud = f.opt.shading == scene::Shading::Gouraud;
+    const float sign = r.back ? -1.0f : 1.0f;
+    for (int k = 0; k < 3; ++k) {
+      z[k] = r.z[k];
+      inv_w[k] = r.inv_w[k];
+      pos[k] = nrm[k] = mod[k] = unmod[k] = glm::vec3(0);
+      uv[k] = glm::vec2(0);
+      for (int j = 0; j < 3; ++j) {
+        float w = B[k][j];
+        if (w == 0.0f) continue;
+        uint32_t v = idx[j];
+        pos[k] += w * vs.world[v];
+        nrm[k] += w * vs.normal[v];
+        uv[k] += w * mesh.uvs[v];
+        if (gouraud) {
+          const LightingResult& lr = r.back ? vs.lit_back[v] : vs.lit_front[v];
+          mod[k] += w * lr.modulated;
+          unmod[k] += w * lr.unmodulated;
+        }
+      }
+      nrm[k] *= sign;
+      glm::vec4 pv = f.view_from_world * glm::vec4(pos[k], 1.0f);
+      zv[k] = -pv.z;
+    }
+    if (r.flat >= 0) {
+      flat = ch.flat[size_t(r.flat)];
+      flat_normal = ch.flat_normal[size_t(r.flat)];
+    }
+  }
+
+  // Shades the fragment at pixel (x, y) with perspective-correct barycentrics b.
+  template <scene::Shading kShade, bool kTex>
+  inline glm::vec3 shade(int x, int y, const float b[3], glm::vec3* normal_out, glm::vec3* albedo_out) const {
+    glm::vec3 t(1.0f);
+    if constexpr (kTex) {
+      glm::vec2 st = b[0] * uv[0] + b[1] * uv[1] + b[2] * uv[2];
+      float lambda = 0.0f;
+      if (material->sampler.filter == scene::Filter::Trilinear) {
+        // Derivatives over the 2x2 pixel quad holding (x, y), as OpenGL's dFdx/dFdy.
+        int qx = x & ~1, qy = y & ~1;
+        glm::vec2 u00 = uv_at(qx, qy), u10 = uv_at(qx + 1, qy), u01 = uv_at(qx, qy + 1);
+        lambda = scene::mip_lambda(u10 - u00, u01 - u00, material->kd_map->width(), material->kd_map->height());
+      }
+      t = scene::sample(*material->kd_map, material->sampler, st, lambda);
+    }
+    if (albedo_out) *albedo_out = surface.kd * t;
+    if constexpr (kShade == scene::Shading::Flat) {
+      if (normal_out) *normal_out = flat_normal;
+      return flat.total(t);
+    } else if constexpr (kShade == scene::Shading::Gouraud) {
+      if (normal_out) {
+        glm::vec3 n = b[0] * nrm[0] + b[1] * nrm[1] + b[2] * nrm[2];
+        float len = glm::length(n);
+        *normal_out = len > 0 ? n / len : n;
+      }
+      glm::vec3 m = b[0] * mod[0] + b[1] * mod[1] + b[2] * mod[2];
+      glm::vec3 u = b[0] * unmod[0] + b[1] * unmod[1] + b[2] * unmod[2];
+      return u + t * m;
+    } else {
+      glm::vec3 p = b[0] * pos[0] + b[1] * pos[1] + b[2] * pos[2];
+      glm::vec3 n = b[0] * nrm[0] + b[1] * nrm[1] + b[2] * nrm[2];
+      float len = glm::length(n);
+      n = len > 0 ? n / len : n;  // renormalized
+      if (normal_out) *normal_out = n;
+      return evaluate_lighting({p, n, f.eye}, surface, f.scene->lights, f.reflection).total(t);
+    }
+  }
+
+  // Coverage of n pixels from x0 in row y at sample offset (ox, oy).
+  inline uint64_t row_mask(int x0, int y, int n, int32_t ox, int32_t oy) const {
+    if (f.opt.rasterizer == scene::RasterizerKind::Scanline) {
+      int xb, xe;
+      scanline_span(e, y, &xb, &xe, ox, oy);
+      xb = std::max(xb, x0);
+      xe = std::min(xe, x0 + n);
+      if (xb >= xe) return 0;
+      int len = xe - xb;
+      uint64_t m = len >= 64 ? ~uint64_t(0) : ((uint64_t(1) << len) - 1);
+      return m << (xb - x0);
+    }
+    return edge_row_mask(e, x0, y, n, ox, oy);
+  }
+
+  template <scene::Shading kShade, bool kTex, bool kMulti>
+  void draw() {
+    const int x0 = std::max(e.xmin, tx0), x1 = std::min(e.xmax, tx1 - 1);
+    const int y0 = std::max(e.ymin, ty0), y1 = std::min(e.ymax, ty1 - 1);
+    if (x0 > x1 || y0 > y1) return;
+    const int n = x1 - x0 + 1;
+    const int S = f.samples;
+    const bool depth_test = f.opt.visibility == scene::Visibility::ZBuffer;
+    const bool want_normal = f.aovs & kAovNormal, want_albedo = f.aovs & kAovAlbedo;
+    const int W = f.width;
+    uint64_t masks[64];
+    for (int y = y0; y <= y1; ++y) {
+      uint64_t any = 0;
+      if constexpr (kMulti) {
+        for (int s = 0; s < S; ++s) {
+          masks[s] = row_mask(x0, y, n, f.sample_pos[size_t(s)].x, f.sample_pos[size_t(s)].y);
+          any |= masks[s];
+        }
+      } else {
+        any = row_mask(x0, y, n, kSubpixelOne / 2, kSubpixelOne / 2);
+      }
+      while (any) {
+        const int bit = std::countr_zero(any);
+        any &= any - 1;
+        const int x = x0 + bit;
+        const size_t pix = size_t(y) * size_t(W) + size_t(x);
+        ++fragments;
+        float l[3], b[3];
+        lambdas(int64_t(x) * kSubpixelOne + kSubpixelOne / 2, int64_t(y) * kSubpixelOne + kSubpixelOne / 2, l);
+        if constexpr (!kMulti) {
+          if (f.aovs & kAovOverdraw) f.aov_overdraw.data()[pix] += 1.0f;
+          float zf = std::clamp(l[0] * z[0] + l[1] * z[1] + l[2] * z[2], 0.0f, 1.0f);
+          if (depth_test && !(zf < f.depth[pix])) continue;
+          f.depth[pix] = zf;
+          perspective(l, b);
+          glm::vec3 nrm_out(0), alb_out(0);
+          glm::vec3 c = shade<kShade, kTex>(x, y, b, want_normal ? &nrm_out : nullptr,
+                                            want_albedo ? &alb_out : nullptr);
+          if (f.want_color) {
+            float* dst = &f.color[3 * pix];
+            dst[0] = c.r;
+            dst[1] = c.g;
+            dst[2] = c.b;
+          }
+          if (f.aovs & kAovDepth) f.aov_depth.data()[pix] = b[0] * zv[0] + b[1] * zv[1] + b[2] * zv[2];
+          if (want_normal) {
+            float* d = f.aov_normal.pixel(x, y);
+            d[0] = nrm_out.x;
+            d[1] = nrm_out.y;
+            d[2] = nrm_out.z;
+          }
+          if (want_albedo) {
+            float* d = f.aov_albedo.pixel(x, y);
+            d[0] = alb_out.x;
+            d[1] = alb_out.y;
+            d[2] = alb_out.z;
+          }
+          if (f.aovs & kAovOrder) f.aov_order.data()[pix] = float(order);
+        } else {
+          // Multisampling: shade once per pixel at its center, test and store per sample.
+          perspective(l, b);
+          bool shaded = false;
+          glm::vec3 c(0);
+          for (int s = 0; s < S; ++s) {
+            if (!((masks[s] >> bit) & 1)) continue;
+            float ls[3];
+            lambdas(int64_t(x) * kSubpixelOne + f.sample_pos[size_t(s)].x,
+                    int64_t(y) * kSubpixelOne + f.sample_pos[size_t(s)].y, ls);
+            float zs = std::clamp(ls[0] * z[0] + ls[1] * z[1] + ls[2] * z[2], 0.0f, 1.0f);
+            const size_t si = pix * size_t(S) + size_t(s);
+            if (depth_test && !(zs < f.depth[si])) continue;
+            f.depth[si] = zs;
+            if (!shaded) {
+              c = shade<kShade, kTex>(x, y, b, nullptr, nullptr);
+              shaded = true;
+            }
+            float* dst = &f.color[3 * si];
+            dst[0] = c.r;
+            dst[1] = c.g;
+            dst[2] = c.b;
+          }
+        }
+      }
+    }
+  }
+
+  template <bool kMulti>
+  void dispatch_shading(bool textured) {
+    switch (f.opt.shading) {
+      case scene::Shading::Flat:
+        textured ? draw<scene::Shading::Flat, true, kMulti>() : draw<scene::Shading::Flat, false, kMulti>();
+        break;
+      case scene::Shading::Gouraud:
+        textured ? draw<scene::Shading::Gouraud, true, kMulti>() : draw<scene::Shading::Gouraud, false, kMulti>();
+        break;
+      case scene::Shading::Phong:
+        textured ? draw<scene::Shading::Phong, true, kMulti>() : draw<scene::Shading::Phong, false, kMulti>();
+        break;
+    }
+  }
+
+  void run(const Chunk& ch, const TriRecord& r) {
+    prepare(ch, r);
+    const bool textured = material->kd_map && !material->kd_map->empty();
+    if (f.samples > 1)
+      dispatch_shading<true>(textured);
+    else
+      dispatch_shading<false>(textured);
+  }
+};
+
+void back_end_tile(Frame& f, int tile_index, uint64_t& fragments) {
+  const int tx = tile_index % f.tiles_x, ty = tile_index / f.tiles_x;
+  TileRaster tr{f, tx * f.tile, ty * f.tile, std::min(f.width, (tx + 1) * f.tile), std::min(f.height, (ty + 1) * f.tile)};
+  const uint64_t key_lo = uint64_t(tile_index) << 32, key_hi = uint64_t(tile_index + 1) << 32;
+  for (const Chunk& ch : f.chunks) {
+    auto it = std::lower_bound(ch.bins.begin(), ch.bins.end(), key_lo);
+    for (; it != ch.bins.end() && *it < key_hi; ++it) tr.run(ch, ch.tris[uint32_t(*it & 0xffffffffu)]);
+  }
+  fragments = tr.fragments;
+}
+
+void render_frame(Frame& f) {
+  const RasterScene& s = *f.scene;
+  CGPIPE_CHECK(f.opt.tile_size >= 8 && f.opt.tile_size <= 64);
+  const float aspect = float(f.width) / float(f.height);
+  f.view_from_world = s.camera.view_from_world();
+  f.clip_from_world = s.camera.clip_from_view(aspect) * f.view_from_world;
+  f.eye = s.camera.eye;
+  f.reflection = f.opt.reflection == scene::Reflection::Phong ? Reflection::Phong : Reflection::BlinnPhong;
+  f.viewport = {0, 0, float(f.width), float(f.height), 0, 1};
+  f.volume.guard_x = 1.0f + 2.0f * kGuardBandPixels / float(f.width);
+  f.volume.guard_y = 1.0f + 2.0f * kGuardBandPixels / float(f.height);
+  f.tile = f.opt.tile_size;
+  f.tiles_x = (f.width + f.tile - 1) / f.tile;
+  f.tiles_y = (f.height + f.tile - 1) / f.tile;
+  f.sample_pos = msaa_sample_positions(f.samples);
+
+  vertex_stage(f);
+  f.order = draw_order(s, f.opt.visibility, f.view_from_world, f.pieces);
+  const int64_t num_chunks = (int64_t(f.order.size()) + kChunk - 1) / kChunk;
+  f.chunks.resize(size_t(num_chunks));
+  parallel_for(num_chunks, 1, [&](int64_t b, int64_t e) {
+    for (int64_t c = b; c < e; ++c) front_end_chunk(f, c);
+  });
+
+  const size_t npix = size_t(f.width) * size_t(f.height);
+  const glm::vec3 bg = s.image.background;
+  if (f.want_color) {
+    f.color.resize(npix * size_t(f.samples) * 3);
+    for (size_t i = 0; i < npix * size_t(f.samples); ++i) {
+      f.color[3 * i] = bg.r;
+      f.color[3 * i + 1] = bg.g;
+      f.color[3 * i + 2] = bg.b;
+    }
+  }
+  f.depth.assign(npix * size_t(f.samples), 1.0f);
+  if (f.aovs & kAovDepth) f.aov_depth.reset(f.width, f.height, 1, std::numeric_limits<float>::infinity());
+  if (f.aovs & kAovNormal) f.aov_normal.reset(f.width, f.height, 3, 0.0f);
+  if (f.aovs & kAovAlbedo) f.aov_albedo.reset(f.width, f.height, 3, 0.0f);
+  if (f.aovs & kAovOverdraw) f.aov_overdraw.reset(f.width, f.height, 1, 0.0f);
+  if (f.aovs & kAovOrder) f.aov_order.reset(f.width, f.height, 1, -1.0f);
+
+  const int num_tiles = f.tiles_x * f.tiles_y;
+  std::vector<uint64_t> tile_fragments(size_t(num_tiles), 0);
+  parallel_for(num_tiles, 1, [&](int64_t b, int64_t e) {
+    for (int64_t t = b; t < e; ++t) {
+      back_end_tile(f, int(t), tile_fragments[size_t(t)]);
+      if (f.opt.progress) f.opt.progress->add(1);
+    }
+  });
+  for (uint64_t v : tile_fragments) f.fragments += v;
+}
+
+RasterStats sum_stats(const Frame& f) {
+  RasterStats st;
+  for (const Chunk& c : f.chunks) {
+    st.primitives += c.stats.primitives;
+    st.clipped += c.stats.clipped;
+    st.culled += c.stats.culled;
+    st.setup += c.stats.setup;
+    st.bin_entries += c.stats.bin_entries;
+  }
+  st.fragments = f.fragments;
+  return st;
+}
+
+void move_aovs(Frame& f, RasterImage& out) {
+  out.depth = std::move(f.aov_depth);
+  out.normal = std::move(f.aov_normal);
+  out.albedo = std::move(f.aov_albedo);
+  out.overdraw = std::move(f.aov_overdraw);
+  out.order = std::move(f.aov_order);
+}
+
+// SSAA resolve: each pixel is a weighted mean of the sub-pixel samples around its center
+// (box: the samples inside the pixel; tent: radius 1 pixel, weight (1-|dx|)(1-|dy|);
+// Gaussian: sigma 0.5 pixel, truncated at 1.5 pixel).
+ImageF resolve_ssaa(const std::vector<float>& hi, int width, int height, glm::ivec2 g, scene::AaFilter filter) {
+  ImageF out(width, height, 3, 0.0f);
+  const int hw = width * g.x, hh = height * g.y;
+  const float radius = filter == scene::AaFilter::Box ? 0.5f : filter == scene::AaFilter::Tent ? 1.0f : 1.5f;
+  parallel_for(height, 8, [&](int64_t b, int64_t e) {
+    for (int y = int(b); y < int(e); ++y)
+      for (int x = 0; x < width; ++x) {
+        const float cx = x + 0.5f, cy = y + 0.5f;
+        int sx0 = std::max(0, int(std::floor((cx - radius) * g.x))), sx1 = std::min(hw - 1, int(std::ceil((cx + radius) * g.x)));
+        int sy0 = std::max(0, int(std::floor((cy - radius) * g.y))), sy1 = std::min(hh - 1, int(std::ceil((cy + radius) * g.y)));
+        glm::vec3 acc(0);
+        float wsum = 0;
+        for (int sy = sy0; sy <= sy1; ++sy)
+          for (int sx = sx0; sx <= sx1; ++sx) {
+            float dx = (sx + 0.5f) / g.x - cx, dy = (sy + 0.5f) / g.y - cy;
+            float w;
+            if (filter == scene::AaFilter::Box) {
+              w = (sx / g.x == x && sy / g.y == y) ? 1.0f : 0.0f;
+            } else if (filter == scene::AaFilter::Tent) {
+              w = std::max(0.0f, 1.0f - std::fabs(dx)) * std::max(0.0f, 1.0f - std::fabs(dy));
+            } else {
+              w = (std::fabs(dx) <= radius && std::fabs(dy) <= radius) ? std::exp(-(dx * dx + dy * dy) / (2 * 0.25f)) : 0.0f;
+            }
+            if (w <= 0) continue;
+            const float* c = &hi[3 * (size_t(sy) * size_t(hw) + size_t(sx))];
+            acc += w * glm::vec3(c[0], c[1], c[2]);
+            wsum += w;
+          }
+        acc /= wsum;
+        float* d = out.pixel(x, y);
+        d[0] = acc.r;
+        d[1] = acc.g;
+        d[2] = acc.b;
+      }
+  });
+  return out;
+}
+
+}  // namespace
+
+RasterImage render_raster(const RasterScene& scene, const RasterOptions& opt, int width, int height) {
+  check_image_size(width, height, 3);
+  if (opt.aa.method != scene::AaMethod::None && (opt.aa.samples < 1 || opt.aa.samples > 64))
+    fail("render.aa.samples must be in 1..64 (got {})", opt.aa.samples);
+  RasterImage out;
+  const bool ssaa = opt.aa.method == scene::AaMethod::Ssaa && opt.aa.samples > 1;
+  const bool msaa = opt.aa.method == scene::AaMethod::Msaa && opt.aa.samples > 1;
+  if (!ssaa && !msaa) {
+    Frame f{&scene, opt, width, height, 1};
+    f.aovs = opt.aovs;
+    render_frame(f);
+    out.color.reset(width, height, 3);
+    std::copy(f.color.begin(), f.color.end(), out.color.data());
+    out.stats = sum_stats(f);
+    move_aovs(f, out);
+    return out;
+  }
+  if (ssaa) {
+    glm::ivec2 g = ssaa_grid(opt.aa.samples);
+    check_image_size(int64_t(width) * g.x, int64_t(height) * g.y, 3);
+    Frame f{&scene, opt, width * g.x, height * g.y, 1};
+    render_frame(f);
+    out.color = resolve_ssaa(f.color, width, height, g, opt.aa.filter);
+    out.stats = sum_stats(f);
+  } else {
+    Frame f{&scene, opt, width, height, opt.aa.samples};
+    render_frame(f);
+    out.color.reset(width, height, 3);
+    const int S = opt.aa.samples;
+    for (size_t p = 0; p < size_t(width) * size_t(height); ++p) {  // box resolve
+      glm::vec3 acc(0);
+      for (int s = 0; s < S; ++s) {
+        const float* c = &f.color[3 * (p * size_t(S) + size_t(s))];
+        acc += glm::vec3(c[0], c[1], c[2]);
+      }
+      acc /= float(S);
+      out.color.data()[3 * p] = acc.r;
+      out.color.data()[3 * p + 1] = acc.g;
+      out.color.data()[3 * p + 2] = acc.b;
+    }
+    out.stats = sum_stats(f);
+  }
+  if (opt.aovs) {  // AOVs are point samples at pixel centers, from a pass without AA
+    Frame a{&scene, opt, width, height, 1};
+    a.aovs = opt.aovs;
+    a.want_color = false;
+    render_frame(a);
+    move_aovs(a, out);
+  }
+  return out;
+}
+
+}  // namespace cgpipe::raster

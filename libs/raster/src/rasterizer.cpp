@@ -1,0 +1,115 @@
+// Fixed-point triangle setup, edge-function row masks (SIMD) and scanline spans; see
+// rasterizer.hpp. Coordinates are bounded by 2^29 in fixed point, so edge coefficients fit
+// in 31 bits and every E_i value in 63 bits: all of it is exact integer arithmetic.
+#include "cgpipe/raster/rasterizer.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cgpipe::raster {
+
+int32_t to_fixed(float v) {
+  if (!(v > -kMaxWindowCoord)) v = -kMaxWindowCoord;  // NaN goes here too
+  if (v > kMaxWindowCoord) v = kMaxWindowCoord;
+  return int32_t(std::lrint(double(v) * kSubpixelOne));
+}
+
+int64_t signed_area2(const int32_t x[3], const int32_t y[3]) {
+  return int64_t(x[1] - x[0]) * int64_t(y[2] - y[0]) - int64_t(y[1] - y[0]) * int64_t(x[2] - x[0]);
+}
+
+bool setup_edges(const int32_t x[3], const int32_t y[3], int screen_w, int screen_h, EdgeSetup& e) {
+  e.area2 = signed_area2(x, y);
+  if (e.area2 <= 0) return false;
+  for (int i = 0; i < 3; ++i) {
+    e.x[i] = x[i];
+    e.y[i] = y[i];
+  }
+  for (int i = 0; i < 3; ++i) {
+    int j = (i + 1) % 3, k = (i + 2) % 3;  // edge i: vertex j -> vertex k
+    int64_t dx = int64_t(x[k]) - x[j], dy = int64_t(y[k]) - y[j];
+    // E(p) = dx·(py - yj) - dy·(px - xj)
+    e.a[i] = -dy;
+    e.b[i] = dx;
+    e.c[i] = dy * x[j] - dx * y[j];
+    // Counter-clockwise in y-up: left edges go down (dy < 0); top edges are horizontal
+    // running toward -x (the interior, on their left, is below them).
+    bool top_left = dy < 0 || (dy == 0 && dx < 0);
+    e.bias[i] = top_left ? 0 : 1;
+  }
+  int32_t fx0 = std::min({x[0], x[1], x[2]}), fx1 = std::max({x[0], x[1], x[2]});
+  int32_t fy0 = std::min({y[0], y[1], y[2]}), fy1 = std::max({y[0], y[1], y[2]});
+  // Pixels whose square [i, i+1) meets [fx0, fx1] (conservative for any sample offset).
+  auto floor_div = [](int32_t v) { return int(v >= 0 ? v / kSubpixelOne : -((-v + kSubpixelOne - 1) / kSubpixelOne)); };
+  e.xmin = std::max(0, floor_div(fx0));
+  e.ymin = std::max(0, floor_div(fy0));
+  e.xmax = std::min(screen_w - 1, floor_div(fx1));
+  e.ymax = std::min(screen_h - 1, floor_div(fy1));
+  return e.xmin <= e.xmax && e.ymin <= e.ymax;
+}
+
+namespace {
+
+typedef int64_t I64x4 __attribute__((vector_size(32)));
+
+inline int64_t edge_at(const EdgeSetup& e, int i, int64_t px, int64_t py) {
+  return e.a[i] * px + e.b[i] * py + e.c[i] - e.bias[i];
+}
+
+}  // namespace
+
+// Function multiversioning: the AVX2 clone evaluates the three edge functions of four
+// samples per vector operation; the default clone is the same code for SSE2 / scalar.
+__attribute__((target_clones("avx2", "default")))
+uint64_t edge_row_mask(const EdgeSetup& e, int x0, int y, int n, int32_t ox, int32_t oy) {
+  const int64_t px = int64_t(x0) * kSubpixelOne + ox;
+  const int64_t py = int64_t(y) * kSubpixelOne + oy;
+  uint64_t mask = 0;
+  I64x4 e0, e1, e2;
+  const I64x4 lane = {0, 1, 2, 3};
+  const int64_t s0 = e.a[0] * kSubpixelOne, s1 = e.a[1] * kSubpixelOne, s2 = e.a[2] * kSubpixelOne;
+  e0 = edge_at(e, 0, px, py) + lane * s0;
+  e1 = edge_at(e, 1, px, py) + lane * s1;
+  e2 = edge_at(e, 2, px, py) + lane * s2;
+  for (int k = 0; k < n; k += 4) {
+    I64x4 inside = (e0 | e1 | e2) >= 0;  // all three non-negative <=> sign bit of the OR clear
+    uint64_t bits = uint64_t(inside[0] & 1) | uint64_t(inside[1] & 2) | uint64_t(inside[2] & 4) |
+                    uint64_t(inside[3] & 8);
+    mask |= bits << k;
+    e0 += 4 * s0;
+    e1 += 4 * s1;
+    e2 += 4 * s2;
+  }
+  return n >= 64 ? mask : mask & ((uint64_t(1) << n) - 1);
+}
+
+void scanline_span(const EdgeSetup& e, int y, int* x_begin, int* x_end, int32_t ox, int32_t oy) {
+  // Each edge is one inequality a·px + (b·py + c - bias) >= 0 in px = x·256 + ox; with
+  // a > 0 it bounds x from below (a left edge of the span), a < 0 from above, a = 0 it
+  // holds for the whole scanline or not at all. Exact in 64-bit integers (all terms below 2^62).
+  const int64_t py = int64_t(y) * kSubpixelOne + oy;
+  int64_t lo = e.xmin, hi = e.xmax + 1;  // [lo, hi)
+  for (int i = 0; i < 3; ++i) {
+    int64_t r = int64_t(e.b[i]) * py + e.c[i] - e.bias[i] + int64_t(e.a[i]) * ox;  // at x = 0
+    int64_t a = int64_t(e.a[i]) * kSubpixelOne;  // per pixel step
+    if (a == 0) {
+      if (r < 0) hi = lo;
+    } else if (a > 0) {
+      // a·x + r >= 0  <=>  x >= ceil(-r / a)
+      int64_t num = -r;
+      int64_t q = num / a;
+      if (q * a < num) ++q;  // ceil for positive divisor
+      lo = std::max(lo, q);
+    } else {
+      // a·x + r >= 0  <=>  x <= floor(r / -a)
+      int64_t d = -a;
+      int64_t q = r / d;
+      if (q * d > r) --q;  // floor
+      hi = std::min(hi, q + 1);
+    }
+  }
+  *x_begin = int(lo);
+  *x_end = int(std::max(lo, hi));
+}
+
+}  // namespace cgpipe::raster
