@@ -58,6 +58,7 @@ Scene showcase_scene(std::span<const std::string> overrides = {});
 // kShowcaseChecker, known only to showcase scenes).
 json::Value showcase_document();
 inline constexpr const char* kShowcaseChecker = "<showcase-checker>";
+inline constexpr const char* kShowcaseBricks = "<showcase-bricks>";  // the textured box
 
 // Scene file extension test: ".json" is a scene, a mesh extension a mesh (render's choice).
 bool is_scene_file(const std::string& path);
