@@ -140,15 +140,17 @@ bool edge_less(const Edge& p, const Edge& q) {
   return false;
 }
 
-// Orients every fragment lowest endpoint first, merges duplicates (adding their winding
-// steps, or-ing their dirty flags) and drops fragments that carry no winding step.
-void normalize(std::vector<Edge>& edges, std::vector<uint8_t>& dirty) {
-  std::vector<uint32_t> idx(edges.size());
-  for (size_t i = 0; i < edges.size(); ++i) {
-    Edge& e = edges[i];
+// Orients every fragment lowest endpoint first.
+void orient_fragments(std::vector<Edge>& edges) {
+  for (Edge& e : edges)
     if (yx_less(e.b, e.a)) std::swap(e.a, e.b), e.wa = -e.wa, e.wb = -e.wb;
-    idx[i] = uint32_t(i);
-  }
+}
+
+// Merges coinciding fragments (adding their winding steps, or-ing their dirty flags)
+// and drops fragments that carry no winding step. Fragments must be oriented.
+void merge_fragments(std::vector<Edge>& edges, std::vector<uint8_t>& dirty) {
+  std::vector<uint32_t> idx(edges.size());
+  std::iota(idx.begin(), idx.end(), 0u);
   std::sort(idx.begin(), idx.end(), [&](uint32_t p, uint32_t q) {
     if (edge_less(edges[p], edges[q])) return true;
     if (edge_less(edges[q], edges[p])) return false;
@@ -175,7 +177,11 @@ void normalize(std::vector<Edge>& edges, std::vector<uint8_t>& dirty) {
 
 void snap_round(std::vector<Edge>& edges) {
   std::vector<uint8_t> dirty(edges.size(), 1);
-  normalize(edges, dirty);
+  orient_fragments(edges);
+  // Only collinear pairs can produce coinciding fragments; without any the merge (a sort
+  // of all fragments) is skipped. Until then duplicates are harmless: they never split
+  // each other.
+  bool collinear = false;
   std::vector<ISegment> segs;
   std::vector<Split> splits;
   struct Cut {
@@ -192,8 +198,11 @@ void snap_round(std::vector<Edge>& edges) {
     segs.resize(edges.size());
     for (size_t i = 0; i < edges.size(); ++i) segs[i] = {edges[i].a, edges[i].b};
     splits.clear();
-    find_splits(segs, dirty, splits);
-    if (splits.empty()) return;
+    collinear |= find_splits(segs, dirty, splits);
+    if (splits.empty()) {
+      if (collinear) merge_fragments(edges, dirty);
+      return;
+    }
 
     cuts.resize(splits.size());
     for (size_t i = 0; i < splits.size(); ++i) {
@@ -226,7 +235,7 @@ void snap_round(std::vector<Edge>& edges) {
     }
     edges.swap(next);
     dirty.swap(next_dirty);
-    normalize(edges, dirty);
+    orient_fragments(edges);
   }
 }
 

@@ -87,6 +87,7 @@ inline bool strictly_between(const IPoint& a, const IPoint& b, const IPoint& p) 
 // afterwards they only share endpoints (or coincide).
 struct Meeting {
   int n_s = 0, n_t = 0;  // number of split points for s and t
+  bool collinear = false;  // on one line (they may coincide after splitting)
   IPoint on_s[2], on_t[2];
 };
 
@@ -102,6 +103,7 @@ inline Meeting meet(const ISegment& s, const ISegment& t) {
   int o3 = orient(c, d, a), o4 = orient(c, d, b);
   if (o3 != 0 && o3 == o4) return m;
   if (o1 == 0 && o2 == 0) {  // collinear: the caller's boxes overlap, test the line order
+    m.collinear = true;
     if (strictly_between(a, b, c)) m.on_s[m.n_s++] = c;
     if (strictly_between(a, b, d)) m.on_s[m.n_s++] = d;
     if (strictly_between(c, d, a)) m.on_t[m.n_t++] = a;

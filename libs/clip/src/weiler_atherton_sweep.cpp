@@ -30,8 +30,9 @@ void push_meeting(const Meeting& m, uint32_t s, uint32_t t, std::vector<Split>& 
 
 }  // namespace
 
-void find_splits(std::span<const ISegment> segs, std::span<const uint8_t> dirty,
+bool find_splits(std::span<const ISegment> segs, std::span<const uint8_t> dirty,
                  std::vector<Split>& out) {
+  bool collinear = false;
   std::vector<Entry> order(segs.size());
   for (size_t i = 0; i < segs.size(); ++i)
     order[i] = {std::min(segs[i].a.x, segs[i].b.x), uint32_t(i)};
@@ -50,6 +51,7 @@ void find_splits(std::span<const ISegment> segs, std::span<const uint8_t> dirty,
       act[keep++] = e;
       if (e.ymax < me.ymin || e.ymin > me.ymax) continue;
       Meeting m = meet(segs[e.id], s);
+      collinear |= m.collinear;
       if (m.n_s | m.n_t) push_meeting(m, e.id, me.id, out);
     }
     act.resize(keep);
@@ -67,6 +69,7 @@ void find_splits(std::span<const ISegment> segs, std::span<const uint8_t> dirty,
       act_clean.push_back(me);
     }
   }
+  return collinear;
 }
 
 namespace {
@@ -86,9 +89,34 @@ bool higher(const ISegment& p, const ISegment& q, int64_t X) {
 
 }  // namespace
 
+namespace {
+
+// Whether non-vertical segment s (left to right) spans x = X + eps below the ray start.
+bool below_ray(const ISegment& s, const IPoint& q) {
+  if (!(s.a.x <= q.x && q.x < s.b.x)) return false;
+  int o = orient(s.a, s.b, q);
+  return o > 0 || (o == 0 && s.b.y < s.a.y);
+}
+
+}  // namespace
+
 std::vector<uint32_t> segments_below(std::span<const ISegment> segs,
                                      std::span<const IPoint> queries) {
   std::vector<uint32_t> result(queries.size(), kNoSegment);
+  if (queries.size() <= 8) {
+    for (size_t k = 0; k < queries.size(); ++k) {
+      const IPoint q = queries[k];
+      ISegment best_s{};
+      for (size_t i = 0; i < segs.size(); ++i) {
+        ISegment s = segs[i];
+        if (s.a.x == s.b.x) continue;
+        if (s.a.x > s.b.x) std::swap(s.a, s.b);
+        if (below_ray(s, q) && (result[k] == kNoSegment || higher(s, best_s, q.x)))
+          result[k] = uint32_t(i), best_s = s;
+      }
+    }
+    return result;
+  }
   // Non-vertical segments oriented left to right, by left x.
   std::vector<ISegment> lr;
   std::vector<uint32_t> original;
@@ -122,9 +150,7 @@ std::vector<uint32_t> segments_below(std::span<const ISegment> segs,
       const ISegment& s = lr[id];
       if (s.b.x <= X) continue;  // ends at or before the ray (x = X + eps)
       active[keep++] = id;
-      int o = orient(s.a, s.b, q);
-      bool below = o > 0 || (o == 0 && s.b.y < s.a.y);
-      if (below && (best == kNoSegment || higher(s, lr[best], X))) best = id;
+      if (below_ray(s, q) && (best == kNoSegment || higher(s, lr[best], X))) best = id;
     }
     active.resize(keep);
     if (best != kNoSegment) result[qe.id] = original[best];
