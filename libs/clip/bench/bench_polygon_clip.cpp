@@ -16,6 +16,7 @@
 #include <functional>
 #include <numbers>
 #include <random>
+#include <string_view>
 
 #include "cgpipe/clip/weiler_atherton.hpp"
 
@@ -113,12 +114,14 @@ void run_case(const char* family, bool smooth, int n, int runs, GEOSContextHandl
 
 }  // namespace
 
-int main() {
+// `--all` adds spiky polygons of 100,000 vertices (each of the three takes many minutes).
+int main(int argc, char** argv) {
+  bool all = argc > 1 && std::string_view(argv[1]) == "--all";
   GEOSContextHandle_t h = GEOS_init_r();
   run_case("smooth", true, 10000, 5, h);
   run_case("smooth", true, 100000, 3, h);
-  run_case("spiky", false, 10000, 3, h);
-  run_case("spiky", false, 100000, 1, h);
+  run_case("spiky", false, 10000, 1, h);
+  if (all) run_case("spiky", false, 100000, 1, h);
   GEOS_finish_r(h);
   return 0;
 }
