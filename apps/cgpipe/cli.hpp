@@ -44,5 +44,8 @@ void add_diff_command(CLI::App& app, Context& ctx);
 void add_mesh_command(CLI::App& app, Context& ctx);
 // Adds `structure` and `strips` to the `mesh` command (call after add_mesh_command).
 void add_mesh_structure_commands(CLI::App& app, Context& ctx);
+// Adds `simplify` and `compare` to the `mesh` command (call after add_mesh_command).
+void add_mesh_geometry_commands(CLI::App& app, Context& ctx);
+void add_render_command(CLI::App& app, Context& ctx);
 
 }  // namespace cgpipe::cli

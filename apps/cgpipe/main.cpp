@@ -52,6 +52,8 @@ int main(int argc, char** argv) {
   cli::add_diff_command(app, ctx);
   cli::add_mesh_command(app, ctx);
   cli::add_mesh_structure_commands(app, ctx);
+  cli::add_mesh_geometry_commands(app, ctx);
+  cli::add_render_command(app, ctx);
 
   try {
     app.parse(argc, argv);

@@ -393,7 +393,7 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
       r.triangle = prim.triangle;
       r.order = uint32_t(p);
       r.back = back ? 1 : 0;
-      bool identity_bary = !back && n == 3 && prim.piece < 0;
+      const bool identity_bary = !back && !clipped && prim.piece < 0;
       if (identity_bary) {
         r.bary = -1;
       } else {
