@@ -17,6 +17,7 @@
 #include <numbers>
 #include <random>
 #include <string_view>
+#include <unordered_set>
 
 #include "cgpipe/clip/weiler_atherton.hpp"
 
@@ -25,10 +26,44 @@ namespace {
 using cgpipe::Vec2d;
 using namespace cgpipe::clip;
 
-Ring star(std::mt19937_64& rng, int n, bool smooth, Vec2d c) {
+// Smooth noise of the angle t in [0, 2 pi): `knots` random values spaced evenly around the
+// circle, joined by periodic Catmull-Rom cubics (C1, so the boundary stays smooth).
+struct AngularNoise {
+  std::vector<double> v;
+  double at(double t) const {
+    const int m = int(v.size());
+    double s = t / (2 * std::numbers::pi) * m;
+    int i = int(std::floor(s));
+    double f = s - i;
+    auto k = [&](int j) { return v[size_t(((i + j) % m + m) % m)]; };
+    double p0 = k(-1), p1 = k(0), p2 = k(1), p3 = k(2);
+    return p1 + 0.5 * f * (p2 - p0 + f * (2 * p0 - 5 * p1 + 4 * p2 - p3 + f * (3 * (p1 - p2) + p3 - p0)));
+  }
+};
+
+using Noise = std::vector<std::pair<AngularNoise, double>>;  // (noise, amplitude)
+
+// Noise of `knots` = first, 4 first, 16 first, ... up to `last` knots per turn, with
+// amplitude amp0 at `first` knots times (knots / first)^-decay.
+Noise multiscale_noise(std::mt19937_64& rng, int first, int last, double amp0, double decay) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  Noise noise;
+  for (int knots = first; knots <= last; knots *= 4) {
+    AngularNoise an;
+    for (int j = 0; j < knots; ++j) an.v.push_back(u(rng));
+    noise.emplace_back(std::move(an), amp0 * std::pow(double(knots) / first, -decay));
+  }
+  return noise;
+}
+
+// A star-shaped ring of n vertices around c. Smooth: the radius is noise of several
+// scales: a coarse outline (4 to 64 knots per turn) shared by both polygons plus their
+// own finer noise (n/64 to n/4 knots, all of amplitude 0.01), so the two boundaries are smooth, concave and
+// cross each other thousands of times ("smooth random concave"). Spiky: independent
+// random radii in [0.5, 1] (long, nearly radial edges).
+Ring star(std::mt19937_64& rng, int n, bool smooth, Vec2d c, const Noise& outline) {
   std::uniform_real_distribution<double> u(0, 1);
-  std::vector<double> amp, phase;
-  for (int k = 1; k <= 24; ++k) amp.push_back(0.25 * u(rng) / k), phase.push_back(2 * std::numbers::pi * u(rng));
+  Noise own = smooth ? multiscale_noise(rng, n / 64, n / 4, 0.01, 0) : Noise{};
   Ring r;
   r.reserve(size_t(n));
   for (int i = 0; i < n; ++i) {
@@ -36,7 +71,8 @@ Ring star(std::mt19937_64& rng, int n, bool smooth, Vec2d c) {
     double rad;
     if (smooth) {
       rad = 1;
-      for (size_t k = 0; k < amp.size(); ++k) rad += amp[k] * std::sin(double(k + 1) * t + phase[k]);
+      for (const Noise* ns : {&outline, const_cast<const Noise*>(&own)})
+        for (const auto& [an, amp] : *ns) rad += amp * an.at(t);
     } else {
       rad = 0.5 + 0.5 * u(rng);
     }
@@ -73,7 +109,9 @@ GEOSGeometry* to_geos(GEOSContextHandle_t h, const Ring& r) {
 
 void run_case(const char* family, bool smooth, int n, int runs, GEOSContextHandle_t h) {
   std::mt19937_64 rng(1000 + n + (smooth ? 1 : 0));
-  Ring a = star(rng, n, smooth, {0, 0}), b = star(rng, n, smooth, {0.15, 0.1});
+  Noise outline = smooth ? multiscale_noise(rng, 4, 64, 0.12, 0.35) : Noise{};
+  Ring a = star(rng, n, smooth, {0, 0}, outline);
+  Ring b = star(rng, n, smooth, smooth ? Vec2d{0.001, 0.0005} : Vec2d{0.15, 0.1}, outline);
   MultiPolygon ma{{{a}}}, mb{{{b}}};
 
   MultiPolygon ours;
@@ -90,6 +128,15 @@ void run_case(const char* family, bool smooth, int n, int runs, GEOSContextHandl
   });
   double area_clipper = 0;
   for (const auto& p : csol) area_clipper += ClipperLib::Area(p);
+  // Intersection points: vertices of Clipper's result that are no input vertex (Clipper
+  // keeps input points exactly on its integer grid).
+  std::unordered_set<uint64_t> input_points;
+  auto key = [](const ClipperLib::IntPoint& q) { return uint64_t(q.X) * 0x9E3779B97F4A7C15ull ^ uint64_t(q.Y); };
+  for (const auto* path : {&ca, &cb})
+    for (const auto& q : *path) input_points.insert(key(q));
+  size_t crossings = 0;
+  for (const auto& p : csol)
+    for (const auto& q : p) crossings += !input_points.count(key(q));
   area_clipper /= kClipperScale * kClipperScale;
 
   GEOSGeometry *ga = to_geos(h, a), *gb = to_geos(h, b);
@@ -102,9 +149,9 @@ void run_case(const char* family, bool smooth, int n, int runs, GEOSContextHandl
   if (gsol) GEOSArea_r(h, gsol, &area_geos);
 
   std::printf(
-      "%-6s n=%-6d intersection: weiler-atherton %8.1f ms (%zu polygons, area %.9f) | "
+      "%-6s n=%-6d %zu crossings, intersection: weiler-atherton %8.1f ms (%zu polygons, area %.9f) | "
       "clipper %8.1f ms (%.2fx ours, area %.9f) | geos %8.1f ms (%.2fx ours, area %.9f)\n",
-      family, n, t_ours * 1e3, ours.size(), area(ours), t_clipper * 1e3, t_clipper / t_ours,
+      family, n, crossings, t_ours * 1e3, ours.size(), area(ours), t_clipper * 1e3, t_clipper / t_ours,
       area_clipper, t_geos * 1e3, t_geos / t_ours, area_geos);
   std::fflush(stdout);
   if (gsol) GEOSGeom_destroy_r(h, gsol);
@@ -114,13 +161,15 @@ void run_case(const char* family, bool smooth, int n, int runs, GEOSContextHandl
 
 }  // namespace
 
-// `--all` adds spiky polygons of 100,000 vertices (each of the three takes many minutes).
+// `--all` adds spiky polygons of 100,000 vertices (each of the three takes many minutes);
+// `--smooth` runs the smooth cases only.
 int main(int argc, char** argv) {
   bool all = argc > 1 && std::string_view(argv[1]) == "--all";
+  bool smooth_only = argc > 1 && std::string_view(argv[1]) == "--smooth";
   GEOSContextHandle_t h = GEOS_init_r();
   run_case("smooth", true, 10000, 5, h);
   run_case("smooth", true, 100000, 3, h);
-  run_case("spiky", false, 10000, 1, h);
+  if (!smooth_only) run_case("spiky", false, 10000, 1, h);
   if (all) run_case("spiky", false, 100000, 1, h);
   GEOS_finish_r(h);
   return 0;
