@@ -54,6 +54,7 @@ int main(int argc, char** argv) {
   cli::add_mesh_structure_commands(app, ctx);
   cli::add_mesh_geometry_commands(app, ctx);
   cli::add_render_command(app, ctx);
+  cli::add_curve_command(app, ctx);
 
   try {
     app.parse(argc, argv);
