@@ -1,0 +1,173 @@
+// Entry point of decimation and the shared half-edge machinery (simplify_support.hpp).
+#include "cgpipe/geometry/simplify.hpp"
+
+#include <cmath>
+
+#include "cgpipe/core/error.hpp"
+#include "simplify_support.hpp"
+
+namespace cgpipe::geometry {
+
+namespace detail {
+
+DecimationMesh::DecimationMesh(const mesh::IndexedMesh& input, const SimplifyOptions& opt)
+    : keep_boundary_(opt.keep_boundary), keep_seams_(opt.keep_seams) {
+  mesh = HalfEdgeMesh::from_indexed(input, {.repair = opt.repair});
+  huv_ = mesh.get_halfedge_property<glm::vec2>(mesh::kHalfedgeUvProperty);
+  hnormal_ = mesh.get_halfedge_property<glm::vec3>(mesh::kHalfedgeNormalProperty);
+  hcolor_ = mesh.get_halfedge_property<glm::vec3>(mesh::kHalfedgeColorProperty);
+  vuv_ = mesh.get_vertex_property<glm::vec2>(mesh::kVertexUvProperty);
+  vnormal_ = mesh.get_vertex_property<glm::vec3>(mesh::kVertexNormalProperty);
+  vcolor_ = mesh.get_vertex_property<glm::vec3>(mesh::kVertexColorProperty);
+  faces = mesh.n_faces();
+  kind.assign(mesh.vertices_size(), VertexKind::Locked);
+  for (VertexHandle v : mesh.vertices()) classify(v);
+  original_normal.assign(mesh.faces_size(), glm::vec3(0.0f));
+  for (FaceHandle f : mesh.faces()) {
+    glm::dvec3 n = face_area_vector(f);
+    double len = glm::length(n);
+    if (len > 0) original_normal[f.idx] = glm::vec3(n / len);
+  }
+}
+
+glm::dvec3 DecimationMesh::face_area_vector(FaceHandle f) const {
+  HalfedgeHandle h = mesh.halfedge(f);
+  glm::dvec3 a(mesh.position(mesh.to_vertex(h))), b(mesh.position(mesh.to_vertex(mesh.next(h)))),
+      c(mesh.position(mesh.to_vertex(mesh.next(mesh.next(h)))));
+  return area_vector(a, b, c);
+}
+
+CornerValue DecimationMesh::corner(HalfedgeHandle h) const {
+  CornerValue c;
+  if (huv_) c.uv = huv_[h];
+  if (hnormal_) c.normal = hnormal_[h];
+  if (hcolor_) c.color = hcolor_[h];
+  return c;
+}
+
+void DecimationMesh::set_corner(HalfedgeHandle h, const CornerValue& v) {
+  if (huv_) huv_[h] = v.uv;
+  if (hnormal_) hnormal_[h] = v.normal;
+  if (hcolor_) hcolor_[h] = v.color;
+}
+
+bool DecimationMesh::same(const CornerValue& a, const CornerValue& b) const {
+  return (!huv_ || a.uv == b.uv) && (!hnormal_ || a.normal == b.normal) &&
+         (!hcolor_ || a.color == b.color);
+}
+
+bool DecimationMesh::same_corner(HalfedgeHandle a, HalfedgeHandle b) const {
+  return (!huv_ || huv_[a] == huv_[b]) && (!hnormal_ || hnormal_[a] == hnormal_[b]) &&
+         (!hcolor_ || hcolor_[a] == hcolor_[b]);
+}
+
+CornerValue DecimationMesh::lerp(const CornerValue& a, const CornerValue& b, float t) const {
+  CornerValue c;
+  c.uv = a.uv + (b.uv - a.uv) * t;
+  c.color = a.color + (b.color - a.color) * t;
+  c.normal = a.normal + (b.normal - a.normal) * t;
+  float len = glm::length(c.normal);
+  if (len > 0) c.normal /= len;
+  return c;
+}
+
+void DecimationMesh::lerp_vertex(VertexHandle keep, VertexHandle gone, float t) {
+  if (vuv_) vuv_[keep] += (vuv_[gone] - vuv_[keep]) * t;
+  if (vcolor_) vcolor_[keep] += (vcolor_[gone] - vcolor_[keep]) * t;
+  if (vnormal_) {
+    glm::vec3 n = vnormal_[keep] + (vnormal_[gone] - vnormal_[keep]) * t;
+    float len = glm::length(n);
+    vnormal_[keep] = len > 0 ? n / len : vnormal_[keep];
+  }
+}
+
+bool DecimationMesh::is_seam_edge(HalfedgeHandle h) const {
+  if (!keep_seams_ || !has_corner_attributes()) return false;
+  HalfedgeHandle o = HalfEdgeMesh::twin(h);
+  if (mesh.is_boundary(h) || mesh.is_boundary(o)) return false;
+  // h: a -> b. At b: h (in face(h)) vs prev(o) (in face(o)); at a: prev(h) vs o.
+  return !same_corner(h, mesh.prev(o)) || !same_corner(mesh.prev(h), o);
+}
+
+void DecimationMesh::classify(VertexHandle v) {
+  if (mesh.is_isolated(v)) {
+    kind[v.idx] = VertexKind::Locked;
+    return;
+  }
+  bool boundary = mesh.is_boundary(v);
+  int seams = 0;
+  if (keep_seams_ && has_corner_attributes()) {
+    for (HalfedgeHandle h : mesh.outgoing_halfedges(v)) {
+      HalfedgeHandle o = HalfEdgeMesh::twin(h);
+      if (mesh.is_boundary(h) || mesh.is_boundary(o)) continue;
+      // The corners of v on the two sides of edge h: prev(h) in face(h), o in face(o).
+      if (!same_corner(mesh.prev(h), o)) ++seams;
+    }
+  }
+  VertexKind k;
+  if (boundary)
+    k = (seams == 0 && !keep_boundary_) ? VertexKind::Boundary : VertexKind::Locked;
+  else
+    k = seams == 0 ? VertexKind::Interior : seams == 2 ? VertexKind::Seam : VertexKind::Locked;
+  kind[v.idx] = k;
+}
+
+HalfedgeHandle DecimationMesh::some_corner(VertexHandle v) const {
+  for (HalfedgeHandle h : mesh.outgoing_halfedges(v))
+    if (!mesh.is_boundary(h)) return mesh.prev(h);
+  return {};
+}
+
+mesh::IndexedMesh DecimationMesh::to_indexed() {
+  mesh.garbage_collection();
+  mesh::IndexedMesh out = mesh.to_indexed();
+  mesh::remove_unreferenced_vertices(out);
+  return out;
+}
+
+bool triangle_ok(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
+                 const glm::dvec3& reference, double min_cos) {
+  glm::dvec3 n = area_vector(a, b, c);
+  double n2 = glm::dot(n, n);
+  double longest = std::max({glm::dot(b - a, b - a), glm::dot(c - b, c - b),
+                             glm::dot(a - c, a - c)});
+  // Zero-area (or, in float output, collapsing) triangles: |n| tiny against the edge².
+  if (!(n2 > 1e-10 * longest * longest)) return false;
+  double r2 = glm::dot(reference, reference);
+  if (r2 == 0) return true;
+  double d = glm::dot(n, reference);
+  return d > 0 && d * d >= min_cos * min_cos * n2 * r2;
+}
+
+}  // namespace detail
+
+uint32_t simplify_target_faces(uint32_t faces, const SimplifyOptions& opt) {
+  if (opt.target_faces > 0) return opt.target_faces;
+  if (opt.ratio > 0) return uint32_t(std::lround(opt.ratio * double(faces)));
+  return 0;
+}
+
+SimplifyResult simplify(const mesh::IndexedMesh& input, const SimplifyOptions& opt) {
+  if (!(opt.ratio >= 0 && opt.ratio <= 1))
+    fail("simplify: ratio {} is outside [0, 1]", opt.ratio);
+  if (!(opt.max_error >= 0))
+    fail("simplify: max error {} is negative", opt.max_error);
+  bool has_target = opt.target_faces > 0 || opt.ratio > 0;
+  if (!has_target && std::isinf(opt.max_error))
+    throw Error("simplify: give a target face count, a ratio or a maximum error");
+  if (!(opt.boundary_weight >= 0) || !(opt.max_normal_change_deg > 0) ||
+      !(opt.max_normal_change_deg <= 180))
+    throw Error("simplify: boundary weight must be >= 0 and the normal change in (0, 180]");
+  mesh::IndexedMesh tri = input.is_triangle_mesh() ? input : mesh::triangulate(input);
+  detail::DecimationMesh dm(tri, opt);
+  uint32_t target = simplify_target_faces(dm.faces, opt);
+  SimplifyResult r = opt.method == SimplifyMethod::Qem
+                         ? detail::simplify_qem(dm, target, opt)
+                         : detail::simplify_vertex_removal(dm, target, opt);
+  r.faces_in = tri.num_faces();
+  r.faces_out = dm.faces;
+  r.mesh = dm.to_indexed();
+  return r;
+}
+
+}  // namespace cgpipe::geometry

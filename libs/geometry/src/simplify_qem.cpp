@@ -1,0 +1,246 @@
+// Garland-Heckbert edge collapse. Flat per-vertex quadric array, one version stamp per edge,
+// a binary heap of (cost, edge, version) with lazy deletion; every popped candidate is
+// re-evaluated from the current mesh (so validity is never stale) and checked for the link
+// condition, the allowed direction (boundary / seam rules) and the normals of the faces that
+// move. Nothing is allocated per collapse (the heap grows amortized).
+#include <glm/geometric.hpp>
+
+#include <cmath>
+
+#include "cgpipe/geometry/quadric.hpp"
+#include "simplify_support.hpp"
+
+namespace cgpipe::geometry::detail {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Candidate {
+  HalfedgeHandle h;  // collapse from_vertex(h) into to_vertex(h)
+  glm::dvec3 p{0.0};
+  Quadric q;
+  double cost = 0;
+};
+
+class QemDecimator {
+ public:
+  QemDecimator(DecimationMesh& dm, const SimplifyOptions& opt)
+      : dm_(dm), m_(dm.mesh), opt_(opt),
+        min_cos_(std::cos(opt.max_normal_change_deg * kPi / 180.0)) {}
+
+  SimplifyResult run(uint32_t target);
+
+ private:
+  glm::dvec3 pos(VertexHandle v) const { return glm::dvec3(m_.position(v)); }
+  void init_quadrics();
+  void add_constraint(HalfedgeHandle h, FaceHandle f);
+  bool can_remove(HalfedgeHandle h) const;  // from_vertex(h) may go into to_vertex(h)
+  bool evaluate(mesh::EdgeHandle e, Candidate& c) const;
+  bool normals_ok(HalfedgeHandle h, const glm::dvec3& p) const;
+  bool normals_ok_around(VertexHandle v, FaceHandle skip0, FaceHandle skip1,
+                         const glm::dvec3& p) const;
+  void carry_attributes(HalfedgeHandle h, const glm::dvec3& p);
+  void push(mesh::EdgeHandle e);
+
+  DecimationMesh& dm_;
+  HalfEdgeMesh& m_;
+  const SimplifyOptions& opt_;
+  double min_cos_;
+  std::vector<Quadric> quadrics_;
+  std::vector<uint32_t> version_;
+  LazyHeap heap_;
+};
+
+void QemDecimator::add_constraint(HalfedgeHandle h, FaceHandle f) {
+  // The plane through edge h, perpendicular to face f.
+  glm::dvec3 a = pos(m_.from_vertex(h)), b = pos(m_.to_vertex(h));
+  HalfedgeHandle fh = m_.halfedge(f);
+  glm::dvec3 p0 = pos(m_.to_vertex(fh)), p1 = pos(m_.to_vertex(m_.next(fh))),
+             p2 = pos(m_.to_vertex(m_.next(m_.next(fh))));
+  glm::dvec3 n = area_vector(p0, p1, p2);
+  glm::dvec3 m = glm::cross(b - a, n);
+  double len = glm::length(m);
+  if (!(len > 0)) return;
+  m /= len;
+  double w = opt_.boundary_weight * glm::dot(b - a, b - a);
+  Quadric q = Quadric::from_point_normal(a, m, w);
+  q.weight = 0;  // constraints do not count as surface area
+  quadrics_[m_.from_vertex(h).idx] += q;
+  quadrics_[m_.to_vertex(h).idx] += q;
+}
+
+void QemDecimator::init_quadrics() {
+  quadrics_.assign(m_.vertices_size(), Quadric{});
+  for (FaceHandle f : m_.faces()) {
+    HalfedgeHandle h = m_.halfedge(f);
+    VertexHandle a = m_.to_vertex(h), b = m_.to_vertex(m_.next(h)),
+                 c = m_.to_vertex(m_.next(m_.next(h)));
+    glm::dvec3 n = area_vector(pos(a), pos(b), pos(c));
+    double len = glm::length(n);
+    if (!(len > 0)) continue;
+    Quadric q = Quadric::from_point_normal(pos(a), n / len, 0.5 * len);
+    quadrics_[a.idx] += q;
+    quadrics_[b.idx] += q;
+    quadrics_[c.idx] += q;
+  }
+  for (mesh::EdgeHandle e : m_.edges()) {
+    HalfedgeHandle h0 = HalfEdgeMesh::halfedge(e, 0), h1 = HalfEdgeMesh::halfedge(e, 1);
+    if (m_.is_boundary(h0))
+      add_constraint(h1, m_.face(h1));
+    else if (m_.is_boundary(h1))
+      add_constraint(h0, m_.face(h0));
+    else if (dm_.is_seam_edge(h0)) {
+      add_constraint(h0, m_.face(h0));
+      add_constraint(h1, m_.face(h1));
+    }
+  }
+}
+
+bool QemDecimator::can_remove(HalfedgeHandle h) const {
+  VertexKind k0 = dm_.kind[m_.from_vertex(h).idx], k1 = dm_.kind[m_.to_vertex(h).idx];
+  switch (k0) {
+    case VertexKind::Interior: return true;
+    case VertexKind::Boundary:
+      return m_.is_boundary(m_.edge(h)) && (k1 == VertexKind::Boundary || k1 == VertexKind::Locked);
+    case VertexKind::Seam:
+      return (k1 == VertexKind::Seam || k1 == VertexKind::Locked) && dm_.is_seam_edge(h);
+    case VertexKind::Locked: return false;
+  }
+  return false;
+}
+
+bool QemDecimator::evaluate(mesh::EdgeHandle e, Candidate& c) const {
+  HalfedgeHandle h0 = HalfEdgeMesh::halfedge(e, 0), h1 = HalfEdgeMesh::halfedge(e, 1);
+  bool ok0 = can_remove(h0), ok1 = can_remove(h1);  // h0: a -> b removes a
+  if (!ok0 && !ok1) return false;
+  VertexHandle a = m_.from_vertex(h0), b = m_.to_vertex(h0);
+  glm::dvec3 pa = pos(a), pb = pos(b);
+  c.q = quadrics_[a.idx] + quadrics_[b.idx];
+  if (ok0 && !ok1 && dm_.kind[b.idx] == VertexKind::Locked) {
+    c.p = pb;
+  } else if (ok1 && !ok0 && dm_.kind[a.idx] == VertexKind::Locked) {
+    c.p = pa;
+  } else {
+    glm::dvec3 mid = 0.5 * (pa + pb);
+    c.p = minimize(c.q, mid).point;
+    double len2 = glm::dot(pb - pa, pb - pa);
+    glm::dvec3 d = c.p - mid;
+    if (!(glm::dot(d, d) <= 4 * len2)) {
+      // Ill-posed far minimum (or NaN): the best of the endpoints and the midpoint.
+      double ea = c.q.evaluate(pa), eb = c.q.evaluate(pb), em = c.q.evaluate(mid);
+      c.p = em <= ea && em <= eb ? mid : ea <= eb ? pa : pb;
+    }
+  }
+  if (ok0 && ok1)  // keep the endpoint nearer the new position
+    c.h = glm::dot(c.p - pa, c.p - pa) < glm::dot(c.p - pb, c.p - pb) ? h1 : h0;
+  else
+    c.h = ok0 ? h0 : h1;
+  c.cost = c.q.evaluate(c.p);
+  return true;
+}
+
+bool QemDecimator::normals_ok_around(VertexHandle v, FaceHandle skip0, FaceHandle skip1,
+                                     const glm::dvec3& p) const {
+  for (HalfedgeHandle g : m_.outgoing_halfedges(v)) {
+    FaceHandle f = m_.face(g);
+    if (!f.valid() || f == skip0 || f == skip1) continue;
+    glm::dvec3 b = pos(m_.to_vertex(g)), c = pos(m_.to_vertex(m_.next(g)));
+    glm::dvec3 n_old = area_vector(pos(v), b, c);
+    if (!triangle_ok(p, b, c, n_old, min_cos_)) return false;
+    if (!triangle_ok(p, b, c, glm::dvec3(dm_.original_normal[f.idx]), 1e-3)) return false;
+  }
+  return true;
+}
+
+bool QemDecimator::normals_ok(HalfedgeHandle h, const glm::dvec3& p) const {
+  FaceHandle f0 = m_.face(h), f1 = m_.face(HalfEdgeMesh::twin(h));
+  return normals_ok_around(m_.from_vertex(h), f0, f1, p) &&
+         normals_ok_around(m_.to_vertex(h), f0, f1, p);
+}
+
+void QemDecimator::carry_attributes(HalfedgeHandle h, const glm::dvec3& p) {
+  VertexHandle v0 = m_.from_vertex(h), v1 = m_.to_vertex(h);
+  glm::dvec3 x0 = pos(v0), x1 = pos(v1);
+  double len2 = glm::dot(x0 - x1, x0 - x1);
+  float t = len2 > 0 ? float(std::clamp(glm::dot(p - x1, x0 - x1) / len2, 0.0, 1.0)) : 0.0f;
+  dm_.lerp_vertex(v1, v0, t);
+  if (!dm_.has_corner_attributes()) return;
+  // Per side s of the edge: v1's value U_s, v0's value X_s, the new value N_s.
+  CornerValue u[2], x[2], n[2];
+  int sides = 0;
+  HalfedgeHandle o = HalfEdgeMesh::twin(h);
+  if (!m_.is_boundary(h)) {
+    u[sides] = dm_.corner(h);
+    x[sides] = dm_.corner(m_.prev(h));
+    ++sides;
+  }
+  if (!m_.is_boundary(o)) {
+    u[sides] = dm_.corner(m_.prev(o));
+    x[sides] = dm_.corner(o);
+    ++sides;
+  }
+  for (int s = 0; s < sides; ++s) n[s] = dm_.lerp(u[s], x[s], t);
+  auto update = [&](VertexHandle v, const CornerValue* match) {
+    for (HalfedgeHandle g : m_.outgoing_halfedges(v)) {
+      if (m_.is_boundary(g)) continue;
+      HalfedgeHandle corner = m_.prev(g);
+      CornerValue cur = dm_.corner(corner);
+      for (int s = 0; s < sides; ++s)
+        if (dm_.same(cur, match[s])) {
+          dm_.set_corner(corner, n[s]);
+          break;
+        }
+    }
+  };
+  update(v1, u);
+  update(v0, x);
+}
+
+void QemDecimator::push(mesh::EdgeHandle e) {
+  uint32_t ver = ++version_[e.idx];
+  Candidate c;
+  if (evaluate(e, c)) heap_.push(float(c.cost), e.idx, ver);
+}
+
+SimplifyResult QemDecimator::run(uint32_t target) {
+  SimplifyResult result;
+  init_quadrics();
+  version_.assign(m_.edges_size(), 0);
+  heap_.reserve(size_t(m_.edges_size()) * 2);
+  for (mesh::EdgeHandle e : m_.edges()) push(e);
+  while (!heap_.empty() && dm_.faces > target) {
+    HeapEntry top = heap_.pop();
+    mesh::EdgeHandle e(top.element);
+    if (m_.is_deleted(e) || version_[e.idx] != top.version) continue;
+    Candidate c;
+    if (!evaluate(e, c)) continue;
+    double err = c.q.weight > 0 ? std::sqrt(c.cost / c.q.weight) : std::sqrt(c.cost);
+    if (err > opt_.max_error) continue;
+    uint32_t removed = (m_.is_boundary(c.h) ? 0u : 1u) +
+                       (m_.is_boundary(HalfEdgeMesh::twin(c.h)) ? 0u : 1u);
+    if (dm_.faces - removed < target) continue;
+    if (!m_.is_collapse_ok(c.h) || !normals_ok(c.h, c.p)) continue;
+    VertexHandle v1 = m_.to_vertex(c.h);
+    carry_attributes(c.h, c.p);
+    m_.collapse(c.h);
+    m_.position(v1) = glm::vec3(c.p);
+    quadrics_[v1.idx] = c.q;
+    dm_.faces -= removed;
+    ++result.steps;
+    result.error = std::max(result.error, err);
+    dm_.classify(v1);
+    for (VertexHandle w : m_.vertices(v1)) dm_.classify(w);
+    for (HalfedgeHandle g : m_.outgoing_halfedges(v1)) push(m_.edge(g));
+  }
+  return result;
+}
+
+}  // namespace
+
+SimplifyResult simplify_qem(DecimationMesh& dm, uint32_t target, const SimplifyOptions& opt) {
+  QemDecimator d(dm, opt);
+  return d.run(target);
+}
+
+}  // namespace cgpipe::geometry::detail

@@ -1,0 +1,118 @@
+// Shared machinery of the two decimation methods: the half-edge mesh with its attribute
+// properties, the vertex classification that keeps boundaries and seams, and a binary heap
+// with lazy deletion (entries carry a version stamp; stale ones are skipped when popped).
+#pragma once
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <vector>
+
+#include "cgpipe/geometry/simplify.hpp"
+#include "cgpipe/mesh/half_edge.hpp"
+
+namespace cgpipe::geometry::detail {
+
+using mesh::FaceHandle;
+using mesh::HalfedgeHandle;
+using mesh::HalfEdgeMesh;
+using mesh::VertexHandle;
+
+enum class VertexKind : uint8_t {
+  Interior,  // may be removed / collapsed into any neighbour
+  Boundary,  // on one boundary loop, no seam: moves along the boundary only
+  Seam,      // inside, two attribute wedges: moves along its seam only
+  Locked,    // never moves (seam corner, seam meets boundary, keep_boundary, isolated)
+};
+
+// The attribute values seen at one corner (the half-edge pointing to the corner's vertex).
+struct CornerValue {
+  glm::vec2 uv{0.0f};
+  glm::vec3 normal{0.0f}, color{0.0f};
+};
+
+class DecimationMesh {
+ public:
+  DecimationMesh(const mesh::IndexedMesh& input, const SimplifyOptions& opt);
+
+  HalfEdgeMesh mesh;
+  std::vector<VertexKind> kind;
+  // Per face: the unit normal of the input surface it stands for (the input face's normal;
+  // for faces made by re-triangulation, the average of the ones they replace). A step must
+  // keep every changed face on the same side as it: no fold-over builds up step by step.
+  std::vector<glm::vec3> original_normal;
+  glm::dvec3 face_area_vector(FaceHandle f) const;
+  uint32_t faces = 0;
+
+  bool has_corner_attributes() const { return huv_ || hnormal_ || hcolor_; }
+  CornerValue corner(HalfedgeHandle h) const;
+  void set_corner(HalfedgeHandle h, const CornerValue& v);
+  bool same_corner(HalfedgeHandle a, HalfedgeHandle b) const;
+  bool same(const CornerValue& a, const CornerValue& b) const;
+  CornerValue lerp(const CornerValue& a, const CornerValue& b, float t) const;
+  // Per-vertex attributes of `keep` become the interpolation toward `gone` by t.
+  void lerp_vertex(VertexHandle keep, VertexHandle gone, float t);
+
+  // An interior edge whose two faces see different corner values at either end.
+  bool is_seam_edge(HalfedgeHandle h) const;
+  void classify(VertexHandle v);
+  // One corner of vertex v: a half-edge pointing to v in a face (invalid when isolated).
+  HalfedgeHandle some_corner(VertexHandle v) const;
+
+  // Garbage-collects and converts back (unreferenced vertices removed).
+  mesh::IndexedMesh to_indexed();
+
+ private:
+  bool keep_boundary_, keep_seams_;
+  mesh::HalfedgeProperty<glm::vec2> huv_;
+  mesh::HalfedgeProperty<glm::vec3> hnormal_, hcolor_;
+  mesh::VertexProperty<glm::vec2> vuv_;
+  mesh::VertexProperty<glm::vec3> vnormal_, vcolor_;
+};
+
+// Heap entry: smaller cost first, then smaller element index (a deterministic order).
+struct HeapEntry {
+  float cost;
+  uint32_t element;
+  uint32_t version;
+};
+
+class LazyHeap {
+ public:
+  void reserve(size_t n) { heap_.reserve(n); }
+  void push(float cost, uint32_t element, uint32_t version) {
+    heap_.push_back({cost, element, version});
+    std::push_heap(heap_.begin(), heap_.end(), later);
+  }
+  bool empty() const { return heap_.empty(); }
+  HeapEntry pop() {
+    std::pop_heap(heap_.begin(), heap_.end(), later);
+    HeapEntry e = heap_.back();
+    heap_.pop_back();
+    return e;
+  }
+
+ private:
+  static bool later(const HeapEntry& a, const HeapEntry& b) {
+    return a.cost > b.cost || (a.cost == b.cost && a.element > b.element);
+  }
+  std::vector<HeapEntry> heap_;
+};
+
+// Twice the triangle's area vector.
+inline glm::dvec3 area_vector(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
+  return glm::cross(b - a, c - a);
+}
+
+// The normal test shared by both methods: the new triangle has non-zero area (relative to its
+// longest edge) and turns by at most acos(min_cos) from `reference`.
+bool triangle_ok(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
+                 const glm::dvec3& reference, double min_cos);
+
+SimplifyResult simplify_qem(DecimationMesh& dm, uint32_t target, const SimplifyOptions& opt);
+SimplifyResult simplify_vertex_removal(DecimationMesh& dm, uint32_t target,
+                                       const SimplifyOptions& opt);
+
+}  // namespace cgpipe::geometry::detail
