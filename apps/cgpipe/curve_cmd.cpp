@@ -2,6 +2,10 @@
 // refine a polygon by Chaikin / 4-point subdivision (curve_file.hpp); JSON samples on stdout or
 // to OUT.json, or a plot: the curve by Xiaolin Wu lines, its control polygon by Bresenham and
 // its control points by midpoint circles (raster2d), auto-framed, written atomically.
+// The curves-and-surfaces command also turns surfaces into meshes (OUT by extension: obj, ply,
+// stl, off, gltf, glb): a .bpt Bezier patch file (`--tessellation N` or adaptive `--tolerance E`,
+// welded) or a JSON file {"sweep": {...}} holding SPEC section 3's sweep object; it prints a
+// JSON summary (vertices, triangles, boundary edges) on stdout.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -10,7 +14,10 @@
 
 #include "cgpipe/core/error.hpp"
 #include "cgpipe/core/file.hpp"
+#include "cgpipe/geometry/bezier_patch.hpp"
 #include "cgpipe/geometry/curve_file.hpp"
+#include "cgpipe/mesh/mesh_io.hpp"
+#include "cgpipe/mesh/topology.hpp"
 #include "cgpipe/image/io.hpp"
 #include "cgpipe/raster2d/line.hpp"
 #include "cgpipe/raster2d/midpoint.hpp"
@@ -86,6 +93,8 @@ void add_curve_command(CLI::App& app, Context& ctx) {
   struct Args {
     std::string input, output;
     int width = 0, height = 0;
+    int tessellation = 16;
+    double tolerance = 0;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -94,12 +103,64 @@ void add_curve_command(CLI::App& app, Context& ctx) {
   cmd->add_option("-o,--output", args->output, "OUT.json (samples) or OUT.png (plot); default: JSON on stdout");
   cmd->add_option("--width", args->width, "plot width in pixels (overrides plot.width)")->check(CLI::Range(8, 8192));
   cmd->add_option("--height", args->height, "plot height in pixels (overrides plot.height)")->check(CLI::Range(8, 8192));
+  cmd->add_option("--tessellation", args->tessellation, ".bpt input: quads per patch side")->check(CLI::Range(1, 1024));
+  cmd->add_option("--tolerance", args->tolerance, ".bpt input: adaptive tessellation to this distance")
+      ->check(CLI::PositiveNumber);
   ctx.on_run(cmd, [args, &ctx] {
     const double t0 = now_ms();
+    const bool patches = file_extension(args->input) == "bpt";
+    json::Value root;
+    if (!patches) root = json::parse_file(args->input);
+    if (patches || (root.is_object() && root.find("sweep"))) {
+      if (args->output.empty()) throw Error("a surface needs -o OUT (obj, ply, stl, off, gltf, glb)");
+      mesh::format_from_path(args->output);  // the extension names a mesh format
+      mesh::IndexedMesh m;
+      size_t count = 0;
+      try {
+        if (patches) {
+          const auto ps = geometry::read_bpt_file(args->input);
+          count = ps.size();
+          geometry::PatchTessellationOptions opt;
+          opt.level = args->tessellation;
+          opt.tolerance = args->tolerance;
+          m = geometry::tessellate_patches(ps, opt);
+        } else {
+          json::ObjectReader r(root, "surface file");
+          const json::Value& sw = r.required("sweep");
+          r.finish();
+          m = geometry::sweep_from_json(sw);
+        }
+      } catch (Error& e) {
+        e.with_file(args->input);
+        throw;
+      }
+      const double t1 = now_ms();
+      mesh::write_mesh(args->output, m);
+      const mesh::MeshInfo info = mesh::mesh_info(m);
+      json::Value s = json::Value::object();
+      if (patches) s.set("patches", count);
+      s.set("vertices", size_t(info.vertices));
+      s.set("triangles", size_t(info.faces));
+      s.set("boundary_edges", size_t(info.boundary_edges));
+      s.set("boundary_loops", size_t(info.boundary_loops));
+      s.set("closed", info.closed);
+      if (ctx.global.stats) {
+        s.set("tessellate_ms", t1 - t0);
+        s.set("total_ms", now_ms() - t0);
+      }
+      ctx.print_stats(s);
+      return;
+    }
     const std::string ext = args->output.empty() ? "json" : file_extension(args->output);
     if (ext != "json" && ext != "png")
       throw Error("the output must be a .json or .png file", args->output);
-    geometry::CurveJob job = geometry::read_curve_file(args->input);
+    geometry::CurveJob job;
+    try {
+      job = geometry::parse_curve_job(root);
+    } catch (Error& e) {
+      e.with_file(args->input);
+      throw;
+    }
     if (args->width) job.plot.width = args->width;
     if (args->height) job.plot.height = args->height;
     geometry::CurveResult res;

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "cgpipe/core/error.hpp"
+#include "cgpipe/geometry/sweep.hpp"
 
 namespace cgpipe::geometry {
 namespace {
@@ -244,6 +245,74 @@ json::Value curve_result_json(const CurveJob& job, const CurveResult& result) {
   o.set("segments", result.segments);
   o.set("control_points", job.points.size());
   return o;
+}
+
+mesh::IndexedMesh sweep_from_json(const json::Value& object) {
+  json::ObjectReader r(object, "sweep");
+  const json::Value& sec_v = r.required("section");
+  std::vector<glm::dvec2> section;
+  {
+    int dim = 2;
+    for (const Point& p : read_points(sec_v, dim, "section points")) section.push_back({p.x, p.y});
+  }
+  const json::Value& spine_v = r.required("spine");
+  json::ObjectReader sp(spine_v, "spine");
+  const char* kinds[] = {"bspline", "bezier", "hermite", "polyline"};
+  int kind = -1;
+  const json::Value* pts_v = nullptr;
+  for (int k = 0; k < 4; ++k)
+    if (const json::Value* v = sp.optional(kinds[k])) {
+      if (kind >= 0) throw Error("a spine has exactly one of bspline, bezier, hermite, polyline", {}, v->line());
+      kind = k;
+      pts_v = v;
+    }
+  if (kind < 0) throw Error("a spine needs one of bspline, bezier, hermite, polyline", {}, spine_v.line());
+  int dim = 3;
+  const std::vector<Point> pts = read_points(*pts_v, dim, "spine points");
+  // The spine as a curve file job, so that it is validated exactly like `cgpipe curve`'s.
+  json::Value job_v = json::Value::object();
+  job_v.set_line(spine_v.line());
+  const char* type = kind == 0 ? "bspline" : kind == 1 ? "bezier" : "hermite";
+  job_v.set("type", type);
+  job_v.set("points", *pts_v);
+  for (const char* key : {"degree", "knots", "tangents"})
+    if (const json::Value* v = sp.optional(key)) job_v.set(key, *v);
+  sp.finish();
+  const json::Value* samples_v = r.optional("samples");
+  const size_t samples = samples_v ? size_t(samples_v->as_int(2, 100000)) : 64;
+  const bool arc = r.boolean("arc_length", true);
+  SweepOptions opt;
+  opt.closed_section = r.boolean("closed", true);
+  opt.caps = r.boolean("caps", true);
+  if (const json::Value* v = r.optional("scale")) {
+    double sc[2];
+    json::read_finite(*v, sc, 2, "scale [begin, end]");
+    opt.scale_begin = sc[0];
+    opt.scale_end = sc[1];
+  }
+  if (const json::Value* v = r.optional("twist")) {
+    opt.twist_degrees = v->as_number();
+    if (!std::isfinite(opt.twist_degrees)) throw Error("twist must be finite", {}, v->line());
+  }
+  if (const json::Value* v = r.optional("up")) {
+    double u[3];
+    json::read_finite(*v, u, 3, "up [x, y, z]");
+    opt.initial_normal = Point(u[0], u[1], u[2]);
+  }
+  r.finish();
+  SpineSamples spine;
+  try {
+    if (kind == 3) {
+      spine = polyline_spine(pts);
+    } else {
+      const CurveJob job = parse_curve_job(job_v);
+      spine = sample_spine(curve_as_bezier(job), samples, arc);
+    }
+    return sweep(section, spine, opt);
+  } catch (Error& e) {
+    e.with_line(object.line());
+    throw;
+  }
 }
 
 }  // namespace cgpipe::geometry

@@ -34,6 +34,7 @@
 
 #include "cgpipe/core/json.hpp"
 #include "cgpipe/geometry/curves.hpp"
+#include "cgpipe/mesh/indexed_mesh.hpp"
 
 namespace cgpipe::geometry {
 
@@ -77,5 +78,17 @@ CurveJob read_curve_file(const std::string& path);
 PiecewiseBezier curve_as_bezier(const CurveJob& job);
 CurveResult run_curve_job(const CurveJob& job);
 json::Value curve_result_json(const CurveJob& job, const CurveResult& result);
+
+// SPEC.md section 3's `sweep` object, as a mesh (sweep.hpp):
+//   {"section": [[x, y], ...],            the cross-section (counter-clockwise: outward normals)
+//    "spine": {"bspline": [[x, y, z], ...], "degree": 3, "knots": "uniform"|"open-uniform"|[...]}
+//           | {"bezier": [...], "degree": N} | {"hermite": [...], "tangents": [...]}
+//           | {"polyline": [...]},
+//    "samples": 64 (spine samples, 2..100000; a polyline spine uses its own points),
+//    "arc_length": true, "closed": true (section loop), "caps": true,
+//    "scale": [begin, end] (default [1, 1]), "twist": degrees (default 0),
+//    "up": [x, y, z] (initial frame normal; default: picked from the first tangent)}
+// Errors carry the line.
+mesh::IndexedMesh sweep_from_json(const json::Value& object);
 
 }  // namespace cgpipe::geometry
