@@ -1,1 +1,15 @@
 cgpipe_add_module(geometry DEPS cgpipe::mesh)
+
+# Peers of the decimation benchmark, linked into the bench only.
+if(TARGET bench_bench_simplify)
+  find_package(meshoptimizer QUIET)
+  if(TARGET meshoptimizer::meshoptimizer)
+    target_link_libraries(bench_bench_simplify PRIVATE meshoptimizer::meshoptimizer)
+    target_compile_definitions(bench_bench_simplify PRIVATE CGPIPE_HAVE_MESHOPTIMIZER)
+  endif()
+  find_package(OpenMesh QUIET)
+  if(TARGET OpenMeshTools)
+    target_link_libraries(bench_bench_simplify PRIVATE OpenMeshTools OpenMeshCore)
+    target_compile_definitions(bench_bench_simplify PRIVATE CGPIPE_HAVE_OPENMESH _USE_MATH_DEFINES)
+  endif()
+endif()

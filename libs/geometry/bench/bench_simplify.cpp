@@ -1,0 +1,202 @@
+// Decimation against the peers on ~1M-triangle meshes (issue 7): a refined bunny (midpoint
+// subdivision + Laplacian smoothing, standing in for Loop) and an irregular noisy closed
+// sphere, at 10% and 1%: ours (qem, vertex-removal), meshoptimizer's meshopt_simplify and
+// OpenMesh's Decimater with ModQuadric (pass --openmesh: it takes ~30 s per case). One line per
+// method per case: time (simplification only), Hausdorff and RMS from mesh_distance (relative
+// to the input's bounding-box diagonal), manifold flag, and ratios against ours (qem).
+#include <glm/geometric.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <map>
+#include <string>
+
+#include "cgpipe/core/rng.hpp"
+#include "cgpipe/geometry/mesh_distance.hpp"
+#include "cgpipe/geometry/simplify.hpp"
+#include "cgpipe/mesh/mesh_io.hpp"
+#include "cgpipe/mesh/topology.hpp"
+
+#ifdef CGPIPE_HAVE_MESHOPTIMIZER
+#include <meshoptimizer.h>
+#endif
+#ifdef CGPIPE_HAVE_OPENMESH
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
+#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
+#endif
+
+using namespace cgpipe;
+using mesh::IndexedMesh;
+
+namespace {
+
+double now_ms() {
+  using namespace std::chrono;
+  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+IndexedMesh midpoint_subdivide(const IndexedMesh& m) {
+  IndexedMesh o;
+  o.positions = m.positions;
+  std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
+  auto midpoint = [&](uint32_t a, uint32_t b) {
+    auto key = std::minmax(a, b);
+    auto it = mid.find(key);
+    if (it != mid.end()) return it->second;
+    o.positions.push_back(0.5f * (m.positions[a] + m.positions[b]));
+    return mid[key] = uint32_t(o.positions.size() - 1);
+  };
+  for (uint32_t f = 0; f < m.num_faces(); ++f) {
+    auto v = m.face(mesh::FaceHandle(f));
+    uint32_t a = v[0], b = v[1], c = v[2];
+    uint32_t ab = midpoint(a, b), bc = midpoint(b, c), ca = midpoint(c, a);
+    o.add_face({a, ab, ca});
+    o.add_face({b, bc, ab});
+    o.add_face({c, ca, bc});
+    o.add_face({ab, bc, ca});
+  }
+  return o;
+}
+
+void smooth(IndexedMesh& m, int iterations) {
+  std::vector<glm::vec3> sum(m.num_vertices());
+  std::vector<float> cnt(m.num_vertices());
+  for (int it = 0; it < iterations; ++it) {
+    std::fill(sum.begin(), sum.end(), glm::vec3(0));
+    std::fill(cnt.begin(), cnt.end(), 0.0f);
+    for (uint32_t f = 0; f < m.num_faces(); ++f) {
+      auto v = m.face(mesh::FaceHandle(f));
+      for (int k = 0; k < 3; ++k) {
+        sum[v[k]] += m.positions[v[(k + 1) % 3]] + m.positions[v[(k + 2) % 3]];
+        cnt[v[k]] += 2;
+      }
+    }
+    for (uint32_t i = 0; i < m.num_vertices(); ++i)
+      if (cnt[i] > 0) m.positions[i] = 0.5f * m.positions[i] + 0.5f * sum[i] / cnt[i];
+  }
+}
+
+IndexedMesh noisy_sphere(int levels, uint64_t seed) {
+  IndexedMesh m;
+  const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
+  m.positions = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  uint32_t f[] = {0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4, 11, 10, 2,
+                  10, 7, 6, 7, 1, 8, 3, 9, 4, 3, 4, 2, 3, 2, 6, 3, 6, 8, 3, 8, 9, 4, 9, 5, 2, 4,
+                  11, 6, 2, 10, 8, 6, 7, 9, 8, 1};
+  for (int i = 0; i < 60; i += 3) m.add_face({f[i], f[i + 1], f[i + 2]});
+  for (int l = 0; l < levels; ++l) m = midpoint_subdivide(m);
+  Pcg32 rng(seed);
+  for (auto& p : m.positions) {
+    glm::vec3 j(rng.uniform_float() - 0.5f, rng.uniform_float() - 0.5f, rng.uniform_float() - 0.5f);
+    p = glm::normalize(glm::normalize(p) + 0.004f * j);  // irregular triangles
+    p *= 1.0f + 0.01f * (2 * rng.uniform_float() - 1);   // radial noise
+  }
+  return m;
+}
+
+struct Row {
+  std::string method;
+  uint32_t faces = 0;
+  double ms = 0, hausdorff = 0, rms = 0;
+  bool manifold = false;
+};
+
+Row measure(const std::string& method, const IndexedMesh& in, const IndexedMesh& out, double ms) {
+  geometry::MeshDistance d = geometry::mesh_distance(in, out, {.samples = 1000000});
+  mesh::MeshInfo info = mesh::mesh_info(out);
+  return {method, out.num_faces(), ms, d.hausdorff_relative(), d.rms_relative(),
+          info.manifold && info.degenerate_faces == 0};
+}
+
+void run_case(const char* name, const IndexedMesh& in, double ratio, bool openmesh) {
+  uint32_t target = uint32_t(std::lround(ratio * in.num_faces()));
+  std::vector<Row> rows;
+  for (auto method : {geometry::SimplifyMethod::Qem, geometry::SimplifyMethod::VertexRemoval}) {
+    double t0 = now_ms();
+    geometry::SimplifyResult r = geometry::simplify(in, {.target_faces = target, .method = method});
+    double t1 = now_ms();
+    rows.push_back(measure(method == geometry::SimplifyMethod::Qem ? "qem" : "vertex-removal",
+                           in, r.mesh, t1 - t0));
+  }
+#ifdef CGPIPE_HAVE_MESHOPTIMIZER
+  {
+    std::vector<unsigned> idx(in.face_vertices.begin(), in.face_vertices.end()), dst(idx.size());
+    double t0 = now_ms();
+    size_t n = meshopt_simplify(dst.data(), idx.data(), idx.size(), &in.positions[0].x,
+                                in.positions.size(), sizeof(glm::vec3), size_t(target) * 3, 1e9f,
+                                0, nullptr);
+    double t1 = now_ms();
+    IndexedMesh out;
+    out.positions = in.positions;
+    for (size_t i = 0; i < n; i += 3) out.add_face({dst[i], dst[i + 1], dst[i + 2]});
+    mesh::remove_unreferenced_vertices(out);
+    rows.push_back(measure("meshoptimizer", in, out, t1 - t0));
+  }
+#endif
+#ifdef CGPIPE_HAVE_OPENMESH
+  if (openmesh) {
+    using Om = OpenMesh::TriMesh_ArrayKernelT<>;
+    Om om;
+    std::vector<Om::VertexHandle> vh;
+    for (auto& p : in.positions) vh.push_back(om.add_vertex(Om::Point(p.x, p.y, p.z)));
+    for (uint32_t f = 0; f < in.num_faces(); ++f) {
+      auto v = in.face(mesh::FaceHandle(f));
+      om.add_face(vh[v[0]], vh[v[1]], vh[v[2]]);
+    }
+    double t0 = now_ms();
+    OpenMesh::Decimater::DecimaterT<Om> dec(om);
+    OpenMesh::Decimater::ModQuadricT<Om>::Handle hq;
+    dec.add(hq);
+    dec.module(hq).unset_max_err();
+    dec.initialize();
+    dec.decimate_to_faces(0, target);
+    om.garbage_collection();
+    double t1 = now_ms();
+    IndexedMesh out;
+    for (auto v : om.vertices()) {
+      auto p = om.point(v);
+      out.positions.push_back({p[0], p[1], p[2]});
+    }
+    for (auto f : om.faces()) {
+      std::vector<uint32_t> fv;
+      for (auto v : om.fv_range(f)) fv.push_back(uint32_t(v.idx()));
+      out.add_face(fv);
+    }
+    rows.push_back(measure("openmesh", in, out, t1 - t0));
+  }
+#endif
+  (void)openmesh;
+  const Row& ours = rows[0];
+  for (const Row& r : rows)
+    std::printf("%s %.0f%%: %-15s %u -> %u tris, %8.1f ms, Hausdorff %.4f%%, RMS %.5f%% of "
+                "diagonal, %s (vs qem: %.2fx the time, %.2fx the Hausdorff, %.2fx the RMS)\n",
+                name, 100 * ratio, r.method.c_str(), in.num_faces(), r.faces, r.ms,
+                100 * r.hausdorff, 100 * r.rms, r.manifold ? "manifold" : "NOT manifold",
+                r.ms / ours.ms, r.hausdorff / ours.hausdorff, r.rms / ours.rms);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool openmesh = false;
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], "--openmesh") == 0) openmesh = true;
+  IndexedMesh bunny = mesh::read_mesh(std::string(CGPIPE_DATA_DIR) + "/bunny.obj");
+  for (int l = 0; l < 4; ++l) {
+    bunny = midpoint_subdivide(bunny);
+    smooth(bunny, 2);
+  }
+  IndexedMesh noisy = noisy_sphere(8, 42);
+  std::printf("refined bunny: %u triangles; noisy sphere: %u triangles\n", bunny.num_faces(),
+              noisy.num_faces());
+  for (double ratio : {0.1, 0.01}) {
+    run_case("bunny", bunny, ratio, openmesh);
+    run_case("noisy", noisy, ratio, openmesh);
+  }
+  return 0;
+}
