@@ -65,6 +65,7 @@ add_subdirectory(libs/mesh)
 add_subdirectory(libs/geometry)
 add_subdirectory(libs/scene)
 add_subdirectory(libs/raster)
+add_subdirectory(libs/raytrace)
 
 add_library(cgpipe INTERFACE)
 add_library(cgpipe::cgpipe ALIAS cgpipe)

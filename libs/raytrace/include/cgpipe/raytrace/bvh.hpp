@@ -1,0 +1,42 @@
+// Bounding volume hierarchy by the binned surface area heuristic (Wald, "On fast
+// Construction of SAH-based Bounding Volume Hierarchies", 2007; pbrt-v4 7.3): 16 bins per
+// axis, subtrees built in parallel (TBB) into their own arrays and concatenated depth-first,
+// so the tree is the same for any thread count. 32-byte nodes, left child next to its parent.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "cgpipe/core/bbox.hpp"
+
+namespace cgpipe::raytrace {
+
+struct BvhNode {
+  glm::vec3 min;
+  uint32_t offset;  // leaf: first index into Bvh::order; interior: the right child
+  glm::vec3 max;
+  uint16_t count;   // primitives in a leaf; 0 for interior nodes
+  uint8_t axis;     // split axis (interior): visit the left child first when dir[axis] >= 0
+  uint8_t pad;
+  bool leaf() const { return count > 0; }
+};
+static_assert(sizeof(BvhNode) == 32);
+
+struct Bvh {
+  std::vector<BvhNode> nodes;   // nodes[0] is the root (empty when there are no primitives)
+  std::vector<uint32_t> order;  // primitive indices, leaves point into ranges of it
+  // The SAH cost (traversal 1, intersection 1) of the tree, for comparisons.
+  double sah_cost() const;
+};
+
+struct BvhOptions {
+  int bins = 16;           // 2..64
+  int max_leaf_size = 8;   // leaves larger than this are split even when SAH says no
+  int parallel_threshold = 4096;  // subtrees with more primitives build their halves in parallel
+};
+
+// Builds the tree over primitive boxes (empty boxes are dropped).
+Bvh build_bvh(std::span<const Bbox3f> boxes, const BvhOptions& opt = {});
+
+}  // namespace cgpipe::raytrace

@@ -1,0 +1,67 @@
+// Ray-surface intersection for the Whitted ray tracer: the watertight ray/triangle test of
+// Woop, Benthin and Wald, "Watertight Ray/Triangle Intersection" (JCGT 2(1), 2013) with a
+// top-left tie rule on edges (one hit where triangles share an edge or vertex), and exact
+// analytic intersections of the primitives of scene/primitives.hpp (pbrt-v4 ch. 6; the torus
+// quartic by recursive isolation of the roots between the critical points, Newton-bisection).
+#pragma once
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "cgpipe/scene/primitives.hpp"
+
+namespace cgpipe::raytrace {
+
+// The per-ray constants of the watertight test: the axis kz of the largest |direction|
+// component, kx, ky the others (swapped to keep the winding when dir[kz] < 0) and the shear.
+struct WatertightRay {
+  glm::vec3 origin;
+  int kx, ky, kz;
+  float sx, sy, sz;
+  explicit WatertightRay(glm::vec3 origin, glm::vec3 direction);
+};
+
+struct TriangleHit {
+  float t;
+  float b0, b1, b2;  // barycentrics of v0, v1, v2
+};
+
+// Nearest hit with 0 < t < t_max (both faces). A ray through a shared edge or vertex of a
+// consistently oriented mesh hits exactly one of the triangles there: edge functions that are
+// exactly 0 count as inside only for "top-left" edges of the sheared 2D projection.
+bool intersect_triangle(const WatertightRay& ray, glm::vec3 v0, glm::vec3 v1, glm::vec3 v2, float t_max,
+                        TriangleHit& hit);
+
+// Analytic hits in the primitive's own space, in double precision.
+struct SurfaceHit {
+  double t = 0;
+  glm::dvec3 point{0};   // on the surface (re-projected onto it)
+  glm::dvec3 normal{0};  // unit, outward (planes: the plane's normal)
+  glm::dvec2 uv{0};      // the parametrization of primitives.hpp's tessellations
+};
+
+// Nearest hit with t_min < t < t_max of origin + t * direction (direction need not be unit).
+bool intersect(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit);
+bool intersect(const scene::Plane& p, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit);
+bool intersect(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit);
+bool intersect(const scene::Cylinder& c, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit);
+bool intersect(const scene::Torus& t, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit);
+
+// Real roots of sum c[i] x^i (degree n <= 4, c[n] != 0) in [lo, hi], ascending; returns the
+// count. Roots are isolated between the critical points (roots of the derivative, found the
+// same way) and refined by safeguarded Newton; a critical point where the polynomial is zero
+// to rounding (|p| <= 1e-12 sum |c_i x^i|, or <= zero_tol: the caller's bound on the rounding
+// of the coefficients themselves) is a (double) root, so grazing rays touch.
+int solve_polynomial(const double* c, int n, double lo, double hi, double* roots, double zero_tol = 0);
+
+// Smallest x > 0 with x >= |computed - exact| bounds for n float operations: pbrt's gamma(n).
+inline constexpr float gamma_bound(int n) {
+  constexpr float eps = 0x1p-24f;
+  return float(n) * eps / (1.0f - float(n) * eps);
+}
+
+// pbrt-v4's OffsetRayOrigin: moves p (with absolute error bound p_error per axis) along the
+// geometric normal n just past its error box, to the side of w, rounding away from p.
+glm::vec3 offset_ray_origin(glm::vec3 p, glm::vec3 p_error, glm::vec3 n, glm::vec3 w);
+
+}  // namespace cgpipe::raytrace

@@ -1,0 +1,85 @@
+// A scene prepared for ray tracing: every mesh triangle in world space (watertight test)
+// and every analytic primitive (exact, in its object frame) under one BVH (bvh.hpp); infinite
+// planes are tested apart. Nearest-hit and shadow (all-crossings, early-out) queries, and the
+// camera rays of SPEC.md sections 1 and 3 (pixel centers; orthographic rays from the eye plane).
+#pragma once
+
+#include <glm/mat3x3.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+#include <vector>
+
+#include "cgpipe/raytrace/bvh.hpp"
+#include "cgpipe/scene/scene.hpp"
+
+namespace cgpipe::raytrace {
+
+struct Ray {
+  glm::vec3 origin;
+  glm::vec3 direction;  // unit
+};
+
+struct Hit {
+  float t = 0;
+  int object = -1;     // index into Scene::objects
+  int material = 0;    // index into Scene::materials
+  glm::vec3 point{0};
+  glm::vec3 p_error{0};        // absolute error bound of point, per axis
+  glm::vec3 geometric_normal{0};  // unit, outward (triangle winding; analytic: exact)
+  glm::vec3 shading_normal{0};    // unit (interpolated for meshes)
+  glm::vec2 uv{0};
+};
+
+struct WorldTriangle {
+  glm::vec3 v[3];
+  glm::vec3 n[3];  // world-space vertex normals (unit)
+  glm::vec2 uv[3];
+  int object;
+  int material;
+};
+
+struct AnalyticObject {
+  scene::PrimitiveShape shape;
+  glm::dmat4 world_from_object;
+  glm::dmat4 object_from_world;
+  glm::dmat3 normal_from_object;
+  int object;
+  int material;
+};
+
+class TraceScene {
+ public:
+  explicit TraceScene(const scene::Scene& s, const BvhOptions& bvh = {});
+
+  // Nearest hit with 0 < t < t_max.
+  bool intersect(const Ray& ray, float t_max, Hit& hit) const;
+  // The same by looping over every primitive (the reference for tests).
+  bool intersect_brute_force(const Ray& ray, float t_max, Hit& hit) const;
+  // SPEC's s_i: the product of `transmit` over the distinct objects the segment
+  // origin + t dir, 0 < t < t_max, crosses (an opaque one gives 0 at once). `seen` is scratch.
+  float transmittance(const Ray& ray, float t_max, std::vector<int>& seen) const;
+
+  const Bvh& bvh() const { return bvh_; }
+  size_t num_triangles() const { return triangles_.size(); }
+  size_t num_primitives() const { return triangles_.size() + analytic_.size() + planes_.size(); }
+
+ private:
+  bool hit_primitive(uint32_t prim, const Ray& ray, const void* wray, float t_max, Hit& hit) const;
+  void fill_triangle_hit(const WorldTriangle& tri, float t, float b0, float b1, float b2, Hit& hit) const;
+
+  const scene::Scene* scene_;
+  std::vector<WorldTriangle> triangles_;
+  std::vector<AnalyticObject> analytic_;  // bounded: under the BVH after the triangles
+  std::vector<AnalyticObject> planes_;    // infinite planes
+  Bvh bvh_;
+};
+
+// Camera ray through window point (x, y) (pixel (i, j) has its center at (i + 0.5, j + 0.5),
+// row 0 at the bottom) of a width x height image. Perspective rays start at the eye;
+// orthographic rays on the plane through the eye, along the view direction.
+Ray camera_ray(const scene::Camera& camera, int width, int height, double x, double y);
+
+}  // namespace cgpipe::raytrace

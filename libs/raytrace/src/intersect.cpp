@@ -1,0 +1,393 @@
+// Watertight triangle test, analytic primitives, the polynomial root isolation and the
+// pbrt-v4 style ray offset.
+#include "cgpipe/raytrace/intersect.hpp"
+
+#include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace cgpipe::raytrace {
+
+WatertightRay::WatertightRay(glm::vec3 o, glm::vec3 d) : origin(o) {
+  glm::vec3 a = glm::abs(d);
+  kz = a.x >= a.y ? (a.x >= a.z ? 0 : 2) : (a.y >= a.z ? 1 : 2);
+  kx = (kz + 1) % 3;
+  ky = (kx + 1) % 3;
+  if (d[kz] < 0) std::swap(kx, ky);
+  sx = d[kx] / d[kz];
+  sy = d[ky] / d[kz];
+  sz = 1.0f / d[kz];
+}
+
+namespace {
+
+// An edge function that is exactly zero: the point lies on the edge a->b (in the sheared
+// plane). Inside only when the edge, oriented by the triangle's winding sign, is a "top" or
+// "left" edge; the neighbour across the edge sees it reversed, so exactly one accepts.
+template <class T>
+bool top_left(T ax, T ay, T bx, T by, bool positive) {
+  T ex = bx - ax, ey = by - ay;
+  if (!positive) {
+    ex = -ex;
+    ey = -ey;
+  }
+  return ey > 0 || (ey == 0 && ex < 0);
+}
+
+}  // namespace
+
+bool intersect_triangle(const WatertightRay& r, glm::vec3 v0, glm::vec3 v1, glm::vec3 v2, float t_max,
+                        TriangleHit& hit) {
+  const glm::vec3 A = v0 - r.origin, B = v1 - r.origin, C = v2 - r.origin;
+  const float ax = A[r.kx] - r.sx * A[r.kz], ay = A[r.ky] - r.sy * A[r.kz];
+  const float bx = B[r.kx] - r.sx * B[r.kz], by = B[r.ky] - r.sy * B[r.kz];
+  const float cx = C[r.kx] - r.sx * C[r.kz], cy = C[r.ky] - r.sy * C[r.kz];
+  float u = cx * by - cy * bx;  // edge v1 -> v2 (opposite v0)
+  float v = ax * cy - ay * cx;  // edge v2 -> v0
+  float w = bx * ay - by * ax;  // edge v0 -> v1
+  if (u == 0.0f || v == 0.0f || w == 0.0f) {  // the paper's double-precision fallback
+    u = float(double(cx) * double(by) - double(cy) * double(bx));
+    v = float(double(ax) * double(cy) - double(ay) * double(cx));
+    w = float(double(bx) * double(ay) - double(by) * double(ax));
+  }
+  const bool any_neg = u < 0 || v < 0 || w < 0, any_pos = u > 0 || v > 0 || w > 0;
+  if (any_neg && any_pos) return false;
+  if (!any_neg && !any_pos) return false;  // degenerate in projection
+  const bool positive = any_pos;
+  if (u == 0.0f && !top_left(bx, by, cx, cy, positive)) return false;
+  if (v == 0.0f && !top_left(cx, cy, ax, ay, positive)) return false;
+  if (w == 0.0f && !top_left(ax, ay, bx, by, positive)) return false;
+  const float det = u + v + w;
+  if (det == 0.0f) return false;
+  const float az = r.sz * A[r.kz], bz = r.sz * B[r.kz], cz = r.sz * C[r.kz];
+  const float t_scaled = u * az + v * bz + w * cz;
+  if (det > 0 ? (t_scaled <= 0 || t_scaled >= t_max * det) : (t_scaled >= 0 || t_scaled <= t_max * det))
+    return false;
+  const float inv = 1.0f / det;
+  hit.t = t_scaled * inv;
+  if (!(hit.t > 0) || !(hit.t < t_max)) return false;
+  hit.b0 = u * inv;
+  hit.b1 = v * inv;
+  hit.b2 = w * inv;
+  return true;
+}
+
+// ---- analytic ----------------------------------------------------------------------
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double wrap01(double a) {  // angle in radians -> [0, 1)
+  double u = a / (2 * kPi);
+  u -= std::floor(u);
+  return u >= 1.0 ? 0.0 : u;
+}
+
+// primitives.hpp's frame, re-orthonormalized in double so that its transpose inverts it to
+// rounding (the float frame is orthonormal only to ~1e-7).
+glm::dmat3 frame(glm::vec3 axis) {
+  const glm::dmat3 f(scene::frame_from_axis(axis));
+  const glm::dvec3 a = glm::normalize(glm::dvec3(axis));
+  const glm::dvec3 t = glm::normalize(f[0] - glm::dot(f[0], a) * a);
+  return glm::dmat3(t, glm::cross(a, t), a);
+}
+
+// Roots of a x^2 + b x + c in ascending order (stable form); returns the count.
+int solve_quadratic(double a, double b, double c, double* r) {
+  if (a == 0) {
+    if (b == 0) return 0;
+    r[0] = -c / b;
+    return 1;
+  }
+  double disc = b * b - 4 * a * c;
+  if (disc < 0) return 0;
+  double s = std::sqrt(disc);
+  double q = -0.5 * (b + (b < 0 ? -s : s));
+  double x0 = q / a, x1 = q != 0 ? c / q : x0;
+  if (x0 > x1) std::swap(x0, x1);
+  r[0] = x0;
+  r[1] = x1;
+  return 2;
+}
+
+}  // namespace
+
+bool intersect(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
+  const glm::dvec3 c(s.center), oc = o - c;
+  const double r = s.radius, a = glm::dot(d, d), bh = glm::dot(oc, d);
+  // The discriminant from the distance of the line to the center (pbrt-v4 6.8.1): no
+  // cancellation of b^2 - ac for far origins.
+  const glm::dvec3 f = oc - (bh / a) * d;
+  const double disc = a * (r * r - glm::dot(f, f));
+  if (disc < 0) return false;
+  const double sq = std::sqrt(disc);
+  const double q = -(bh + (bh < 0 ? -sq : sq));
+  double t0 = q / a, t1 = q != 0 ? (glm::dot(oc, oc) - r * r) / q : t0;
+  if (t0 > t1) std::swap(t0, t1);
+  double t = t0 > t_min ? t0 : t1;
+  if (!(t > t_min && t < t_max)) return false;
+  glm::dvec3 n = glm::normalize(o + t * d - c);
+  hit.t = t;
+  hit.normal = n;
+  hit.point = c + r * n;
+  // Frame of +y: phi from +x toward -z, v from the south pole.
+  hit.uv = {wrap01(std::atan2(-n.z, n.x)), 0.5 + std::asin(std::clamp(n.y, -1.0, 1.0)) / kPi};
+  return true;
+}
+
+bool intersect(const scene::Plane& p, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
+  const glm::dvec3 n = glm::normalize(glm::dvec3(p.normal)), q(p.point);
+  const double denom = glm::dot(d, n);
+  if (denom == 0) return false;
+  const double t = glm::dot(q - o, n) / denom;
+  if (!(t > t_min && t < t_max)) return false;
+  glm::dvec3 x = o + t * d;
+  x -= glm::dot(x - q, n) * n;  // back onto the plane
+  const glm::dmat3 f = frame(p.normal);
+  hit.t = t;
+  hit.point = x;
+  hit.normal = n;
+  hit.uv = {glm::dot(x - q, f[0]), glm::dot(x - q, f[1])};
+  return true;
+}
+
+bool intersect(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
+  double t0 = -std::numeric_limits<double>::infinity(), t1 = -t0;
+  int a0 = -1, a1 = -1;
+  for (int i = 0; i < 3; ++i) {
+    if (d[i] == 0) {
+      if (o[i] < b.min[i] || o[i] > b.max[i]) return false;
+      continue;
+    }
+    double inv = 1.0 / d[i];
+    double tn = (b.min[i] - o[i]) * inv, tf = (b.max[i] - o[i]) * inv;
+    if (tn > tf) std::swap(tn, tf);
+    if (tn > t0) t0 = tn, a0 = i;
+    if (tf < t1) t1 = tf, a1 = i;
+  }
+  if (t0 > t1) return false;
+  double t;
+  int axis;
+  if (t0 > t_min && t0 < t_max) t = t0, axis = a0;
+  else if (t1 > t_min && t1 < t_max) t = t1, axis = a1;
+  else return false;
+  if (axis < 0) return false;
+  glm::dvec3 p = o + t * d;
+  glm::dvec3 n(0);
+  const bool at_max = std::abs(p[axis] - b.max[axis]) < std::abs(p[axis] - b.min[axis]);
+  n[axis] = at_max ? 1 : -1;
+  p[axis] = at_max ? b.max[axis] : b.min[axis];
+  for (int i = 0; i < 3; ++i)
+    if (i != axis) p[i] = std::clamp(p[i], double(b.min[i]), double(b.max[i]));
+  const glm::dvec3 lo(b.min), sz = glm::dvec3(b.max) - lo, r = (p - lo) / sz;
+  glm::dvec2 uv;  // primitives.hpp's box UVs: upright as seen from outside
+  if (axis == 0) uv = {at_max ? 1 - r.z : r.z, r.y};
+  else if (axis == 2) uv = {at_max ? r.x : 1 - r.x, r.y};
+  else uv = {r.x, at_max ? 1 - r.z : r.z};
+  hit.t = t;
+  hit.point = p;
+  hit.normal = n;
+  hit.uv = uv;
+  return true;
+}
+
+bool intersect(const scene::Cylinder& c, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
+  const glm::dmat3 f = frame(c.axis);
+  const glm::dmat3 to_local = glm::transpose(f);
+  const glm::dvec3 lo = to_local * (o - glm::dvec3(c.base)), ld = to_local * d;
+  const double r = c.radius, h = c.height;
+  double best = t_max;
+  int kind = -1;  // 0 side, 1 base, 2 top
+  double roots[2];
+  // Side: x^2 + y^2 = r^2, with the discriminant from the closest approach (no cancellation).
+  const double a = ld.x * ld.x + ld.y * ld.y;
+  if (a > 0) {
+    const double bh = lo.x * ld.x + lo.y * ld.y;
+    const double fx = lo.x - bh / a * ld.x, fy = lo.y - bh / a * ld.y;
+    const double disc = a * (r * r - (fx * fx + fy * fy));
+    if (disc >= 0) {
+      const double sq = std::sqrt(disc);
+      const double q = -(bh + (bh < 0 ? -sq : sq));
+      roots[0] = q / a;
+      roots[1] = q != 0 ? (lo.x * lo.x + lo.y * lo.y - r * r) / q : roots[0];
+      for (double t : roots) {
+        double z = lo.z + t * ld.z;
+        if (t > t_min && t < best && z >= 0 && z <= h) best = t, kind = 0;
+      }
+    }
+  }
+  if (ld.z != 0) {
+    for (int cap = 0; cap < 2; ++cap) {
+      double t = ((cap ? h : 0.0) - lo.z) / ld.z;
+      double x = lo.x + t * ld.x, y = lo.y + t * ld.y;
+      if (t > t_min && t < best && x * x + y * y <= r * r) best = t, kind = 1 + cap;
+    }
+  }
+  if (kind < 0) return false;
+  glm::dvec3 p = lo + best * ld, n;
+  glm::dvec2 uv;
+  if (kind == 0) {
+    double len = std::sqrt(p.x * p.x + p.y * p.y);
+    n = {p.x / len, p.y / len, 0};
+    p.x = n.x * r;
+    p.y = n.y * r;
+    p.z = std::clamp(p.z, 0.0, h);
+    uv = {wrap01(std::atan2(p.y, p.x)), p.z / h};
+  } else {
+    p.z = kind == 2 ? h : 0.0;
+    n = {0, 0, kind == 2 ? 1.0 : -1.0};
+    uv = {0.5 + 0.5 * p.x / r, 0.5 + 0.5 * (kind == 2 ? p.y : -p.y) / r};
+  }
+  hit.t = best;
+  hit.point = glm::dvec3(c.base) + f * p;
+  hit.normal = f * n;
+  hit.uv = uv;
+  return true;
+}
+
+// ---- polynomials ---------------------------------------------------------------------
+
+namespace {
+
+double poly_eval(const double* c, int n, double x) {
+  double v = c[n];
+  for (int i = n - 1; i >= 0; --i) v = v * x + c[i];
+  return v;
+}
+double poly_scale(const double* c, int n, double x) {  // sum |c_i x^i|: the rounding scale
+  double v = 0, p = 1, ax = std::abs(x);
+  for (int i = 0; i <= n; ++i, p *= ax) v += std::abs(c[i]) * p;
+  return v;
+}
+
+// The root in [a, b] where p(a), p(b) have opposite signs: Newton steps kept inside the
+// bracket, bisection otherwise.
+double refine_root(const double* c, int n, double a, double b, double fa) {
+  double dc[4];
+  for (int i = 1; i <= n; ++i) dc[i - 1] = c[i] * i;
+  double x = 0.5 * (a + b);
+  for (int it = 0; it < 100; ++it) {
+    double fx = poly_eval(c, n, x);
+    if (fx == 0) return x;
+    if ((fx < 0) == (fa < 0)) a = x, fa = fx;
+    else b = x;
+    double dfx = poly_eval(dc, n - 1, x);
+    double xn = dfx != 0 ? x - fx / dfx : 0.5 * (a + b);
+    if (!(xn > a && xn < b)) xn = 0.5 * (a + b);
+    if (std::abs(xn - x) <= 1e-15 * std::max(1.0, std::abs(x)) || b - a <= 1e-15 * std::max(1.0, std::abs(a)))
+      return xn;
+    x = xn;
+  }
+  return x;
+}
+
+}  // namespace
+
+int solve_polynomial(const double* c, int n, double lo, double hi, double* roots, double zero_tol) {
+  if (n == 1) {
+    if (c[1] == 0) return 0;
+    double x = -c[0] / c[1];
+    if (x >= lo && x <= hi) return roots[0] = x, 1;
+    return 0;
+  }
+  if (n == 2) {
+    double r[2];
+    int k = solve_quadratic(c[2], c[1], c[0], r), m = 0;
+    for (int i = 0; i < k; ++i)
+      if (r[i] >= lo && r[i] <= hi) roots[m++] = r[i];
+    if (k == 0) {  // a touching double root lost to rounding
+      double x = -c[1] / (2 * c[2]);
+      if (x >= lo && x <= hi && std::abs(poly_eval(c, n, x)) <= std::max(zero_tol, 1e-12 * poly_scale(c, n, x)))
+        roots[m++] = x;
+    }
+    return m;
+  }
+  double dc[4];
+  for (int i = 1; i <= n; ++i) dc[i - 1] = c[i] * i;
+  double crit[4];
+  int nc = solve_polynomial(dc, n - 1, lo, hi, crit);  // (critical points need no touching)
+  double pts[6];
+  int np = 0;
+  pts[np++] = lo;
+  for (int i = 0; i < nc; ++i) pts[np++] = crit[i];
+  pts[np++] = hi;
+  int m = 0;
+  for (int i = 0; i + 1 < np; ++i) {
+    double a = pts[i], b = pts[i + 1];
+    double fa = poly_eval(c, n, a), fb = poly_eval(c, n, b);
+    bool a_zero = i > 0 && std::abs(fa) <= std::max(zero_tol, 1e-12 * poly_scale(c, n, a));  // touching at a critical point
+    if (i == 0 && fa == 0) a_zero = true;
+    if (a_zero) {
+      if (m == 0 || roots[m - 1] != a) roots[m++] = a;
+      continue;
+    }
+    if ((fa < 0) != (fb < 0) && fb != 0) roots[m++] = refine_root(c, n, a, b, fa);
+    else if (fb == 0 && i + 2 == np) roots[m++] = b;
+  }
+  return m;
+}
+
+bool intersect(const scene::Torus& tor, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
+  const glm::dmat3 f = frame(tor.axis);
+  const glm::dmat3 to_local = glm::transpose(f);
+  glm::dvec3 lo = to_local * (o - glm::dvec3(tor.center)), ld = to_local * d;
+  const double R = tor.major, r = tor.minor;
+  // Unit direction and the origin moved to the bounding sphere's entry: small, well-scaled
+  // coefficients (t = t_shift + s / |d|).
+  const double dl = glm::length(ld);
+  if (!(dl > 0)) return false;
+  ld /= dl;
+  const double bound = (R + r) * (1 + 1e-9);  // padded: tangent rays touch the torus there
+  const double bh = glm::dot(lo, ld);
+  const glm::dvec3 fc = lo - bh * ld;
+  const double disc = bound * bound - glm::dot(fc, fc);
+  if (disc < 0) return false;
+  const double sq = std::sqrt(disc);
+  const double s_enter = -bh - sq, s_exit = -bh + sq;
+  const double s_min = std::max(t_min * dl, s_enter), s_max = std::min(t_max * dl, s_exit);
+  if (!(s_min < s_max)) return false;
+  const double shift = std::max(s_enter, s_min - 2 * bound);  // s_enter when the origin is outside
+  const glm::dvec3 so = lo + shift * ld;
+  const double g = glm::dot(so, so) + R * R - r * r, h = glm::dot(so, ld);
+  const double ex = ld.x * ld.x + ld.y * ld.y, fxy = so.x * ld.x + so.y * ld.y, gx = so.x * so.x + so.y * so.y;
+  const double c[5] = {g * g - 4 * R * R * gx, 4 * h * g - 8 * R * R * fxy, 4 * h * h + 2 * g - 4 * R * R * ex,
+                       4 * h, 1.0};
+  double roots[4];
+  // The coefficients come from terms of size ~ (bound^2 + R^2)^2, rounded to ~1e-16 of that.
+  const double zero_tol = 1e-14 * (bound * bound + R * R) * (bound * bound + R * R);
+  int k = solve_polynomial(c, 4, s_min - shift, s_max - shift, roots, zero_tol);
+  for (int i = 0; i < k; ++i) {
+    double s = roots[i] + shift;
+    if (!(s > t_min * dl && s < t_max * dl)) continue;
+    glm::dvec3 p = lo + s * ld;
+    double rho = std::sqrt(p.x * p.x + p.y * p.y);
+    if (rho == 0) continue;
+    glm::dvec3 ring(R * p.x / rho, R * p.y / rho, 0.0);
+    glm::dvec3 n = glm::normalize(p - ring);
+    glm::dvec3 ps = ring + r * n;  // back onto the surface
+    hit.t = s / dl;
+    hit.point = glm::dvec3(tor.center) + f * ps;
+    hit.normal = f * n;
+    hit.uv = {wrap01(std::atan2(p.y, p.x)), wrap01(std::atan2(p.z, rho - R))};
+    return true;
+  }
+  return false;
+}
+
+glm::vec3 offset_ray_origin(glm::vec3 p, glm::vec3 p_error, glm::vec3 n, glm::vec3 w) {
+  float dist = glm::dot(glm::abs(n), p_error);
+  glm::vec3 offset = dist * n;
+  if (glm::dot(w, n) < 0) offset = -offset;
+  glm::vec3 po = p + offset;
+  for (int i = 0; i < 3; ++i) {
+    if (offset[i] > 0) po[i] = std::nextafter(po[i], std::numeric_limits<float>::infinity());
+    else if (offset[i] < 0) po[i] = std::nextafter(po[i], -std::numeric_limits<float>::infinity());
+  }
+  return po;
+}
+
+}  // namespace cgpipe::raytrace

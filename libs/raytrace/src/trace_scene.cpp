@@ -1,0 +1,297 @@
+// Scene preparation (world-space triangles, analytic objects with their frames), BVH
+// traversal (ordered, stack of 64) and the camera rays.
+#include "cgpipe/raytrace/trace_scene.hpp"
+
+#include <glm/geometric.hpp>
+#include <glm/gtc/matrix_inverse.hpp>
+#include <glm/mat3x3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "cgpipe/core/error.hpp"
+#include "cgpipe/raytrace/intersect.hpp"
+
+namespace cgpipe::raytrace {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+Bbox3f local_bounds(const scene::PrimitiveShape& shape) {
+  Bbox3f b;
+  if (auto* s = std::get_if<scene::Sphere>(&shape)) {
+    b = Bbox3f(s->center - s->radius, s->center + s->radius);
+  } else if (auto* x = std::get_if<scene::Box>(&shape)) {
+    b = Bbox3f(x->min, x->max);
+  } else if (auto* c = std::get_if<scene::Cylinder>(&shape)) {
+    glm::vec3 a = glm::normalize(c->axis);
+    b = Bbox3f(c->base - c->radius, c->base + c->radius);
+    glm::vec3 top = c->base + c->height * a;
+    b.expand(Bbox3f(top - c->radius, top + c->radius));
+  } else if (auto* t = std::get_if<scene::Torus>(&shape)) {
+    float e = t->major + t->minor;
+    b = Bbox3f(t->center - e, t->center + e);
+  }
+  return b;
+}
+
+Bbox3f transform_box(const Bbox3f& b, const glm::dmat4& m) {
+  Bbox3f r;
+  for (int i = 0; i < 8; ++i) {
+    glm::dvec3 p((i & 1) ? b.max.x : b.min.x, (i & 2) ? b.max.y : b.min.y, (i & 4) ? b.max.z : b.min.z);
+    glm::dvec3 q = glm::dvec3(m * glm::dvec4(p, 1.0));
+    r.expand(glm::vec3(q));
+  }
+  // One float ulp of slack for the double -> float rounding.
+  glm::vec3 pad = (glm::abs(r.min) + glm::abs(r.max)) * 1e-6f;
+  r.min -= pad;
+  r.max += pad;
+  return r;
+}
+
+// The analytic hit of one object, in world space, with pbrt-style error bounds.
+bool hit_analytic(const AnalyticObject& a, const Ray& ray, float t_max, Hit& hit) {
+  const glm::dvec3 o = glm::dvec3(a.object_from_world * glm::dvec4(glm::dvec3(ray.origin), 1.0));
+  const glm::dvec3 d = glm::dvec3(a.object_from_world * glm::dvec4(glm::dvec3(ray.direction), 0.0));
+  SurfaceHit sh;
+  const double tm = std::isinf(t_max) ? std::numeric_limits<double>::infinity() : double(t_max);
+  bool ok = std::visit(
+      [&](const auto& s) -> bool {
+        if constexpr (std::is_same_v<std::decay_t<decltype(s)>, std::monostate>) return false;
+        else return intersect(s, o, d, 0.0, tm, sh);
+      },
+      a.shape);
+  if (!ok) return false;
+  const glm::dvec3 pw = glm::dvec3(a.world_from_object * glm::dvec4(sh.point, 1.0));
+  hit.t = float(sh.t);
+  if (!(hit.t > 0 && hit.t < t_max)) return false;
+  hit.object = a.object;
+  hit.material = a.material;
+  hit.point = glm::vec3(pw);
+  // The surface point is exact to ~1e-15 relative in double; the error is the rounding to
+  // float of the world point plus the transform's rounding, bounded by gamma(4)|M||p|.
+  glm::dvec3 mag(0);
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) mag[r] += std::abs(a.world_from_object[c][r] * sh.point[c]);
+  mag += glm::abs(glm::dvec3(a.world_from_object[3]));
+  hit.p_error = glm::vec3(mag) * gamma_bound(4) + glm::abs(hit.point) * gamma_bound(1);
+  glm::vec3 n = glm::vec3(glm::normalize(a.normal_from_object * sh.normal));
+  hit.geometric_normal = n;
+  hit.shading_normal = n;
+  hit.uv = glm::vec2(sh.uv);
+  return true;
+}
+
+}  // namespace
+
+TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene_(&s) {
+  for (size_t oi = 0; oi < s.objects.size(); ++oi) {
+    const scene::Object& ob = s.objects[oi];
+    const glm::dmat4 w(ob.world_from_object);
+    const int object = int(oi);
+    if (ob.kind != scene::ObjectKind::Mesh) {
+      AnalyticObject a{ob.shape, w, glm::inverse(w), glm::inverseTranspose(glm::dmat3(w)), object, ob.material};
+      if (!std::all_of(&a.object_from_world[0][0], &a.object_from_world[0][0] + 16,
+                       [](double v) { return std::isfinite(v); }))
+        throw Error("object transform is singular", s.path, ob.line);
+      (ob.kind == scene::ObjectKind::Plane ? planes_ : analytic_).push_back(std::move(a));
+      continue;
+    }
+    const mesh::IndexedMesh& m = ob.mesh;
+    const glm::mat3 nm = glm::inverseTranspose(glm::mat3(ob.world_from_object));
+    for (uint32_t f = 0; f < m.num_faces(); ++f) {
+      const uint32_t first = m.face_offsets[f], size = m.face_offsets[f + 1] - first;
+      for (uint32_t k = 1; k + 1 < size; ++k) {  // fan
+        WorldTriangle t;
+        const uint32_t corners[3] = {first, first + k, first + k + 1};
+        for (int i = 0; i < 3; ++i) {
+          const uint32_t c = corners[i], v = m.face_vertices[c];
+          t.v[i] = glm::vec3(ob.world_from_object * glm::vec4(m.positions[v], 1.0f));
+          glm::vec3 n = m.normals.present() ? nm * m.normals.at(c, v) : glm::vec3(0);
+          float len = glm::length(n);
+          t.n[i] = len > 0 && std::isfinite(len) ? n / len : glm::vec3(0);
+          t.uv[i] = m.uvs.present() ? m.uvs.at(c, v) : glm::vec2(0);
+        }
+        t.object = object;
+        t.material = m.face_materials.empty() || m.face_materials[f] < 0 ? ob.material : m.face_materials[f];
+        triangles_.push_back(t);
+      }
+    }
+  }
+  std::vector<Bbox3f> boxes;
+  boxes.reserve(triangles_.size() + analytic_.size());
+  for (const WorldTriangle& t : triangles_) {
+    Bbox3f b(t.v[0], t.v[1]);
+    b.expand(t.v[2]);
+    boxes.push_back(b);
+  }
+  for (const AnalyticObject& a : analytic_) boxes.push_back(transform_box(local_bounds(a.shape), a.world_from_object));
+  bvh_ = build_bvh(boxes, bvh_opt);
+}
+
+void TraceScene::fill_triangle_hit(const WorldTriangle& tri, float t, float b0, float b1, float b2, Hit& hit) const {
+  hit.t = t;
+  hit.object = tri.object;
+  hit.material = tri.material;
+  hit.point = b0 * tri.v[0] + b1 * tri.v[1] + b2 * tri.v[2];
+  hit.p_error = gamma_bound(7) * (glm::abs(b0 * tri.v[0]) + glm::abs(b1 * tri.v[1]) + glm::abs(b2 * tri.v[2]));
+  glm::vec3 ng = glm::cross(tri.v[1] - tri.v[0], tri.v[2] - tri.v[0]);
+  float len = glm::length(ng);
+  ng = len > 0 ? ng / len : glm::vec3(0, 0, 1);
+  hit.geometric_normal = ng;
+  glm::vec3 ns = b0 * tri.n[0] + b1 * tri.n[1] + b2 * tri.n[2];
+  float ls = glm::length(ns);
+  hit.shading_normal = ls > 0 && std::isfinite(ls) ? ns / ls : ng;
+  hit.uv = b0 * tri.uv[0] + b1 * tri.uv[1] + b2 * tri.uv[2];
+}
+
+bool TraceScene::hit_primitive(uint32_t prim, const Ray& ray, const void* wray, float t_max, Hit& hit) const {
+  if (prim < triangles_.size()) {
+    const WorldTriangle& tri = triangles_[prim];
+    TriangleHit th;
+    if (!intersect_triangle(*static_cast<const WatertightRay*>(wray), tri.v[0], tri.v[1], tri.v[2], t_max, th))
+      return false;
+    fill_triangle_hit(tri, th.t, th.b0, th.b1, th.b2, hit);
+    return true;
+  }
+  return hit_analytic(analytic_[prim - triangles_.size()], ray, t_max, hit);
+}
+
+namespace {
+
+struct BoxRay {
+  glm::vec3 o, inv;
+  int neg[3];
+  explicit BoxRay(const Ray& r) : o(r.origin), inv(1.0f / r.direction) {
+    for (int i = 0; i < 3; ++i) neg[i] = inv[i] < 0;
+  }
+};
+
+// Slab test (pbrt-v4 Bounds3::IntersectP, with its 1 + 2 gamma(3) widening of t_far).
+inline bool hit_box(const BvhNode& n, const BoxRay& r, float t_max) {
+  float t0 = 0, t1 = t_max;
+  for (int i = 0; i < 3; ++i) {
+    float lo = ((r.neg[i] ? n.max[i] : n.min[i]) - r.o[i]) * r.inv[i];
+    float hi = ((r.neg[i] ? n.min[i] : n.max[i]) - r.o[i]) * r.inv[i];
+    hi *= 1 + 2 * gamma_bound(3);
+    if (lo > t0) t0 = lo;  // NaN (0 * inf) keeps the old bound
+    if (hi < t1) t1 = hi;
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
+  bool found = false;
+  float best = t_max;
+  const WatertightRay wr(ray.origin, ray.direction);
+  for (const AnalyticObject& p : planes_)
+    if (hit_analytic(p, ray, best, hit)) found = true, best = hit.t;
+  if (bvh_.nodes.empty()) return found;
+  const BoxRay br(ray);
+  uint32_t stack[64];
+  int sp = 0;
+  uint32_t node = 0;
+  for (;;) {
+    const BvhNode& n = bvh_.nodes[node];
+    if (hit_box(n, br, best)) {
+      if (n.leaf()) {
+        for (uint32_t i = 0; i < n.count; ++i)
+          if (hit_primitive(bvh_.order[n.offset + i], ray, &wr, best, hit)) found = true, best = hit.t;
+      } else {
+        const bool left_first = !br.neg[n.axis];
+        stack[sp++] = left_first ? n.offset : node + 1;
+        node = left_first ? node + 1 : n.offset;
+        continue;
+      }
+    }
+    if (sp == 0) break;
+    node = stack[--sp];
+  }
+  return found;
+}
+
+bool TraceScene::intersect_brute_force(const Ray& ray, float t_max, Hit& hit) const {
+  bool found = false;
+  float best = t_max;
+  const WatertightRay wr(ray.origin, ray.direction);
+  for (const AnalyticObject& p : planes_)
+    if (hit_analytic(p, ray, best, hit)) found = true, best = hit.t;
+  for (uint32_t i = 0; i < triangles_.size() + analytic_.size(); ++i)
+    if (hit_primitive(i, ray, &wr, best, hit)) found = true, best = hit.t;
+  return found;
+}
+
+float TraceScene::transmittance(const Ray& ray, float t_max, std::vector<int>& seen) const {
+  seen.clear();
+  float s = 1.0f;
+  Hit h;
+  auto cross = [&](int object, int material) {  // false: fully blocked
+    if (std::find(seen.begin(), seen.end(), object) != seen.end()) return true;
+    seen.push_back(object);
+    s *= scene_->materials[size_t(material)].transmit;
+    return s > 0;
+  };
+  for (const AnalyticObject& p : planes_)
+    if (hit_analytic(p, ray, t_max, h) && !cross(h.object, h.material)) return 0;
+  if (bvh_.nodes.empty()) return s;
+  const WatertightRay wr(ray.origin, ray.direction);
+  const BoxRay br(ray);
+  uint32_t stack[64];
+  int sp = 0;
+  uint32_t node = 0;
+  for (;;) {
+    const BvhNode& n = bvh_.nodes[node];
+    if (hit_box(n, br, t_max)) {
+      if (n.leaf()) {
+        for (uint32_t i = 0; i < n.count; ++i) {
+          const uint32_t prim = bvh_.order[n.offset + i];
+          int object, material;
+          if (prim < triangles_.size()) {
+            const WorldTriangle& tri = triangles_[prim];
+            TriangleHit th;
+            if (!intersect_triangle(wr, tri.v[0], tri.v[1], tri.v[2], t_max, th)) continue;
+            object = tri.object;
+            material = tri.material;
+          } else {
+            if (!hit_analytic(analytic_[prim - triangles_.size()], ray, t_max, h)) continue;
+            object = h.object;
+            material = h.material;
+          }
+          if (!cross(object, material)) return 0;  // any-hit early-out
+        }
+      } else {
+        stack[sp++] = n.offset;
+        node = node + 1;
+        continue;
+      }
+    }
+    if (sp == 0) break;
+    node = stack[--sp];
+  }
+  return s;
+}
+
+Ray camera_ray(const scene::Camera& cam, int width, int height, double x, double y) {
+  const glm::dmat4 world_from_view = glm::inverse(glm::dmat4(cam.view_from_world()));
+  const double aspect = double(width) / double(height);
+  const double nx = 2.0 * x / width - 1.0, ny = 2.0 * y / height - 1.0;
+  glm::dvec3 o_view(0), d_view;
+  if (cam.projection == scene::Projection::Perspective) {
+    const double th = std::tan(double(cam.fov_y) * 3.14159265358979323846 / 360.0);
+    d_view = {nx * th * aspect, ny * th, -1.0};
+  } else {
+    const double h = cam.ortho_height, w = h * aspect;
+    o_view = {nx * w / 2, ny * h / 2, 0.0};
+    d_view = {0, 0, -1};
+  }
+  Ray r;
+  r.origin = glm::vec3(world_from_view * glm::dvec4(o_view, 1.0));
+  r.direction = glm::vec3(glm::normalize(glm::dvec3(world_from_view * glm::dvec4(d_view, 0.0))));
+  return r;
+}
+
+}  // namespace cgpipe::raytrace

@@ -1,0 +1,269 @@
+// The Whitted recursion, tile-parallel rendering with stratified supersampling, the AOVs
+// and the ray-tree recorder behind --trace-pixel.
+#include "cgpipe/raytrace/whitted.hpp"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include "cgpipe/core/parallel.hpp"
+#include "cgpipe/core/progress.hpp"
+#include "cgpipe/core/rng.hpp"
+#include "cgpipe/raster/lighting.hpp"
+#include "cgpipe/raster/pipeline.hpp"
+#include "cgpipe/raytrace/intersect.hpp"
+
+namespace cgpipe::raytrace {
+
+WhittedOptions WhittedOptions::from_settings(const scene::RenderSettings& r) {
+  WhittedOptions o;
+  o.max_depth = r.max_depth;
+  o.min_weight = r.min_weight;
+  o.reflection = r.reflection;
+  o.aa = r.aa;
+  return o;
+}
+
+void RayStats::add(const RayStats& o) {
+  primary += o.primary;
+  shadow += o.shadow;
+  reflected += o.reflected;
+  refracted += o.refracted;
+  max_depth_reached = std::max(max_depth_reached, o.max_depth_reached);
+}
+
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+enum class RayKind { Primary, Reflected, Refracted };
+const char* kind_name(RayKind k) {
+  return k == RayKind::Primary ? "primary" : k == RayKind::Reflected ? "reflected" : "refracted";
+}
+
+json::Value vec_json(glm::vec3 v) {
+  json::Value::Array a;
+  for (int i = 0; i < 3; ++i) a.push_back(json::Value(double(v[i])));
+  return json::Value(std::move(a));
+}
+
+struct FirstHit {
+  bool hit = false;
+  float depth = kInf;
+  glm::vec3 normal{0}, albedo{0};
+};
+
+class Tracer {
+ public:
+  Tracer(const TraceScene& ts, const scene::Scene& s, const WhittedOptions& opt)
+      : ts_(ts), s_(s), opt_(opt), lights_(raster::to_light_sources(s.lights)), shadow_(lights_.size(), 1.0f) {
+    seen_.reserve(64);
+    forward_ = s.camera.forward();
+  }
+
+  RayStats stats;
+
+  // Radiance along `ray`; `depth` bounces so far; `rec` (optional) receives the ray tree.
+  glm::vec3 trace(const Ray& ray, RayKind kind, int depth, float weight, json::Value* rec, FirstHit* first) {
+    count(kind, depth);
+    Hit hit;
+    const bool found = std::isfinite(ray.direction.x + ray.direction.y + ray.direction.z) &&
+                       std::isfinite(ray.origin.x + ray.origin.y + ray.origin.z) && ts_.intersect(ray, kInf, hit);
+    if (rec) {
+      *rec = json::Value::object();
+      rec->set("kind", kind_name(kind));
+      rec->set("depth", depth);
+      rec->set("origin", vec_json(ray.origin));
+      rec->set("direction", vec_json(ray.direction));
+      rec->set("weight", double(weight));
+    }
+    if (!found) {
+      glm::vec3 c = s_.environment ? scene::sample(*s_.environment, ray.direction) : s_.image.background;
+      if (rec) {
+        rec->set("hit", nullptr);
+        rec->set("color", vec_json(c));
+        rec->set("children", json::Value::Array{});
+      }
+      return c;
+    }
+    const scene::Material& m = s_.materials[size_t(hit.material)];
+    const glm::vec3 d = ray.direction;
+    const bool entering = glm::dot(d, hit.geometric_normal) < 0;
+    // Two-sided lighting: the normal facing the incoming ray.
+    glm::vec3 n = hit.shading_normal;
+    if (!entering) n = -n;
+    glm::vec3 tex(1.0f);
+    if (m.kd_map) tex = scene::sample(*m.kd_map, m.sampler, hit.uv);
+    if (first) {
+      first->hit = true;
+      first->depth = glm::dot(hit.point - s_.camera.eye, forward_);
+      first->normal = hit.shading_normal;
+      first->albedo = m.kd * tex;
+    }
+    // Shadow rays: s_i per light, from the point offset toward the light.
+    const glm::vec3 ng_facing = entering ? hit.geometric_normal : -hit.geometric_normal;
+    for (size_t i = 0; i < lights_.size(); ++i) {
+      const raster::LightSource& L = lights_[i];
+      if (L.type == raster::LightType::Ambient) continue;
+      glm::vec3 to_light;
+      float dist = kInf;
+      if (L.type == raster::LightType::Directional) {
+        to_light = -L.direction;
+      } else {
+        to_light = L.position - hit.point;
+        dist = glm::length(to_light);
+        to_light = dist > 0 ? to_light / dist : glm::vec3(0, 1, 0);
+      }
+      ++stats.shadow;
+      Ray sr{offset_ray_origin(hit.point, hit.p_error, hit.geometric_normal, to_light), to_light};
+      float t_max = std::isinf(dist) ? kInf : glm::length(L.position - sr.origin);
+      shadow_[i] = ts_.transmittance(sr, t_max, seen_);
+    }
+    raster::SurfaceMaterial sm{m.ka, m.kd, m.ks, m.emission, m.shininess};
+    raster::LightingInput in{hit.point, n, hit.point - d};  // v = -dir (eye one unit back along the ray)
+    const raster::Reflection refl =
+        opt_.reflection == scene::Reflection::Phong ? raster::Reflection::Phong : raster::Reflection::BlinnPhong;
+    const glm::vec3 local = raster::evaluate_lighting(in, sm, lights_, refl, shadow_).total(tex);
+    glm::vec3 color = local;
+    json::Value::Array children;
+    if (depth < opt_.max_depth) {
+      const float cos_i = -glm::dot(d, n);
+      const glm::vec3 r_dir = glm::normalize(d + 2 * cos_i * n);
+      auto child = [&](RayKind k, glm::vec3 dir, float factor) {
+        const float w = weight * factor;
+        if (!(factor > 0) || !(w >= opt_.min_weight)) return;
+        Ray cr{offset_ray_origin(hit.point, hit.p_error, ng_facing, dir), dir};
+        json::Value sub;
+        color += factor * trace(cr, k, depth + 1, w, rec ? &sub : nullptr, nullptr);
+        if (rec) children.push_back(std::move(sub));
+      };
+      child(RayKind::Reflected, r_dir, m.reflect);
+      if (m.transmit > 0) {
+        const float eta = entering ? 1.0f / m.ior : m.ior;
+        const float sin2_t = eta * eta * std::max(0.0f, 1 - cos_i * cos_i);
+        if (sin2_t >= 1) {
+          child(RayKind::Reflected, r_dir, m.transmit);  // total internal reflection
+          if (rec && !children.empty()) children.back().set("tir", true);
+        } else {
+          const float cos_t = std::sqrt(1 - sin2_t);
+          glm::vec3 t_dir = glm::normalize(eta * d + (eta * cos_i - cos_t) * n);
+          child(RayKind::Refracted, t_dir, m.transmit);
+        }
+      }
+    }
+    if (rec) {
+      json::Value h = json::Value::object();
+      h.set("t", double(hit.t));
+      h.set("object", hit.object);
+      h.set("point", vec_json(hit.point));
+      h.set("normal", vec_json(n));
+      rec->set("hit", std::move(h));
+      rec->set("local", vec_json(local));
+      rec->set("color", vec_json(color));
+      rec->set("children", json::Value(std::move(children)));
+    }
+    return color;
+  }
+
+ private:
+  void count(RayKind k, int depth) {
+    if (k == RayKind::Primary) ++stats.primary;
+    else if (k == RayKind::Reflected) ++stats.reflected;
+    else ++stats.refracted;
+    stats.max_depth_reached = std::max(stats.max_depth_reached, depth);
+  }
+
+  const TraceScene& ts_;
+  const scene::Scene& s_;
+  const WhittedOptions& opt_;
+  std::vector<raster::LightSource> lights_;
+  std::vector<float> shadow_;
+  std::vector<int> seen_;
+  glm::vec3 forward_;
+};
+
+}  // namespace
+
+RenderResult render_whitted(const TraceScene& ts, const scene::Scene& s, const WhittedOptions& opt) {
+  const int w = s.image.width, h = s.image.height;
+  CGPIPE_CHECK(opt.tile_size >= 1);
+  RenderResult out;
+  out.color.reset(w, h, 3);
+  out.depth.reset(w, h, 1, kInf);
+  out.normal.reset(w, h, 3);
+  out.albedo.reset(w, h, 3);
+  const int tile = opt.tile_size;
+  const int tx = (w + tile - 1) / tile, ty = (h + tile - 1) / tile;
+  glm::ivec2 grid(1, 1);
+  if (opt.aa.method != scene::AaMethod::None && opt.aa.samples > 1) grid = raster::ssaa_grid(opt.aa.samples);
+  const Pcg32 root(opt.seed);
+  std::vector<RayStats> tile_stats(size_t(tx) * size_t(ty));
+  parallel_for(int64_t(tx) * ty, 1, [&](int64_t b, int64_t e) {
+    Tracer tracer(ts, s, opt);
+    for (int64_t t = b; t < e; ++t) {
+      tracer.stats = RayStats{};
+      const int x0 = int(t % tx) * tile, y0 = int(t / tx) * tile;
+      for (int y = y0; y < std::min(h, y0 + tile); ++y)
+        for (int x = x0; x < std::min(w, x0 + tile); ++x) {
+          glm::vec3 c(0);
+          FirstHit first;
+          if (grid.x * grid.y == 1) {
+            c = tracer.trace(camera_ray(s.camera, w, h, x + 0.5, y + 0.5), RayKind::Primary, 0, 1.0f, nullptr, &first);
+          } else {
+            Pcg32 rng = root.split(uint64_t(y) * uint64_t(w) + uint64_t(x));
+            for (int j = 0; j < grid.y; ++j)
+              for (int i = 0; i < grid.x; ++i) {
+                const double sx = x + (i + rng.uniform_double()) / grid.x;
+                const double sy = y + (j + rng.uniform_double()) / grid.y;
+                c += tracer.trace(camera_ray(s.camera, w, h, sx, sy), RayKind::Primary, 0, 1.0f, nullptr, nullptr);
+              }
+            c /= float(grid.x * grid.y);
+            // The AOVs are the pixel center's (no extra rays counted).
+            RayStats keep = tracer.stats;
+            tracer.trace(camera_ray(s.camera, w, h, x + 0.5, y + 0.5), RayKind::Primary, opt.max_depth, 1.0f,
+                         nullptr, &first);
+            tracer.stats = keep;
+          }
+          float* px = out.color.pixel(x, y);
+          px[0] = c.r, px[1] = c.g, px[2] = c.b;
+          out.depth.at(x, y) = first.depth;
+          for (int k = 0; k < 3; ++k) {
+            out.normal.at(x, y, k) = first.normal[k];
+            out.albedo.at(x, y, k) = first.albedo[k];
+          }
+        }
+      tile_stats[size_t(t)] = tracer.stats;
+      if (opt.progress) opt.progress->add(1);
+    }
+  });
+  for (const RayStats& st : tile_stats) out.stats.add(st);
+  return out;
+}
+
+RenderResult render_whitted(const scene::Scene& s, const WhittedOptions& opt) {
+  TraceScene ts(s);
+  return render_whitted(ts, s, opt);
+}
+
+json::Value trace_pixel(const TraceScene& ts, const scene::Scene& s, const WhittedOptions& opt, int x, int y) {
+  Tracer tracer(ts, s, opt);
+  json::Value tree;
+  tracer.trace(camera_ray(s.camera, s.image.width, s.image.height, x + 0.5, y + 0.5), RayKind::Primary, 0, 1.0f,
+               &tree, nullptr);
+  json::Value out = json::Value::object();
+  out.set("pixel", json::Value(json::Value::Array{json::Value(x), json::Value(y)}));
+  json::Value st = json::Value::object();
+  st.set("primary", int64_t(tracer.stats.primary));
+  st.set("shadow", int64_t(tracer.stats.shadow));
+  st.set("reflected", int64_t(tracer.stats.reflected));
+  st.set("refracted", int64_t(tracer.stats.refracted));
+  st.set("max_depth_reached", tracer.stats.max_depth_reached);
+  out.set("rays", std::move(st));
+  out.set("tree", std::move(tree));
+  return out;
+}
+
+}  // namespace cgpipe::raytrace

@@ -1,0 +1,162 @@
+// BVH: structure invariants (every primitive once, boxes nest) and nearest hits equal to the
+// brute-force loop over all primitives on random scenes; same tree for any thread count.
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <algorithm>
+#include <cstring>
+
+#include "cgpipe/core/parallel.hpp"
+#include "cgpipe/core/rng.hpp"
+#include "cgpipe/raytrace/bvh.hpp"
+#include "cgpipe/raytrace/trace_scene.hpp"
+
+namespace cgpipe::raytrace {
+namespace {
+
+glm::vec3 rvec(Pcg32& rng, float lo, float hi) {
+  return glm::vec3(rng.uniform_float(), rng.uniform_float(), rng.uniform_float()) * (hi - lo) + lo;
+}
+
+scene::Scene random_scene(uint64_t seed, int triangles, int analytic) {
+  Pcg32 rng(seed);
+  scene::Scene s;
+  scene::Object soup;
+  for (int i = 0; i < triangles; ++i) {
+    glm::vec3 c = rvec(rng, -5, 5);
+    float size = 0.05f + rng.uniform_float() * (i % 10 == 0 ? 3.0f : 0.6f);
+    uint32_t b = soup.mesh.num_vertices();
+    for (int k = 0; k < 3; ++k) soup.mesh.add_vertex(c + rvec(rng, -size, size));
+    soup.mesh.add_face({b, b + 1, b + 2});
+  }
+  s.objects.push_back(std::move(soup));
+  for (int i = 0; i < analytic; ++i) {
+    scene::Object o;
+    o.world_from_object = glm::translate(glm::mat4(1.0f), rvec(rng, -5, 5)) *
+                          glm::rotate(glm::mat4(1.0f), rng.uniform_float() * 6.0f, glm::normalize(rvec(rng, -1, 1) + 0.01f)) *
+                          glm::scale(glm::mat4(1.0f), rvec(rng, 0.3f, 1.2f));
+    switch (i % 4) {
+      case 0: o.kind = scene::ObjectKind::Sphere, o.shape = scene::Sphere{{0, 0, 0}, 0.5f}; break;
+      case 1: o.kind = scene::ObjectKind::Box, o.shape = scene::Box{glm::vec3(-0.4f), glm::vec3(0.3f)}; break;
+      case 2: o.kind = scene::ObjectKind::Cylinder, o.shape = scene::Cylinder{}; break;
+      default: o.kind = scene::ObjectKind::Torus, o.shape = scene::Torus{{0, 0, 0}, {0, 1, 0}, 0.6f, 0.2f}; break;
+    }
+    s.objects.push_back(std::move(o));
+  }
+  scene::Object plane;
+  plane.kind = scene::ObjectKind::Plane;
+  plane.shape = scene::Plane{{0, -6, 0}, {0, 1, 0}};
+  s.objects.push_back(std::move(plane));
+  return s;
+}
+
+TEST(Bvh, InvariantsOnRandomBoxes) {
+  Pcg32 rng(1);
+  std::vector<Bbox3f> boxes;
+  for (int i = 0; i < 20000; ++i) {
+    glm::vec3 c = rvec(rng, -10, 10);
+    boxes.emplace_back(c, c + rvec(rng, 0, 0.5f));
+  }
+  boxes.push_back(Bbox3f());  // empty: dropped
+  for (int i = 0; i < 300; ++i) boxes.emplace_back(glm::vec3(1), glm::vec3(2));  // equal centroids
+  Bvh bvh = build_bvh(boxes, {.parallel_threshold = 1000});
+  std::vector<int> seen(boxes.size(), 0);
+  for (uint32_t i = 0; i < bvh.nodes.size(); ++i) {
+    const BvhNode& n = bvh.nodes[i];
+    Bbox3f nb(n.min, n.max);
+    if (n.leaf()) {
+      EXPECT_LE(n.count, 8);
+      for (uint32_t k = 0; k < n.count; ++k) {
+        uint32_t p = bvh.order[n.offset + k];
+        ++seen[p];
+        EXPECT_TRUE(nb.contains(boxes[p]));
+      }
+    } else {
+      ASSERT_LT(n.offset, bvh.nodes.size());
+      EXPECT_GT(n.offset, i + 1);
+      EXPECT_TRUE(nb.contains(Bbox3f(bvh.nodes[i + 1].min, bvh.nodes[i + 1].max)));
+      EXPECT_TRUE(nb.contains(Bbox3f(bvh.nodes[n.offset].min, bvh.nodes[n.offset].max)));
+    }
+  }
+  for (size_t p = 0; p < boxes.size(); ++p) EXPECT_EQ(seen[p], boxes[p].empty() ? 0 : 1) << p;
+  // SAH beats a single leaf by far.
+  EXPECT_LT(bvh.sah_cost(), 0.01 * double(boxes.size()));
+}
+
+TEST(Bvh, SameTreeForAnyThreadCount) {
+  Pcg32 rng(2);
+  std::vector<Bbox3f> boxes;
+  for (int i = 0; i < 50000; ++i) {
+    glm::vec3 c = rvec(rng, -10, 10);
+    boxes.emplace_back(c, c + rvec(rng, 0, 0.2f));
+  }
+  Bvh a, b;
+  {
+    ThreadLimit one(1);
+    a = build_bvh(boxes);
+  }
+  {
+    ThreadLimit two(2);
+    b = build_bvh(boxes);
+  }
+  ASSERT_EQ(a.nodes.size(), b.nodes.size());
+  EXPECT_EQ(a.order, b.order);
+  EXPECT_EQ(0, std::memcmp(a.nodes.data(), b.nodes.data(), a.nodes.size() * sizeof(BvhNode)));
+}
+
+TEST(Bvh, NearestHitEqualsBruteForce) {
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    scene::Scene s = random_scene(seed, 3000, 40);
+    TraceScene ts(s, {.max_leaf_size = int(seed * 2)});
+    Pcg32 rng(seed + 100);
+    int hits = 0;
+    for (int i = 0; i < 4000; ++i) {
+      Ray r{rvec(rng, -8, 8), glm::normalize(rvec(rng, -1, 1))};
+      if (!std::isfinite(r.direction.x)) continue;
+      float t_max = i % 5 == 0 ? 4.0f : std::numeric_limits<float>::infinity();
+      Hit a, b;
+      bool ha = ts.intersect(r, t_max, a), hb = ts.intersect_brute_force(r, t_max, b);
+      ASSERT_EQ(ha, hb) << "seed " << seed << " ray " << i;
+      if (!ha) continue;
+      ++hits;
+      EXPECT_EQ(a.t, b.t) << "seed " << seed << " ray " << i;
+      EXPECT_EQ(a.point, b.point);
+      // Shadow query agrees: everything is opaque here.
+      std::vector<int> seen;
+      EXPECT_EQ(ts.transmittance(r, t_max, seen), 0.0f);
+      EXPECT_EQ(ts.transmittance(r, a.t * 0.999f, seen), 1.0f) << "nothing before the nearest hit";
+    }
+    EXPECT_GT(hits, 1000);
+  }
+}
+
+TEST(Camera, RaysThroughPixelCenters) {
+  scene::Camera cam;
+  cam.eye = {1, 2, 3};
+  cam.target = {0, 0, 0};
+  cam.fov_y = 60;
+  // The center of a 2x2 image is the viewing direction; the ray through window (x, y)
+  // projects back to (x, y) by the scene's clip_from_world (the rasterizer's matrix).
+  Ray c = camera_ray(cam, 2, 2, 1.0, 1.0);
+  EXPECT_NEAR(glm::dot(c.direction, cam.forward()), 1.0f, 1e-6f);
+  const glm::mat4 clip = cam.clip_from_world(4.0f / 3.0f);
+  Pcg32 rng(4);
+  for (int proj = 0; proj < 2; ++proj) {
+    cam.projection = proj ? scene::Projection::Orthographic : scene::Projection::Perspective;
+    const glm::mat4 m = cam.clip_from_world(4.0f / 3.0f);
+    (void)clip;
+    for (int i = 0; i < 200; ++i) {
+      double x = rng.uniform_double() * 640, y = rng.uniform_double() * 480;
+      Ray r = camera_ray(cam, 640, 480, x, y);
+      glm::vec4 p = m * glm::vec4(r.origin + 5.0f * r.direction, 1.0f);
+      EXPECT_NEAR((p.x / p.w * 0.5 + 0.5) * 640, x, 1e-3);
+      EXPECT_NEAR((p.y / p.w * 0.5 + 0.5) * 480, y, 1e-3);
+      if (proj) EXPECT_NEAR(glm::dot(r.origin - cam.eye, cam.forward()), 0.0f, 1e-5f);
+      else EXPECT_EQ(r.origin, cam.eye);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cgpipe::raytrace
