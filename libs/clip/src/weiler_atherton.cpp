@@ -5,7 +5,7 @@
 //    most 2^-35 of the larger bounding-box side (weiler_atherton_exact.hpp). Outer rings
 //    are oriented CCW and holes CW, so each directed edge separates winding w on its left
 //    from w - 1 on its right, separately for subject (A) and clip (B).
-// 2. Intersect (snap_round): a sweep line (weiler_atherton_sweep.cpp) finds every pair of
+// 2. Intersect (snap_round): a uniform grid (weiler_atherton_sweep.cpp) finds every pair of
 //    edges that cross, touch or overlap; both boundaries are split at those points, with
 //    crossing points rounded to the grid. Rounding can move a fragment onto or across a
 //    neighbour, so the changed fragments are checked again until nothing meets except at

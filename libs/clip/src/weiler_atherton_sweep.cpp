@@ -1,13 +1,16 @@
-// Sweep-line broad phase for Weiler-Atherton clipping. Segments enter the sweep in order
-// of their left x; the active lists hold the segments whose x-range still overlaps the
-// sweep position, and an entering segment is tested (exactly) against the active ones
-// whose y-range overlaps its own. Expired segments are dropped while scanning, so the
-// cost is O(n log n + sum of active sizes): near-linear for smooth polygons, where a
-// vertical line meets few edges. Dirty and clean segments are kept in separate lists so
-// that the re-check rounds after snap rounding only pay for segments that changed.
+// Broad phases for Weiler-Atherton clipping. find_splits bins the segments' bounding
+// boxes into a uniform grid (cells about twice the mean segment extent, kept sparse by
+// sorting (cell, segment) records) and tests, exactly, the pairs that share a cell and
+// whose boxes overlap, each pair once: in the cell of the lowest corner of their box
+// intersection. The cost is about the number of segment pairs that are close, so a
+// vertical line meeting many edges (wiggly or spiky boundaries) costs nothing extra, as
+// it did in an x-sweep with active lists. Pairs of clean segments (unchanged since the
+// last round of snap rounding) are skipped, and so are cells without a dirty segment.
+// segments_below shoots vertical rays with a sweep over x and an active list.
 #include "weiler_atherton_sweep.hpp"
 
 #include <algorithm>
+#include <cstdint>
 
 namespace cgpipe::clip::wa {
 
@@ -18,10 +21,6 @@ struct Entry {
   uint32_t id;
 };
 
-struct Active {
-  int64_t xmax, ymin, ymax;
-  uint32_t id;
-};
 
 void push_meeting(const Meeting& m, uint32_t s, uint32_t t, std::vector<Split>& out) {
   for (int k = 0; k < m.n_s; ++k) out.push_back({s, m.on_s[k]});
@@ -32,42 +31,86 @@ void push_meeting(const Meeting& m, uint32_t s, uint32_t t, std::vector<Split>& 
 
 bool find_splits(std::span<const ISegment> segs, std::span<const uint8_t> dirty,
                  std::vector<Split>& out) {
-  bool collinear = false;
-  std::vector<Entry> order(segs.size());
-  for (size_t i = 0; i < segs.size(); ++i)
-    order[i] = {std::min(segs[i].a.x, segs[i].b.x), uint32_t(i)};
-  std::sort(order.begin(), order.end(), [](const Entry& p, const Entry& q) {
-    return p.key != q.key ? p.key < q.key : p.id < q.id;
+  const size_t n = segs.size();
+  if (n < 2) return false;
+  struct Box {
+    int64_t x0, y0, x1, y1;
+  };
+  std::vector<Box> box(n);
+  Box all{INT64_MAX, INT64_MAX, INT64_MIN, INT64_MIN};
+  double extent = 0;
+  bool any_dirty = false;
+  for (size_t i = 0; i < n; ++i) {
+    const ISegment& s = segs[i];
+    Box b{std::min(s.a.x, s.b.x), std::min(s.a.y, s.b.y), std::max(s.a.x, s.b.x),
+          std::max(s.a.y, s.b.y)};
+    box[i] = b;
+    all = {std::min(all.x0, b.x0), std::min(all.y0, b.y0), std::max(all.x1, b.x1),
+           std::max(all.y1, b.y1)};
+    extent += double(std::max(b.x1 - b.x0, b.y1 - b.y0));
+    any_dirty |= dirty[i] != 0;
+  }
+  if (!any_dirty) return false;
+
+  // Uniform grid over the boxes: cells about twice the mean segment extent (at least
+  // 2^-30 of the span, so cell indices fit 32 bits), coarsened while the segments would
+  // cover more than a few cells each.
+  const double span = double(std::max(all.x1 - all.x0, all.y1 - all.y0));
+  double side = std::max({2 * extent / double(n), span * 0x1p-30, 1.0});
+  double inv = 1 / side;
+  // Monotone in the coordinate, which is all the pair de-duplication below relies on.
+  auto cx = [&](int64_t x) { return uint64_t(double(x - all.x0) * inv); };
+  auto cy = [&](int64_t y) { return uint64_t(double(y - all.y0) * inv); };
+  for (;;) {
+    double cells = 0;
+    for (const Box& b : box)
+      cells += double(cx(b.x1) - cx(b.x0) + 1) * double(cy(b.y1) - cy(b.y0) + 1);
+    if (cells <= 8.0 * double(n) + 1024) break;
+    side *= 2, inv = 1 / side;
+  }
+
+  struct Record {
+    uint64_t cell;
+    uint32_t seg;
+  };
+  std::vector<Record> rec;
+  for (size_t i = 0; i < n; ++i) {
+    const Box& b = box[i];
+    for (uint64_t x = cx(b.x0), x1 = cx(b.x1); x <= x1; ++x)
+      for (uint64_t y = cy(b.y0), y1 = cy(b.y1); y <= y1; ++y)
+        rec.push_back({x << 32 | y, uint32_t(i)});
+  }
+  std::sort(rec.begin(), rec.end(), [](const Record& p, const Record& q) {
+    return p.cell != q.cell ? p.cell < q.cell : p.seg < q.seg;
   });
 
-  std::vector<Active> act_dirty, act_clean;
-  // Tests segment `id` against the still-active members of `act`, dropping the expired.
-  auto scan = [&](std::vector<Active>& act, const Active& me, int64_t xmin) {
-    const ISegment& s = segs[me.id];
-    size_t keep = 0;
-    for (size_t r = 0; r < act.size(); ++r) {
-      const Active e = act[r];
-      if (e.xmax < xmin) continue;
-      act[keep++] = e;
-      if (e.ymax < me.ymin || e.ymin > me.ymax) continue;
-      Meeting m = meet(segs[e.id], s);
-      collinear |= m.collinear;
-      if (m.n_s | m.n_t) push_meeting(m, e.id, me.id, out);
+  // Each pair of segments sharing a cell is tested once: in the cell holding the lowest
+  // corner of the intersection of their boxes.
+  bool collinear = false;
+  for (size_t g = 0; g < rec.size();) {
+    size_t e = g + 1;
+    bool dirty_here = dirty[rec[g].seg] != 0;
+    for (; e < rec.size() && rec[e].cell == rec[g].cell; ++e) dirty_here |= dirty[rec[e].seg] != 0;
+    if (dirty_here) {
+      const uint64_t here_x = rec[g].cell >> 32, here_y = rec[g].cell & 0xffffffffu;
+      for (size_t i = g; i + 1 < e; ++i) {
+        const uint32_t s = rec[i].seg;
+        const Box bs = box[s];
+        const bool ds = dirty[s] != 0;
+        for (size_t j = i + 1; j < e; ++j) {
+          const uint32_t t = rec[j].seg;
+          if (!ds && !dirty[t]) continue;
+          const Box& bt = box[t];
+          if (bt.x0 > bs.x1 || bt.x1 < bs.x0 || bt.y0 > bs.y1 || bt.y1 < bs.y0) continue;
+          if (cx(std::max(bs.x0, bt.x0)) != here_x || cy(std::max(bs.y0, bt.y0)) != here_y)
+            continue;
+          Meeting m = meet(segs[s], segs[t]);
+          collinear |= m.collinear;
+          if (m.n_s | m.n_t) push_meeting(m, s, t, out);
+        }
+      }
     }
-    act.resize(keep);
-  };
-
-  for (const Entry& en : order) {
-    const ISegment& s = segs[en.id];
-    Active me{std::max(s.a.x, s.b.x), std::min(s.a.y, s.b.y), std::max(s.a.y, s.b.y), en.id};
-    if (dirty[en.id]) {
-      scan(act_clean, me, en.key);
-      scan(act_dirty, me, en.key);
-      act_dirty.push_back(me);
-    } else {
-      scan(act_dirty, me, en.key);
-      act_clean.push_back(me);
-    }
+    g = e;
   }
   return collinear;
 }

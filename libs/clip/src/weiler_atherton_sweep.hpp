@@ -1,7 +1,7 @@
-// Sweep-line searches for Weiler-Atherton clipping (private to libs/clip): all pairs of
-// segments that meet (a sorted sweep over x with active lists and a y-range filter, after
-// the "sort and sweep" broad phase; exact tests from weiler_atherton_exact.hpp), and for
-// query points the segment directly below them (vertical ray shooting by the same sweep).
+// Broad-phase searches for Weiler-Atherton clipping (private to libs/clip): all pairs of
+// segments that meet (a uniform grid of bounding boxes, the "spatial hashing" broad phase;
+// exact tests from weiler_atherton_exact.hpp), and for query points the segment directly
+// below them (vertical ray shooting by a sweep over x).
 #pragma once
 
 #include <cstdint>
