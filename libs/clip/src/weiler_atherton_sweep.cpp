@@ -61,8 +61,9 @@ bool find_splits(std::span<const ISegment> segs, std::span<const uint8_t> dirty,
   // Monotone in the coordinate, which is all the pair de-duplication below relies on.
   auto cx = [&](int64_t x) { return uint64_t(double(x - all.x0) * inv); };
   auto cy = [&](int64_t y) { return uint64_t(double(y - all.y0) * inv); };
+  double cells = 0;
   for (;;) {
-    double cells = 0;
+    cells = 0;
     for (const Box& b : box)
       cells += double(cx(b.x1) - cx(b.x0) + 1) * double(cy(b.y1) - cy(b.y0) + 1);
     if (cells <= 8.0 * double(n) + 1024) break;
@@ -74,6 +75,7 @@ bool find_splits(std::span<const ISegment> segs, std::span<const uint8_t> dirty,
     uint32_t seg;
   };
   std::vector<Record> rec;
+  rec.reserve(size_t(cells));
   for (size_t i = 0; i < n; ++i) {
     const Box& b = box[i];
     for (uint64_t x = cx(b.x0), x1 = cx(b.x1); x <= x1; ++x)
