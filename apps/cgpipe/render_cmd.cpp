@@ -21,6 +21,7 @@
 #include "cgpipe/image/quantize.hpp"
 #include "cgpipe/raster/bsp.hpp"
 #include "cgpipe/raster/pipeline.hpp"
+#include "cgpipe/raytrace/whitted.hpp"
 #include "cgpipe/scene/scene_loader.hpp"
 #include "cli.hpp"
 
@@ -79,6 +80,8 @@ Image8 aov_view(const std::string& name, const ImageF& img) {
   return to_8bit(v);
 }
 
+bool check_pixel(int x, int y, const scene::Scene& sc) { return x >= 0 && y >= 0 && x < sc.image.width && y < sc.image.height; }
+
 }  // namespace
 
 void add_render_command(CLI::App& app, Context& ctx) {
@@ -136,12 +139,13 @@ void add_render_command(CLI::App& app, Context& ctx) {
       sc.render.renderer = args->renderer == "raster" ? scene::Renderer::Raster
                            : args->renderer == "raytrace" ? scene::Renderer::Raytrace
                                                           : scene::Renderer::Pathtrace;
-    if (sc.render.renderer != scene::Renderer::Raster)
+    const bool raytrace = sc.render.renderer == scene::Renderer::Raytrace;
+    if (sc.render.renderer == scene::Renderer::Pathtrace)
       throw Error(fmt::format("renderer '{}' needs the ray tracer, which is not part of this build (use raster)",
                               sc.render.renderer == scene::Renderer::Raytrace ? "raytrace" : "pathtrace"),
                   where);
-    if (!args->trace_pixel.empty())
-      throw Error("--trace-pixel needs the ray tracer, which is not part of this build", where);
+    if (!args->trace_pixel.empty() && !raytrace)
+      throw Error("--trace-pixel needs a ray tracer (--renderer raytrace)", where);
 
     std::vector<AovRequest> aovs;
     unsigned flags = 0;
@@ -162,7 +166,21 @@ void add_render_command(CLI::App& app, Context& ctx) {
       (void)rs.bsp();
       bsp_ms = now_ms() - t;
     }
+    std::unique_ptr<raytrace::TraceScene> ts;  // the ray tracer's BVH, built once
+    raytrace::WhittedOptions wopt = raytrace::WhittedOptions::from_settings(sc.render);
+    wopt.tile_size = opt.tile_size;
+    if (raytrace) {
+      if (flags & (raster::kAovOverdraw | raster::kAovOrder)) throw Error("the overdraw and order AOVs are raster only", where);
+      ts = std::make_unique<raytrace::TraceScene>(sc);
+    }
     const double prepare_ms = now_ms() - t_prep0;
+    if (!args->trace_pixel.empty()) {
+      int px = -1, py = -1;
+      if (std::sscanf(args->trace_pixel.c_str(), "%d,%d", &px, &py) != 2 || !check_pixel(px, py, sc))
+        throw Error(fmt::format("--trace-pixel {}: expected X,Y inside the {}x{} image", args->trace_pixel,
+                                sc.image.width, sc.image.height), where);
+      std::printf("%s\n", raytrace::trace_pixel(*ts, sc, wopt, px, py).dump(2).c_str());
+    }
 
     const int64_t tiles = int64_t((sc.image.width + opt.tile_size - 1) / opt.tile_size) *
                           int64_t((sc.image.height + opt.tile_size - 1) / opt.tile_size);
@@ -173,11 +191,19 @@ void add_render_command(CLI::App& app, Context& ctx) {
     }
     Progress progress("render", tiles * passes * args->repeat, ctx.progress_enabled());
     opt.progress = &progress;
+    wopt.progress = &progress;
+    raytrace::RayStats rays;
     std::vector<double> frame_ms;
     raster::RasterImage img;
     for (int i = 0; i < args->repeat; ++i) {
       double t = now_ms();
-      img = raster::render_raster(rs, opt, sc.image.width, sc.image.height);
+      if (raytrace) {
+        raytrace::RenderResult r = raytrace::render_whitted(*ts, sc, wopt);
+        img.color = std::move(r.color), img.depth = std::move(r.depth), img.normal = std::move(r.normal);
+        img.albedo = std::move(r.albedo), rays = r.stats;
+      } else {
+        img = raster::render_raster(rs, opt, sc.image.width, sc.image.height);
+      }
       frame_ms.push_back(now_ms() - t);
     }
     progress.finish();
@@ -227,6 +253,14 @@ void add_render_command(CLI::App& app, Context& ctx) {
       s.set("setup", int64_t(img.stats.setup));
       s.set("bin_entries", int64_t(img.stats.bin_entries));
       s.set("fragments", int64_t(img.stats.fragments));
+      if (raytrace) {
+        json::Value r = json::Value::object();
+        r.set("primary", int64_t(rays.primary)), r.set("shadow", int64_t(rays.shadow));
+        r.set("reflected", int64_t(rays.reflected)), r.set("refracted", int64_t(rays.refracted));
+        s.set("rays", r);
+        s.set("max_ray_depth", rays.max_depth_reached);
+        s.set("bvh_nodes", int64_t(ts->bvh().nodes.size()));
+      }
       s.set("total_ms", now_ms() - t_start);
       ctx.print_stats(s);
     }
