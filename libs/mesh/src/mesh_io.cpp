@@ -59,8 +59,9 @@ IndexedMesh read_mesh(const std::string& path) {
   MeshFormat f = format_from_path(path);
   std::string data = read_file(path);
   try {
-    std::string dir = parent_directory(path);
-    if (dir.empty()) dir = ".";
+    // (Constructed, not assigned: GCC 12 gives a false -Wrestrict on `dir = "."`.)
+    const std::string parent = parent_directory(path);
+    const std::string dir = parent.empty() ? std::string(".") : parent;
     IndexedMesh m;
     if (f == MeshFormat::Obj)
       m = read_obj(data, {.base_dir = dir});
