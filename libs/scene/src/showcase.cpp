@@ -69,8 +69,8 @@ constexpr const char* kShowcase = R"({
                "kd_map": "<showcase-bricks>", "wrap": "repeat", "filter": "trilinear"},
     "blue":  {"ka": [0.1, 0.25, 0.6], "kd": [0.12, 0.3, 0.75], "ks": [0.5, 0.5, 0.6],
               "shininess": 32},
-    "glass": {"ka": [0.05, 0.08, 0.06], "kd": [0.1, 0.16, 0.12], "ks": [0.9, 0.9, 0.9],
-              "shininess": 200, "reflect": 0.1, "transmit": 0.85, "ior": 1.5}
+    "pearl": {"ka": [0.8, 0.8, 0.75], "kd": [0.85, 0.84, 0.8], "ks": [0.8, 0.8, 0.8],
+              "shininess": 120, "reflect": 0.2}
   },
   "objects": [
     {"plane": {"point": [0, 0, 0], "normal": [0, 1, 0]}, "material": "floor"},
@@ -82,7 +82,7 @@ constexpr const char* kShowcase = R"({
      "transform": [{"translate": [0.35, 0, -1.6]}, {"rotate": {"axis": [0, 1, 0], "angle": 28}}]},
     {"cylinder": {"base": [0, 0, 0], "axis": [0, 1, 0], "radius": 0.42, "height": 1.5},
      "material": "blue", "transform": [{"translate": [2.7, 0, -1.3]}]},
-    {"sphere": {"center": [0.25, 0.42, 1.5], "radius": 0.42}, "material": "glass"}
+    {"sphere": {"center": [0.25, 0.42, 1.5], "radius": 0.42}, "material": "pearl"}
   ]
 })";
 

@@ -106,7 +106,8 @@ mesh::IndexedMesh tessellate(const Plane& p, const PlaneExtent& extent,
 // The extent the loader uses: centered at the eye's orthogonal projection onto the plane,
 // half-size = the camera's far distance (so the plane covers everything up to the far
 // plane), with the eye and far taken into object space by object_from_world (far scaled by
-// the largest stretch of that matrix).
+// the Frobenius norm of its 3x3 part, a bound on its largest stretch: sqrt(3) far for the
+// identity). Throws cgpipe::Error when that gives no finite extent.
 PlaneExtent plane_extent_for_camera(const Plane& p, const glm::mat4& object_from_world,
                                     glm::vec3 eye_world, float far_world);
 
