@@ -225,7 +225,12 @@ std::vector<DrawPrimitive> draw_order(const RasterScene& scene, scene::Visibilit
   if (visibility == scene::Visibility::Painter) return painter_order(scene, view_from_world);
   if (visibility == scene::Visibility::Bsp) {
     glm::mat4 world_from_view = glm::inverse(view_from_world);
-    scene.bsp().back_to_front(glm::vec3(world_from_view[3]), out, pieces);
+    glm::vec3 eye(world_from_view[3]);
+    // An orthographic viewer sees along parallel rays: the side of each plane it is on is
+    // that of a point far back along the view direction, not of the eye position itself.
+    if (scene.camera.projection == scene::Projection::Orthographic)
+      eye -= 1e6f * glm::normalize(glm::vec3(world_from_view[2]) * -1.0f);
+    scene.bsp().back_to_front(eye, out, pieces);
     return out;
   }
   out.reserve(size_t(scene.num_triangles()));
