@@ -21,6 +21,14 @@ float area(const Bbox3f& b) {
   return 2 * (d.x * d.y + d.y * d.z + d.z * d.x);
 }
 
+constexpr int kSahDepth = 64;  // + at most 32 median levels: depth < kMaxBvhDepth
+
+// The bin of a centroid coordinate; robust to tiny extents (k = inf: 0 * inf is NaN -> bin 0).
+inline int bin_of(float c, float lo, float k, int nb) {
+  const float f = (c - lo) * k;
+  return f >= float(nb - 1) ? nb - 1 : f > 0 ? int(f) : 0;
+}
+
 struct Builder {
   std::span<const Bbox3f> boxes;
   std::vector<glm::vec3> centroids;
@@ -29,7 +37,7 @@ struct Builder {
 
   // Builds [begin, end) of `order` into `out` (indices local to out; right-child offsets
   // local too, shifted by the caller when appending).
-  void build(uint32_t begin, uint32_t end, std::vector<BvhNode>& out) {
+  void build(uint32_t begin, uint32_t end, std::vector<BvhNode>& out, int depth) {
     Bbox3f bounds, cbounds;
     for (uint32_t i = begin; i < end; ++i) {
       bounds.expand(boxes[order[i]]);
@@ -49,13 +57,14 @@ struct Builder {
     float best_cost = float(n);  // leaf cost
     int best_axis = -1, best_split = 0;
     glm::vec3 ext = cbounds.max - cbounds.min;
-    for (int axis = 0; axis < 3; ++axis) {
+    // Below depth kSahDepth only median splits: the depth stays under kMaxBvhDepth (traversal stack).
+    for (int axis = 0; axis < 3 && depth < kSahDepth; ++axis) {
       if (!(ext[axis] > 0)) continue;
       std::array<Bbox3f, 64> bb{};
       std::array<uint32_t, 64> cnt{};
       const float k = float(nb) / ext[axis];
       for (uint32_t i = begin; i < end; ++i) {
-        int b = std::min(nb - 1, int((centroids[order[i]][axis] - cbounds.min[axis]) * k));
+        int b = bin_of(centroids[order[i]][axis], cbounds.min[axis], k, nb);
         ++cnt[size_t(b)];
         bb[size_t(b)].expand(boxes[order[i]]);
       }
@@ -84,11 +93,11 @@ struct Builder {
       axis = best_axis;
       const float k = float(nb) / ext[axis];
       const float lo = cbounds.min[axis];
-      auto it = std::partition(order.begin() + begin, order.begin() + end, [&](uint32_t p) {
-        return std::min(nb - 1, int((centroids[p][axis] - lo) * k)) <= best_split;
-      });
+      auto it = std::partition(order.begin() + begin, order.begin() + end,
+                               [&](uint32_t p) { return bin_of(centroids[p][axis], lo, k, nb) <= best_split; });
       mid = uint32_t(it - order.begin());
-    } else {
+    }
+    if (best_axis < 0 || mid == begin || mid == end) {
       if (n <= uint32_t(opt.max_leaf_size)) return make_leaf();
       // SAH prefers a leaf (or all centroids coincide): split at the median of the widest axis.
       axis = ext.x >= ext.y ? (ext.x >= ext.z ? 0 : 2) : (ext.y >= ext.z ? 1 : 2);
@@ -102,14 +111,14 @@ struct Builder {
     out[me].axis = uint8_t(axis);
     if (n > uint32_t(opt.parallel_threshold)) {
       std::vector<BvhNode> left, right;
-      tbb::parallel_invoke([&] { build(begin, mid, left); }, [&] { build(mid, end, right); });
+      tbb::parallel_invoke([&] { build(begin, mid, left, depth + 1); }, [&] { build(mid, end, right, depth + 1); });
       append(out, left);
       out[me].offset = uint32_t(out.size());
       append(out, right);
     } else {
-      build(begin, mid, out);
+      build(begin, mid, out, depth + 1);
       out[me].offset = uint32_t(out.size());
-      build(mid, end, out);
+      build(mid, end, out, depth + 1);
     }
   }
 
@@ -133,7 +142,7 @@ Bvh build_bvh(std::span<const Bbox3f> boxes, const BvhOptions& opt) {
   Builder b{boxes, std::vector<glm::vec3>(boxes.size()), bvh.order, opt};
   for (uint32_t i : bvh.order) b.centroids[i] = boxes[i].center();
   bvh.nodes.reserve(2 * bvh.order.size());
-  b.build(0, uint32_t(bvh.order.size()), bvh.nodes);
+  b.build(0, uint32_t(bvh.order.size()), bvh.nodes, 0);
   return bvh;
 }
 

@@ -192,7 +192,7 @@ bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
     if (hit_analytic(p, ray, best, hit)) found = true, best = hit.t;
   if (bvh_.nodes.empty()) return found;
   const BoxRay br(ray);
-  uint32_t stack[64];
+  uint32_t stack[kMaxBvhDepth];
   int sp = 0;
   uint32_t node = 0;
   for (;;) {
@@ -240,7 +240,7 @@ float TraceScene::transmittance(const Ray& ray, float t_max, std::vector<int>& s
   if (bvh_.nodes.empty()) return s;
   const WatertightRay wr(ray.origin, ray.direction);
   const BoxRay br(ray);
-  uint32_t stack[64];
+  uint32_t stack[kMaxBvhDepth];
   int sp = 0;
   uint32_t node = 0;
   for (;;) {

@@ -5,6 +5,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "cgpipe/core/parallel.hpp"
@@ -82,6 +83,27 @@ TEST(Bvh, InvariantsOnRandomBoxes) {
   for (size_t p = 0; p < boxes.size(); ++p) EXPECT_EQ(seen[p], boxes[p].empty() ? 0 : 1) << p;
   // SAH beats a single leaf by far.
   EXPECT_LT(bvh.sah_cost(), 0.01 * double(boxes.size()));
+}
+
+int tree_depth(const Bvh& bvh, uint32_t node) {
+  const BvhNode& n = bvh.nodes[node];
+  return n.leaf() ? 1 : 1 + std::max(tree_depth(bvh, node + 1), tree_depth(bvh, n.offset));
+}
+
+TEST(Bvh, DepthStaysUnderTheTraversalStackOnAdversarialInput) {
+  // Boxes at geometrically shrinking positions (x = 2^-k): each SAH split peels off a few,
+  // which would make a tree of depth ~n without the depth limit.
+  std::vector<Bbox3f> boxes;
+  for (int k = 0; k < 3000; ++k) {
+    float x = std::ldexp(1.0f, -(k % 120)) * (1 + float(k / 120) * 1e-3f);
+    boxes.emplace_back(glm::vec3(x, 0, 0), glm::vec3(x * 1.0001f, 1, 1));
+  }
+  Bvh bvh = build_bvh(boxes, {.max_leaf_size = 1});
+  EXPECT_LT(tree_depth(bvh, 0), kMaxBvhDepth);
+  std::vector<int> seen(boxes.size(), 0);
+  for (const BvhNode& n : bvh.nodes)
+    for (uint32_t k = 0; k < n.count; ++k) ++seen[bvh.order[n.offset + k]];
+  for (int c : seen) EXPECT_EQ(c, 1);
 }
 
 TEST(Bvh, SameTreeForAnyThreadCount) {

@@ -23,6 +23,10 @@ struct BvhNode {
 };
 static_assert(sizeof(BvhNode) == 32);
 
+// Trees are never deeper than this (SAH splits to depth 64, then median splits), so a
+// traversal stack of kMaxBvhDepth entries cannot overflow.
+inline constexpr int kMaxBvhDepth = 128;
+
 struct Bvh {
   std::vector<BvhNode> nodes;   // nodes[0] is the root (empty when there are no primitives)
   std::vector<uint32_t> order;  // primitive indices, leaves point into ranges of it

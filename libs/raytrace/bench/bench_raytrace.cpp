@@ -1,0 +1,213 @@
+// Ray tracing throughput: BVH build time and primary / shadow Mrays/s at 1920x1080 on the
+// bunny and on a ~1M-triangle mesh, 1 and 2 threads, against Embree 3 (when found) tracing
+// the same rays in the same run (rtcIntersect1 / rtcOccluded1, single rays), with the hit
+// agreement printed next to the speed.
+#include <glm/geometric.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "cgpipe/core/parallel.hpp"
+#include "cgpipe/mesh/mesh_io.hpp"
+#include "cgpipe/raytrace/trace_scene.hpp"
+#include "cgpipe/scene/primitives.hpp"
+#include "cgpipe/scene/scene_loader.hpp"
+
+#ifdef CGPIPE_HAVE_EMBREE
+#include <embree3/rtcore.h>
+#endif
+
+using namespace cgpipe;
+using namespace cgpipe::raytrace;
+
+namespace {
+
+double now_ms() {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr int kW = 1920, kH = 1080;
+
+struct Case {
+  std::string name;
+  scene::Scene scene;
+  glm::vec3 light;
+};
+
+struct Timing {
+  double build_ms = 0, primary_ms = 0, shadow_ms = 0;
+  int64_t hits = 0, shadow_rays = 0, occluded = 0;
+  std::vector<float> t;  // per primary ray (inf = miss)
+};
+
+Timing run_cgpipe(const Case& c, const std::vector<Ray>& rays) {
+  Timing r;
+  double t0 = now_ms();
+  TraceScene ts(c.scene);
+  r.build_ms = now_ms() - t0;
+  r.t.assign(rays.size(), kInf);
+  std::vector<Ray> shadow(rays.size());
+  std::vector<float> shadow_tmax(rays.size(), -1);
+  t0 = now_ms();
+  parallel_for(kH, 8, [&](int64_t y0, int64_t y1) {
+    for (int64_t i = y0 * kW; i < y1 * kW; ++i) {
+      Hit h;
+      if (ts.intersect(rays[size_t(i)], kInf, h)) r.t[size_t(i)] = h.t;
+    }
+  });
+  r.primary_ms = now_ms() - t0;
+  for (size_t i = 0; i < rays.size(); ++i) {
+    if (!std::isfinite(r.t[i])) continue;
+    ++r.hits;
+    glm::vec3 p = rays[i].origin + r.t[i] * rays[i].direction;
+    glm::vec3 d = c.light - p;
+    float len = glm::length(d);
+    // Offset by a relative epsilon so both tracers see the same rays.
+    glm::vec3 o = p + 1e-4f * len * (-rays[i].direction);
+    shadow[i] = {o, glm::normalize(c.light - o)};
+    shadow_tmax[i] = glm::length(c.light - o);
+  }
+  std::vector<uint8_t> occ(rays.size(), 0);
+  t0 = now_ms();
+  parallel_for(kH, 8, [&](int64_t y0, int64_t y1) {
+    std::vector<int> seen;
+    seen.reserve(16);
+    for (int64_t i = y0 * kW; i < y1 * kW; ++i)
+      if (shadow_tmax[size_t(i)] > 0) occ[size_t(i)] = ts.transmittance(shadow[size_t(i)], shadow_tmax[size_t(i)], seen) == 0;
+  });
+  r.shadow_ms = now_ms() - t0;
+  for (size_t i = 0; i < rays.size(); ++i) r.occluded += occ[i], r.shadow_rays += shadow_tmax[i] > 0;
+  return r;
+}
+
+#ifdef CGPIPE_HAVE_EMBREE
+Timing run_embree(const Case& c, const std::vector<Ray>& rays, int threads, const Timing& ours) {
+  Timing r;
+  std::string cfg = "threads=" + std::to_string(threads);
+  RTCDevice dev = rtcNewDevice(cfg.c_str());
+  double t0 = now_ms();
+  RTCScene sc = rtcNewScene(dev);
+  rtcSetSceneBuildQuality(sc, RTC_BUILD_QUALITY_MEDIUM);
+  for (const scene::Object& o : c.scene.objects) {
+    const mesh::IndexedMesh& m = o.mesh;
+    RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+    float* v = (float*)rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), m.num_vertices());
+    for (uint32_t i = 0; i < m.num_vertices(); ++i) {
+      glm::vec3 p = glm::vec3(o.world_from_object * glm::vec4(m.positions[i], 1.0f));
+      v[3 * i] = p.x, v[3 * i + 1] = p.y, v[3 * i + 2] = p.z;
+    }
+    uint32_t ntri = 0;
+    for (uint32_t f = 0; f < m.num_faces(); ++f) ntri += m.face_size(mesh::FaceHandle(f)) - 2;
+    unsigned* idx = (unsigned*)rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), ntri);
+    size_t k = 0;
+    for (uint32_t f = 0; f < m.num_faces(); ++f) {
+      auto fv = m.face(mesh::FaceHandle(f));
+      for (size_t j = 1; j + 1 < fv.size(); ++j) idx[k++] = fv[0], idx[k++] = fv[j], idx[k++] = fv[j + 1];
+    }
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(sc, g);
+    rtcReleaseGeometry(g);
+  }
+  rtcCommitScene(sc);
+  r.build_ms = now_ms() - t0;
+  r.t.assign(rays.size(), kInf);
+  t0 = now_ms();
+  parallel_for(kH, 8, [&](int64_t y0, int64_t y1) {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    for (int64_t i = y0 * kW; i < y1 * kW; ++i) {
+      const Ray& ray = rays[size_t(i)];
+      RTCRayHit rh{};
+      rh.ray.org_x = ray.origin.x, rh.ray.org_y = ray.origin.y, rh.ray.org_z = ray.origin.z;
+      rh.ray.dir_x = ray.direction.x, rh.ray.dir_y = ray.direction.y, rh.ray.dir_z = ray.direction.z;
+      rh.ray.tnear = 0, rh.ray.tfar = kInf, rh.ray.mask = ~0u;
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(sc, &ctx, &rh);
+      if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) r.t[size_t(i)] = rh.ray.tfar;
+    }
+  });
+  r.primary_ms = now_ms() - t0;
+  std::vector<uint8_t> occ(rays.size(), 0);
+  t0 = now_ms();
+  parallel_for(kH, 8, [&](int64_t y0, int64_t y1) {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    for (int64_t i = y0 * kW; i < y1 * kW; ++i) {
+      if (!std::isfinite(ours.t[size_t(i)])) continue;  // the same shadow rays as ours
+      const Ray& ray = rays[size_t(i)];
+      glm::vec3 p = ray.origin + ours.t[size_t(i)] * ray.direction;
+      float len = glm::length(c.light - p);
+      glm::vec3 o = p + 1e-4f * len * (-ray.direction), d = glm::normalize(c.light - o);
+      RTCRay sr{};
+      sr.org_x = o.x, sr.org_y = o.y, sr.org_z = o.z, sr.dir_x = d.x, sr.dir_y = d.y, sr.dir_z = d.z;
+      sr.tnear = 0, sr.tfar = glm::length(c.light - o), sr.mask = ~0u;
+      rtcOccluded1(sc, &ctx, &sr);
+      occ[size_t(i)] = sr.tfar < 0;
+    }
+  });
+  r.shadow_ms = now_ms() - t0;
+  for (size_t i = 0; i < rays.size(); ++i) r.hits += std::isfinite(r.t[i]), r.occluded += occ[i];
+  rtcReleaseScene(sc);
+  rtcReleaseDevice(dev);
+  return r;
+}
+#endif
+
+}  // namespace
+
+int main() {
+  std::vector<Case> cases;
+  {
+    scene::Scene s = scene::scene_from_mesh(std::string(CGPIPE_DATA_DIR) + "/bunny.obj");
+    glm::vec3 l = s.lights.size() > 1 ? s.lights[1].position : s.camera.eye + glm::vec3(1, 2, 0);
+    if (s.lights.size() > 1 && !s.lights[1].is_positional()) l = s.camera.eye + glm::vec3(1, 3, 1);
+    cases.push_back({"bunny", std::move(s), l});
+  }
+  {
+    scene::Scene s;
+    scene::Object o;
+    o.mesh = scene::tessellate(scene::Sphere{{0, 0, 0}, 1.0f}, 1000);  // ~1M triangles
+    s.objects.push_back(std::move(o));
+    scene::Object floor;
+    floor.mesh = scene::tessellate(scene::Box{{-4, -1.5f, -4}, {4, -1, 4}}, 8);
+    s.objects.push_back(std::move(floor));
+    s.camera.eye = {0.6f, 0.8f, 3.2f};
+    s.camera.target = {0, 0, 0};
+    cases.push_back({"sphere-1M", std::move(s), {3, 5, 2}});
+  }
+  for (Case& c : cases) {
+    c.scene.image.width = kW;
+    c.scene.image.height = kH;
+    std::vector<Ray> rays(size_t(kW) * kH);
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x) rays[size_t(y) * kW + x] = camera_ray(c.scene.camera, kW, kH, x + 0.5, y + 0.5);
+    size_t tris = 0;
+    for (const auto& o : c.scene.objects) tris += o.mesh.num_faces();
+    for (int threads : {1, 2}) {
+      ThreadLimit limit(threads);
+      Timing ours = run_cgpipe(c, rays);
+      const double mr = double(rays.size()) / 1e3;
+      std::printf("%s (%zu tris), %d thread(s): cgpipe build %.1f ms (%.2f Mprims/s), primary %.2f Mrays/s, shadow %.2f Mrays/s",
+                  c.name.c_str(), tris, threads, ours.build_ms, tris / ours.build_ms / 1e3, mr / ours.primary_ms,
+                  ours.shadow_rays / 1e3 / ours.shadow_ms);
+#ifdef CGPIPE_HAVE_EMBREE
+      Timing em = run_embree(c, rays, threads, ours);
+      int64_t differ = 0, occ_differ = 0;
+      for (size_t i = 0; i < rays.size(); ++i)
+        differ += std::isfinite(ours.t[i]) != std::isfinite(em.t[i]) ||
+                  (std::isfinite(ours.t[i]) && std::abs(ours.t[i] - em.t[i]) > 1e-4f * ours.t[i]);
+      occ_differ = std::abs(ours.occluded - em.occluded);
+      std::printf(" | Embree build %.1f ms, primary %.2f, shadow %.2f Mrays/s | ratios (cgpipe/Embree speed): build %.2fx, "
+                  "primary %.2fx, shadow %.2fx | %lld primary hits differ, occluded %lld vs %lld (diff %lld)\n",
+                  em.build_ms, mr / em.primary_ms, ours.shadow_rays / 1e3 / em.shadow_ms, em.build_ms / ours.build_ms,
+                  em.primary_ms / ours.primary_ms, em.shadow_ms / ours.shadow_ms, (long long)differ,
+                  (long long)ours.occluded, (long long)em.occluded, (long long)occ_differ);
+#else
+      std::printf(" (Embree not found)\n");
+#endif
+    }
+  }
+  return 0;
+}
