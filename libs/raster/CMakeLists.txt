@@ -1,1 +1,11 @@
 cgpipe_add_module(raster DEPS cgpipe::scene cgpipe::clip)
+# The benchmark's peer: Mesa llvmpipe through OSMesa, when installed (scripts/setup --bench).
+if(CGPIPE_BUILD_BENCH AND TARGET bench_bench_raster)
+  find_library(CGPIPE_OSMESA_LIBRARY OSMesa)
+  find_path(CGPIPE_OSMESA_INCLUDE GL/osmesa.h)
+  if(CGPIPE_OSMESA_LIBRARY AND CGPIPE_OSMESA_INCLUDE)
+    target_include_directories(bench_bench_raster PRIVATE ${CGPIPE_OSMESA_INCLUDE})
+    target_link_libraries(bench_bench_raster PRIVATE ${CGPIPE_OSMESA_LIBRARY})
+    target_compile_definitions(bench_bench_raster PRIVATE CGPIPE_HAVE_OSMESA)
+  endif()
+endif()
