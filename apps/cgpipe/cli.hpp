@@ -46,6 +46,8 @@ void add_mesh_command(CLI::App& app, Context& ctx);
 void add_mesh_structure_commands(CLI::App& app, Context& ctx);
 // Adds `simplify` and `compare` to the `mesh` command (call after add_mesh_command).
 void add_mesh_geometry_commands(CLI::App& app, Context& ctx);
+// Adds `subdivide` to the `mesh` command (call after add_mesh_command).
+void add_mesh_subdivide_command(CLI::App& app, Context& ctx);
 void add_render_command(CLI::App& app, Context& ctx);
 void add_curve_command(CLI::App& app, Context& ctx);
 

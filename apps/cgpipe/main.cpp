@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
   cli::add_mesh_command(app, ctx);
   cli::add_mesh_structure_commands(app, ctx);
   cli::add_mesh_geometry_commands(app, ctx);
+  cli::add_mesh_subdivide_command(app, ctx);
   cli::add_render_command(app, ctx);
   cli::add_curve_command(app, ctx);
 
