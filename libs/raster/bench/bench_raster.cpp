@@ -6,7 +6,7 @@
 // glDrawElements over vertex arrays) in a forked child per thread count, LP_NUM_THREADS set
 // before its context is created. Warm-up frames first, then the median of many frames
 // (glFinish ends each GL frame). Prints wall-clock and process CPU medians per frame.
-//   bench_bench_raster [min_frames (default 15)]
+//   bench_bench_raster [min_frames (default 15) [case letters, e.g. "ab" [--no-peer]]]
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -261,11 +261,19 @@ int main(int argc, char** argv) {
     cases.push_back({"e bunny Gouraud", scene::scene_from_mesh(
                                             bunny, std::vector<std::string>{"image.width=1920", "image.height=1080",
                                                                             "render.shading=gouraud"})});
+  if (argc > 2) {
+    const std::string keep = argv[2];
+    std::erase_if(cases, [&](const Case& c) { return keep.find(c.name[0]) == std::string::npos; });
+  }
+  const bool peer_wanted = !(argc > 3 && std::string(argv[3]) == "--no-peer");
   const int thread_counts[2] = {2, 1};
   std::vector<Timing> peer[2];
 #ifdef CGPIPE_HAVE_OSMESA
-  for (int k = 0; k < 2; ++k) peer[k] = llvmpipe_series(cases, thread_counts[k], min_frames);
+  for (int k = 0; k < 2; ++k)
+    peer[k] = peer_wanted ? llvmpipe_series(cases, thread_counts[k], min_frames)
+                          : std::vector<Timing>(cases.size(), Timing{-1, -1});
 #else
+  (void)peer_wanted;
   for (auto& p : peer) p.assign(cases.size(), Timing{-1, -1});
 #endif
   std::printf("%dx%d, medians per frame (wall ms / process CPU ms); ratio = ours / llvmpipe\n", kWidth, kHeight);

@@ -567,6 +567,52 @@ struct TileRaster {
     return edge_row_mask(e, x0, y, n, ox, oy);
   }
 
+  // The fragments of row y in `covered` (bit k: pixel x0 + k) for the fast state: the edge
+  // functions are stepped exactly in integers from pixel to pixel, and the depth, the
+  // perspective-correct barycentrics and the color are the same operations as in draw().
+  template <scene::Shading kShade>
+  void draw_span_fast(int x0, int y, uint64_t covered) {
+    const int first = std::countr_zero(covered), last = 63 - std::countl_zero(covered);
+    const int64_t px = int64_t(x0 + first) * kSubpixelOne + kSubpixelOne / 2;
+    const int64_t py = int64_t(y) * kSubpixelOne + kSubpixelOne / 2;
+    int64_t e0 = e.a[0] * px + e.b[0] * py + e.c[0];
+    int64_t e1 = e.a[1] * px + e.b[1] * py + e.c[1];
+    int64_t e2 = e.a[2] * px + e.b[2] * py + e.c[2];
+    const int64_t s0 = e.a[0] * kSubpixelOne, s1 = e.a[1] * kSubpixelOne, s2 = e.a[2] * kSubpixelOne;
+    const size_t row = size_t(y) * size_t(f.width) + size_t(x0);
+    float* const depth = f.depth.data();
+    float* const color = f.color.data();
+    const float ia = inv_area;
+    const float z0 = z[0], z1 = z[1], z2 = z[2];
+    const float w0 = inv_w[0], w1 = inv_w[1], w2 = inv_w[2];
+    glm::vec3 flat_color(0);
+    if constexpr (kShade == scene::Shading::Flat) flat_color = flat.total(glm::vec3(1.0f));
+    fragments += uint64_t(std::popcount(covered));
+    for (int k = first; k <= last; ++k, e0 += s0, e1 += s1, e2 += s2) {
+      if (!((covered >> k) & 1)) continue;
+      const size_t pix = row + size_t(k);
+      const float l0 = float(e0) * ia, l1 = float(e1) * ia, l2 = float(e2) * ia;
+      const float zf = std::clamp(l0 * z0 + l1 * z1 + l2 * z2, 0.0f, 1.0f);
+      if (!(zf < depth[pix])) continue;
+      depth[pix] = zf;
+      glm::vec3 c;
+      if constexpr (kShade == scene::Shading::Flat) {
+        c = flat_color;
+      } else {
+        const float q0 = l0 * w0, q1 = l1 * w1, q2 = l2 * w2;
+        const float sinv = 1.0f / (q0 + q1 + q2);
+        const float b[3] = {q0 * sinv, q1 * sinv, q2 * sinv};
+        glm::vec3 m = b[0] * mod[0] + b[1] * mod[1] + b[2] * mod[2];
+        glm::vec3 u = b[0] * unmod[0] + b[1] * unmod[1] + b[2] * unmod[2];
+        c = u + glm::vec3(1.0f) * m;
+      }
+      float* dst = color + 3 * pix;
+      dst[0] = c.r;
+      dst[1] = c.g;
+      dst[2] = c.b;
+    }
+  }
+
   template <scene::Shading kShade, bool kTex, bool kMulti>
   void draw() {
     const int x0 = std::max(e.xmin, tx0), x1 = std::min(e.xmax, tx1 - 1);
@@ -577,6 +623,9 @@ struct TileRaster {
     const bool depth_test = f.opt.visibility == scene::Visibility::ZBuffer;
     const bool want_normal = f.aovs & kAovNormal, want_albedo = f.aovs & kAovAlbedo;
     const int W = f.width;
+    // The common state (one sample, color only, z-buffer, flat or Gouraud without a
+    // texture) takes a loop without the per-fragment option tests; same arithmetic.
+    const bool fast = !kMulti && !kTex && kShade != scene::Shading::Phong && f.aovs == 0 && f.want_color && depth_test;
     uint64_t masks[64];
     for (int y = y0; y <= y1; ++y) {
       uint64_t any = 0;
@@ -587,6 +636,12 @@ struct TileRaster {
         }
       } else {
         any = row_mask(x0, y, n, kSubpixelOne / 2, kSubpixelOne / 2);
+      }
+      if constexpr (!kMulti) {
+        if (fast && any) {
+          draw_span_fast<kShade>(x0, y, any);
+          continue;
+        }
       }
       while (any) {
         const int bit = std::countr_zero(any);
