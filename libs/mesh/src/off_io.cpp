@@ -59,7 +59,9 @@ IndexedMesh read_off(std::string_view text) {
   if (ct.next(tok) && !parse_integer(tok, ne)) sc.error("OFF: bad edge count");
   if (nv < 0 || nf < 0) sc.error("OFF: negative count");
   // Every vertex and face line takes at least 2 bytes: refuse counts the file cannot hold.
-  if (nv + nf > int64_t(sc.remaining() / 2 + 1))
+  // (Compared one at a time: nv + nf overflows int64 for counts like 9223372036854775807.)
+  const int64_t room = int64_t(sc.remaining() / 2 + 1);
+  if (nv > room || nf > room - nv)
     sc.error(fmt::format("OFF: header claims {} vertices and {} faces, more than the {} bytes left can hold",
                          nv, nf, sc.remaining()));
   IndexedMesh m;
