@@ -435,6 +435,80 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
   ch.stats.bin_entries = ch.bins.size();
 }
 
+// -- back end, fast state: the fragments of one row span, four at a time. The edge values
+// are carried in doubles, exact while |E| < 2^53 (the caller checks), so float(E) rounds
+// as float(int64 E) does; every other operation is the scalar one lane-wise (no FMA), so
+// the result is bit-identical to the scalar loop.
+struct SpanInput {
+  int64_t e[3], s[3];  // edge values at pixel `first` and their per-pixel steps
+  float inv_area, z[3], inv_w[3];
+  float mod[3][3], unmod[3][3];  // Gouraud: per vertex
+  float flat[3];                 // flat: the color
+  bool gouraud;
+  uint64_t covered;
+  int first, last;
+  float* depth;  // row base (pixel x0)
+  float* color;
+};
+
+typedef double D4 __attribute__((vector_size(32)));
+typedef float F4 __attribute__((vector_size(16)));
+typedef int32_t M4 __attribute__((vector_size(16)));
+
+__attribute__((target_clones("avx2", "default")))
+void shade_span(const SpanInput& in) {
+  const double step = 4.0;
+  D4 ed[3];
+  D4 sd[3];
+  for (int i = 0; i < 3; ++i) {
+    const double e0 = double(in.e[i]), s0 = double(in.s[i]);
+    ed[i] = D4{e0, e0 + s0, e0 + 2 * s0, e0 + 3 * s0};
+    sd[i] = D4{s0, s0, s0, s0} * step;
+  }
+  const float ia = in.inv_area;
+  for (int k = in.first; k <= in.last; k += 4) {
+    F4 l0 = __builtin_convertvector(ed[0], F4) * ia;
+    F4 l1 = __builtin_convertvector(ed[1], F4) * ia;
+    F4 l2 = __builtin_convertvector(ed[2], F4) * ia;
+    ed[0] += sd[0];
+    ed[1] += sd[1];
+    ed[2] += sd[2];
+    F4 zf = l0 * in.z[0] + l1 * in.z[1] + l2 * in.z[2];
+    zf = zf < 0.0f ? F4{0, 0, 0, 0} : zf;
+    zf = 1.0f < zf ? F4{1, 1, 1, 1} : zf;
+    F4 d;
+    M4 live;
+    for (int j = 0; j < 4; ++j) {
+      const bool covered = k + j <= in.last && ((in.covered >> (k + j)) & 1);
+      live[j] = covered ? -1 : 0;
+      d[j] = covered ? in.depth[k + j] : 0.0f;
+    }
+    const M4 pass = (zf < d) & live;
+    if (!(pass[0] | pass[1] | pass[2] | pass[3])) continue;
+    F4 c[3];
+    if (in.gouraud) {
+      const F4 q0 = l0 * in.inv_w[0], q1 = l1 * in.inv_w[1], q2 = l2 * in.inv_w[2];
+      const F4 sinv = 1.0f / (q0 + q1 + q2);
+      const F4 b0 = q0 * sinv, b1 = q1 * sinv, b2 = q2 * sinv;
+      for (int ch = 0; ch < 3; ++ch) {
+        const F4 m = b0 * in.mod[0][ch] + b1 * in.mod[1][ch] + b2 * in.mod[2][ch];
+        const F4 u = b0 * in.unmod[0][ch] + b1 * in.unmod[1][ch] + b2 * in.unmod[2][ch];
+        c[ch] = u + m;
+      }
+    } else {
+      for (int ch = 0; ch < 3; ++ch) c[ch] = F4{in.flat[ch], in.flat[ch], in.flat[ch], in.flat[ch]};
+    }
+    for (int j = 0; j < 4; ++j) {
+      if (!pass[j]) continue;
+      in.depth[k + j] = zf[j];
+      float* dst = in.color + 3 * size_t(k + j);
+      dst[0] = c[0][j];
+      dst[1] = c[1][j];
+      dst[2] = c[2][j];
+    }
+  }
+}
+
 // -- back end: one triangle over one tile
 struct TileRaster {
   Frame& f;
@@ -588,6 +662,40 @@ struct TileRaster {
     glm::vec3 flat_color(0);
     if constexpr (kShade == scene::Shading::Flat) flat_color = flat.total(glm::vec3(1.0f));
     fragments += uint64_t(std::popcount(covered));
+    {
+      // Four at a time when the edge values over the span stay exact in doubles.
+      constexpr int64_t kExact = int64_t(1) << 52;
+      const int64_t n4 = ((last - first) / 4 + 1) * 4;  // lanes the vector loop steps over
+      bool exact = true;
+      const int64_t ev[3] = {e0, e1, e2}, sv[3] = {s0, s1, s2};
+      for (int i = 0; i < 3; ++i) {
+        const int64_t end = ev[i] + sv[i] * n4;
+        exact = exact && ev[i] > -kExact && ev[i] < kExact && end > -kExact && end < kExact;
+      }
+      if (exact) {
+        SpanInput in;
+        for (int i = 0; i < 3; ++i) {
+          in.e[i] = ev[i];
+          in.s[i] = sv[i];
+          in.z[i] = z[i];
+          in.inv_w[i] = inv_w[i];
+          for (int c = 0; c < 3; ++c) {
+            in.mod[i][c] = mod[i][c];
+            in.unmod[i][c] = unmod[i][c];
+          }
+          in.flat[i] = flat_color[i];
+        }
+        in.inv_area = ia;
+        in.gouraud = kShade == scene::Shading::Gouraud;
+        in.covered = covered;
+        in.first = first;
+        in.last = last;
+        in.depth = depth + row;
+        in.color = color + 3 * row;
+        shade_span(in);
+        return;
+      }
+    }
     for (int k = first; k <= last; ++k, e0 += s0, e1 += s1, e2 += s2) {
       if (!((covered >> k) & 1)) continue;
       const size_t pix = row + size_t(k);
