@@ -348,9 +348,18 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
       }
     }
     ++ch.stats.primitives;
-    const int n = clip_triangle(c, f.volume, poly);
+    // Outcodes once: a triangle inside every plane (and finite) is clip_triangle's trivial
+    // accept, taken here without the call.
+    const unsigned codes = clip_outcode(c[0], f.volume) | clip_outcode(c[1], f.volume) | clip_outcode(c[2], f.volume);
+    const bool clipped = codes != 0;
+    int n;
+    if (!clipped && std::isfinite(c[0].w) && std::isfinite(c[1].w) && std::isfinite(c[2].w)) {
+      for (int k = 0; k < 3; ++k) poly[k] = {c[k], identity[k]};
+      n = 3;
+    } else {
+      n = clip_triangle(c, f.volume, poly);
+    }
     if (n == 0) continue;
-    const bool clipped = (clip_outcode(c[0], f.volume) | clip_outcode(c[1], f.volume) | clip_outcode(c[2], f.volume)) != 0;
     ch.stats.clipped += clipped ? 1 : 0;
     int32_t wx[kMaxClippedVertices], wy[kMaxClippedVertices];
     float wz[kMaxClippedVertices], iw[kMaxClippedVertices];
@@ -560,6 +569,11 @@ struct TileRaster {
     const Piece& B = r.bary >= 0 ? ch.bary[size_t(r.bary)] : identity;
     const bool gouraud = f.opt.shading == scene::Shading::Gouraud;
     const float sign = r.back ? -1.0f : 1.0f;
+    // Only the attributes this state reads (positions: Phong and the depth AOV; normals:
+    // Phong and the normal AOV; uvs: textures).
+    const bool phong = f.opt.shading == scene::Shading::Phong;
+    const bool need_pos = phong || (f.aovs & kAovDepth), need_nrm = phong || (f.aovs & kAovNormal);
+    const bool need_uv = material->kd_map && !material->kd_map->empty();
     for (int k = 0; k < 3; ++k) {
       z[k] = r.z[k];
       inv_w[k] = r.inv_w[k];
@@ -569,9 +583,9 @@ struct TileRaster {
         float w = B[k][j];
         if (w == 0.0f) continue;
         uint32_t v = idx[j];
-        pos[k] += w * vs.world[v];
-        nrm[k] += w * vs.normal[v];
-        uv[k] += w * mesh.uvs[v];
+        if (need_pos) pos[k] += w * vs.world[v];
+        if (need_nrm) nrm[k] += w * vs.normal[v];
+        if (need_uv) uv[k] += w * mesh.uvs[v];
         if (gouraud) {
           const LightingResult& lr = r.back ? vs.lit_back[v] : vs.lit_front[v];
           mod[k] += w * lr.modulated;
@@ -579,8 +593,10 @@ struct TileRaster {
         }
       }
       nrm[k] *= sign;
-      glm::vec4 pv = f.view_from_world * glm::vec4(pos[k], 1.0f);
-      zv[k] = -pv.z;
+      if (need_pos) {
+        glm::vec4 pv = f.view_from_world * glm::vec4(pos[k], 1.0f);
+        zv[k] = -pv.z;
+      }
     }
     if (r.flat >= 0) {
       flat = ch.flat[size_t(r.flat)];
