@@ -226,6 +226,7 @@ struct VertexStream {
   std::vector<glm::vec4> clip;
   std::vector<glm::vec3> world, normal;
   std::vector<LightingResult> lit_front, lit_back;  // Gouraud: per-vertex lighting
+  std::vector<uint8_t> outcode;  // clip_outcode of each vertex (shared by its triangles)
 };
 
 // A triangle after clipping, the divide, the viewport, culling and setup: window space,
@@ -290,6 +291,7 @@ void vertex_stage(Frame& f) {
     vs.clip.resize(n);
     vs.world.resize(n);
     vs.normal.resize(n);
+    vs.outcode.resize(n);
     const bool gouraud = f.opt.shading == scene::Shading::Gouraud;
     vs.lit_front.resize(gouraud ? n : 0);
     vs.lit_back.resize(gouraud && !f.opt.cull_backfaces ? n : 0);
@@ -304,6 +306,7 @@ void vertex_stage(Frame& f) {
         vs.world[size_t(i)] = world;
         vs.normal[size_t(i)] = nrm;
         vs.clip[size_t(i)] = f.clip_from_world * glm::vec4(world, 1.0f);
+        vs.outcode[size_t(i)] = uint8_t(clip_outcode(vs.clip[size_t(i)], f.volume));
         if (gouraud) {
           vs.lit_front[size_t(i)] = evaluate_lighting({world, nrm, f.eye}, mat, s.lights, f.reflection);
           if (!f.opt.cull_backfaces)
@@ -350,7 +353,9 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
     ++ch.stats.primitives;
     // Outcodes once: a triangle inside every plane (and finite) is clip_triangle's trivial
     // accept, taken here without the call.
-    const unsigned codes = clip_outcode(c[0], f.volume) | clip_outcode(c[1], f.volume) | clip_outcode(c[2], f.volume);
+    const unsigned codes = prim.piece < 0 ? unsigned(vs.outcode[idx[0]] | vs.outcode[idx[1]] | vs.outcode[idx[2]])
+                                          : clip_outcode(c[0], f.volume) | clip_outcode(c[1], f.volume) |
+                                                clip_outcode(c[2], f.volume);
     const bool clipped = codes != 0;
     int n;
     if (!clipped && std::isfinite(c[0].w) && std::isfinite(c[1].w) && std::isfinite(c[2].w)) {

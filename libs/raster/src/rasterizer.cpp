@@ -11,7 +11,11 @@ namespace cgpipe::raster {
 int32_t to_fixed(float v) {
   if (!(v > -kMaxWindowCoord)) v = -kMaxWindowCoord;  // NaN goes here too
   if (v > kMaxWindowCoord) v = kMaxWindowCoord;
-  return int32_t(std::lrint(double(v) * kSubpixelOne));
+  // Round to nearest even as lrint does, inline: |v·256| <= 2^29, so adding 1.5·2^52 leaves
+  // the rounded integer in the low mantissa bits (needs strict IEEE: no -ffast-math here).
+  constexpr double kRound = 6755399441055744.0;
+  const double shifted = double(v) * kSubpixelOne + kRound;
+  return int32_t(shifted - kRound);
 }
 
 int64_t signed_area2(const int32_t x[3], const int32_t y[3]) {
