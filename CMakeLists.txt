@@ -40,6 +40,11 @@ if(CGPIPE_SANITIZE)
     -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(cgpipe_sanitize INTERFACE -fsanitize=address,undefined)
 endif()
+if(CGPIPE_BUILD_FUZZ)
+  # The libraries the fuzz targets call need coverage and ASan too, or libFuzzer is blind.
+  target_compile_options(cgpipe_sanitize INTERFACE
+    $<BUILD_INTERFACE:-fsanitize=fuzzer-no-link,address,undefined> $<BUILD_INTERFACE:-fno-omit-frame-pointer>)
+endif()
 install(TARGETS cgpipe_warnings cgpipe_sanitize EXPORT cgpipeTargets)
 
 if(CGPIPE_BUILD_TESTS)
