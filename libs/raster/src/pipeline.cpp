@@ -336,6 +336,8 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
   const int64_t end = std::min<int64_t>(begin + kChunk, int64_t(f.order.size()));
   const Piece identity{glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)};
   ClippedVertex poly[kMaxClippedVertices];
+  ch.tris.reserve(size_t(end - begin));  // most primitives make one triangle in one or two tiles
+  ch.bins.reserve(size_t(end - begin) * 2);
   for (int64_t p = begin; p < end; ++p) {
     const DrawPrimitive& prim = f.order[size_t(p)];
     const RasterMesh& mesh = s.meshes[prim.mesh];
