@@ -275,7 +275,8 @@ struct Frame {
   std::vector<Chunk> chunks;
 
   // Buffers: per sample color (RGB) and depth; per pixel AOVs.
-  std::vector<float> color, depth;
+  ImageF color;  // (width·samples) x height x 3: the samples of a pixel side by side
+  std::vector<float> depth;
   ImageF aov_depth, aov_normal, aov_albedo, aov_overdraw, aov_order;
   uint64_t fragments = 0;
 };
@@ -792,7 +793,7 @@ struct TileRaster {
           glm::vec3 c = shade<kShade, kTex>(x, y, b, want_normal ? &nrm_out : nullptr,
                                             want_albedo ? &alb_out : nullptr);
           if (f.want_color) {
-            float* dst = &f.color[3 * pix];
+            float* dst = &f.color.data()[3 * pix];
             dst[0] = c.r;
             dst[1] = c.g;
             dst[2] = c.b;
@@ -829,7 +830,7 @@ struct TileRaster {
               c = shade<kShade, kTex>(x, y, b, nullptr, nullptr);
               shaded = true;
             }
-            float* dst = &f.color[3 * si];
+            float* dst = &f.color.data()[3 * si];
             dst[0] = c.r;
             dst[1] = c.g;
             dst[2] = c.b;
@@ -902,11 +903,12 @@ void render_frame(Frame& f) {
   const size_t npix = size_t(f.width) * size_t(f.height);
   const glm::vec3 bg = s.image.background;
   if (f.want_color) {
-    f.color.resize(npix * size_t(f.samples) * 3);
+    f.color.reset(f.width * f.samples, f.height, 3);
+    float* const c = f.color.data();
     for (size_t i = 0; i < npix * size_t(f.samples); ++i) {
-      f.color[3 * i] = bg.r;
-      f.color[3 * i + 1] = bg.g;
-      f.color[3 * i + 2] = bg.b;
+      c[3 * i] = bg.r;
+      c[3 * i + 1] = bg.g;
+      c[3 * i + 2] = bg.b;
     }
   }
   f.depth.assign(npix * size_t(f.samples), 1.0f);
@@ -951,7 +953,7 @@ void move_aovs(Frame& f, RasterImage& out) {
 // SSAA resolve: each pixel is a weighted mean of the sub-pixel samples around its center
 // (box: the samples inside the pixel; tent: radius 1 pixel, weight (1-|dx|)(1-|dy|);
 // Gaussian: sigma 0.5 pixel, truncated at 1.5 pixel).
-ImageF resolve_ssaa(const std::vector<float>& hi, int width, int height, glm::ivec2 g, scene::AaFilter filter) {
+ImageF resolve_ssaa(const ImageF& hi, int width, int height, glm::ivec2 g, scene::AaFilter filter) {
   ImageF out(width, height, 3, 0.0f);
   const int hw = width * g.x, hh = height * g.y;
   const float radius = filter == scene::AaFilter::Box ? 0.5f : filter == scene::AaFilter::Tent ? 1.0f : 1.5f;
@@ -975,7 +977,7 @@ ImageF resolve_ssaa(const std::vector<float>& hi, int width, int height, glm::iv
               w = (std::fabs(dx) <= radius && std::fabs(dy) <= radius) ? std::exp(-(dx * dx + dy * dy) / (2 * 0.25f)) : 0.0f;
             }
             if (w <= 0) continue;
-            const float* c = &hi[3 * (size_t(sy) * size_t(hw) + size_t(sx))];
+            const float* c = &hi.data()[3 * (size_t(sy) * size_t(hw) + size_t(sx))];
             acc += w * glm::vec3(c[0], c[1], c[2]);
             wsum += w;
           }
@@ -1002,8 +1004,7 @@ RasterImage render_raster(const RasterScene& scene, const RasterOptions& opt, in
     Frame f{&scene, opt, width, height, 1};
     f.aovs = opt.aovs;
     render_frame(f);
-    out.color.reset(width, height, 3);
-    std::copy(f.color.begin(), f.color.end(), out.color.data());
+    out.color = std::move(f.color);
     out.stats = sum_stats(f);
     move_aovs(f, out);
     return out;
@@ -1023,7 +1024,7 @@ RasterImage render_raster(const RasterScene& scene, const RasterOptions& opt, in
     for (size_t p = 0; p < size_t(width) * size_t(height); ++p) {  // box resolve
       glm::vec3 acc(0);
       for (int s = 0; s < S; ++s) {
-        const float* c = &f.color[3 * (p * size_t(S) + size_t(s))];
+        const float* c = &f.color.data()[3 * (p * size_t(S) + size_t(s))];
         acc += glm::vec3(c[0], c[1], c[2]);
       }
       acc /= float(S);
