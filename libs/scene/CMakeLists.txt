@@ -1,1 +1,1 @@
-cgpipe_add_module(scene DEPS cgpipe::mesh cgpipe::image)
+cgpipe_add_module(scene DEPS cgpipe::geometry cgpipe::image)

@@ -16,6 +16,9 @@
 #include "cgpipe/core/error.hpp"
 #include "cgpipe/core/file.hpp"
 #include "cgpipe/core/transform3d.hpp"
+#include "cgpipe/geometry/bezier_patch.hpp"
+#include "cgpipe/geometry/curve_file.hpp"
+#include "cgpipe/geometry/subdivision.hpp"
 #include "cgpipe/image/io.hpp"
 #include "cgpipe/mesh/mesh_io.hpp"
 #include "cgpipe/mesh/topology.hpp"
@@ -392,7 +395,48 @@ void add_tessellated(Context& ctx, Object& o, int line) {
                                 "lower their 'tessellation'", kMaxTessellatedTriangles));
 }
 
-constexpr const char* kLaterObjects[] = {"bezier_patches", "sweep", "subdivision", "csg", "voxels", "points"};
+constexpr const char* kLaterObjects[] = {"csg", "voxels", "points"};
+
+// Objects whose mesh the geometry module generates: Bezier patches (a .bpt file), sweeps
+// (SPEC.md section 3's `sweep` object) and subdivision surfaces ({"mesh", "scheme",
+// "levels"}). They render as meshes; `tessellation` is the per-patch level of patches.
+enum GeneratedKind { kBezierPatches = 6, kSweep = 7, kSubdivision = 8 };
+constexpr int kDefaultPatchLevel = 16;
+constexpr int kMaxSubdivisionLevels = 8;
+
+mesh::IndexedMesh generate_mesh(Context& ctx, int kind, const Value& g, const Object& o, bool has_tess) {
+  mesh::IndexedMesh m;
+  try {
+    if (kind == kBezierPatches) {
+      std::string path = resolve(ctx, g, "bezier_patches");
+      auto patches = geometry::read_bpt_file(path);
+      const int level = has_tess ? o.tessellation : kDefaultPatchLevel;
+      // Refuse before allocating: 2 level^2 triangles per patch.
+      if (double(patches.size()) * 2.0 * double(level) * double(level) > double(kMaxTessellatedTriangles))
+        fail_line(g.line(), fmt::format("{} patches at tessellation {} make more than {} triangles; lower "
+                                        "'tessellation'",
+                                        patches.size(), level, kMaxTessellatedTriangles));
+      m = geometry::tessellate_patches(patches, {.level = level});
+    } else if (kind == kSweep) {
+      m = geometry::sweep_from_json(g);
+    } else {
+      ObjectReader p(g, "subdivision");
+      std::string path = resolve(ctx, p.required("mesh"), "mesh");
+      geometry::SubdivideOptions opt;
+      opt.scheme = geometry::parse_subdivision_scheme(p.string("scheme", "catmull-clark"));
+      opt.levels = int(p.integer("levels", 1, 0, kMaxSubdivisionLevels));
+      opt.max_faces = kMaxTessellatedTriangles;
+      p.finish();
+      mesh::IndexedMesh cage = mesh::read_mesh(path);
+      m = geometry::subdivide(cage, opt);
+    }
+  } catch (Error& e) {
+    e.with_line(g.line());
+    throw;
+  }
+  prepare_render_mesh(m);
+  return m;
+}
 
 Object read_object(Context& ctx, Scene& scene, const Value& v, size_t index) {
   ObjectReader r(v, fmt::format("object {}", index));
@@ -403,17 +447,20 @@ Object read_object(Context& ctx, Scene& scene, const Value& v, size_t index) {
       if (key == later)
         fail_line(val.line(), fmt::format("object type '{}' needs the geometry module, which a later issue "
                                           "adds; it cannot be rendered yet", key));
-  static constexpr const char* kKinds[] = {"mesh", "sphere", "plane", "box", "cylinder", "torus"};
+  static constexpr const char* kKinds[] = {"mesh",   "sphere",         "plane", "box",        "cylinder",
+                                           "torus", "bezier_patches", "sweep", "subdivision"};
   int kind = -1;
-  for (int k = 0; k < 6; ++k)
+  for (int k = 0; k < 9; ++k)
     if (r.has(kKinds[k])) {
       if (kind >= 0)
         fail_line(v.line(), fmt::format("object {} has two geometries ('{}' and '{}')", index, kKinds[kind], kKinds[k]));
       kind = k;
     }
   if (kind < 0)
-    fail_line(v.line(), fmt::format("object {} has no geometry (mesh, sphere, plane, box, cylinder or torus)", index));
-  o.kind = ObjectKind(kind);
+    fail_line(v.line(), fmt::format("object {} has no geometry (mesh, sphere, plane, box, cylinder, torus, "
+                                    "bezier_patches, sweep or subdivision)",
+                                    index));
+  o.kind = kind < kBezierPatches ? ObjectKind(kind) : ObjectKind::Mesh;
 
   if (const Value* t = r.optional("transform")) o.world_from_object = read_transform(*t);
   bool named_material = false;
@@ -424,8 +471,8 @@ Object read_object(Context& ctx, Scene& scene, const Value& v, size_t index) {
     named_material = true;
   }
   const Value* tess = r.optional("tessellation");
-  if (tess && o.kind == ObjectKind::Mesh)
-    fail_line(tess->line(), "'tessellation' applies to primitives, not to meshes");
+  if (tess && o.kind == ObjectKind::Mesh && kind != kBezierPatches)
+    fail_line(tess->line(), "'tessellation' applies to primitives and Bezier patches, not to meshes");
   if (tess) {
     try {
       o.tessellation = int(tess->as_int(kMinTessellation, kMaxTessellation));
@@ -435,6 +482,12 @@ Object read_object(Context& ctx, Scene& scene, const Value& v, size_t index) {
   }
 
   const Value& g = r.required(kKinds[kind]);
+  if (kind >= kBezierPatches) {
+    o.mesh = generate_mesh(ctx, kind, g, o, tess != nullptr);
+    add_tessellated(ctx, o, v.line());
+    r.finish();
+    return o;
+  }
   switch (o.kind) {
     case ObjectKind::Mesh: {
       std::string path = resolve(ctx, g, "mesh");

@@ -10,7 +10,11 @@
 #include <vector>
 
 #include "cgpipe/core/error.hpp"
+#include "cgpipe/core/json.hpp"
 #include "cgpipe/core/transform3d.hpp"
+#include "cgpipe/geometry/bezier_patch.hpp"
+#include "cgpipe/geometry/curve_file.hpp"
+#include "cgpipe/geometry/subdivision.hpp"
 #include "cgpipe/mesh/mesh_io.hpp"
 #include "cgpipe/mesh/topology.hpp"
 #include "cgpipe/scene/scene_loader.hpp"
@@ -350,13 +354,44 @@ TEST(SceneLoader, UnknownKeysAndWrongTypesNameKeyAndLine) {
 }
 
 TEST(SceneLoader, LaterIssueObjectsNameTheirType) {
-  for (const char* type : {"bezier_patches", "sweep", "subdivision", "csg", "voxels", "points"}) {
+  for (const char* type : {"csg", "voxels", "points"}) {
     std::string text = std::string("{\"objects\": [\n\n{\"") + type + "\": {}}]}";
     Error e = error_of(text);
     EXPECT_EQ(e.line(), 3) << type;
     EXPECT_NE(e.message().find(std::string("'") + type + "'"), std::string::npos) << e.message();
     EXPECT_NE(e.message().find("geometry module"), std::string::npos) << e.message();
   }
+}
+
+// bezier_patches, sweep and subdivision objects carry exactly the meshes the geometry module
+// makes of the same input (the loader only triangulates them and adds normals).
+TEST(SceneLoader, GeometryObjectsAreTheGeometryModulesMeshes) {
+  const std::string teapot = std::string(CGPIPE_DATA_DIR) + "/teapot.bpt";
+  const std::string sweep_json =
+      R"({"section": [[0.1, 0], [0, 0.1], [-0.1, 0]], "spine": {"bspline": [[0,0,0],[1,1,0],[2,0,0],[3,1,0]]}})";
+  Scene s = from_text(R"({"objects": [{"bezier_patches": ")" + teapot + R"(", "tessellation": 5},
+      {"sweep": )" + sweep_json + R"(},
+      {"subdivision": {"mesh": "tetra.off", "scheme": "loop", "levels": 2}}]})");
+  ASSERT_EQ(s.objects.size(), 3u);
+  for (const Object& o : s.objects) {
+    EXPECT_EQ(o.kind, ObjectKind::Mesh);
+    EXPECT_TRUE(o.mesh.is_triangle_mesh());
+    EXPECT_TRUE(o.mesh.normals.present());
+  }
+  auto patches = geometry::read_bpt_file(teapot);
+  mesh::IndexedMesh tp = geometry::tessellate_patches(patches, {.level = 5});
+  EXPECT_EQ(s.objects[0].mesh.num_vertices(), tp.num_vertices());
+  EXPECT_EQ(s.objects[0].mesh.num_faces(), mesh::triangulate(tp).num_faces());
+  mesh::IndexedMesh sw = geometry::sweep_from_json(json::parse(sweep_json));
+  EXPECT_EQ(s.objects[1].mesh.positions, sw.positions);
+  mesh::IndexedMesh tetra = mesh::read_mesh(kDir + "tetra.off");
+  mesh::IndexedMesh sub = geometry::subdivide(tetra, {.scheme = geometry::SubdivisionScheme::Loop, .levels = 2});
+  EXPECT_EQ(s.objects[2].mesh.num_faces(), 4u * 16u);
+  EXPECT_EQ(s.objects[2].mesh.positions, sub.positions);
+  // Errors keep their lines; absurd patch tessellations are refused before allocating.
+  EXPECT_EQ(error_of("{\"objects\": [\n{\"subdivision\": {\"mesh\": \"tetra.off\", \"levels\": 99}}]}").line(), 2);
+  Error big = error_of(R"({"objects": [{"bezier_patches": ")" + teapot + R"(", "tessellation": 2048}]})");
+  EXPECT_NE(big.message().find("tessellation"), std::string::npos) << big.formatted();
 }
 
 TEST(SceneLoader, MissingAndBrokenFilesAreCleanErrors) {
