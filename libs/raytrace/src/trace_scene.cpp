@@ -16,7 +16,6 @@
 namespace cgpipe::raytrace {
 namespace {
 
-constexpr float kInf = std::numeric_limits<float>::infinity();
 
 Bbox3f local_bounds(const scene::PrimitiveShape& shape) {
   Bbox3f b;
