@@ -81,7 +81,7 @@ class Tracer {
       rec->set("weight", double(weight));
     }
     if (!found) {
-      glm::vec3 c = s_.environment ? scene::sample(*s_.environment, ray.direction) : s_.image.background;
+      glm::vec3 c = s_.environment ? scene::sample_environment(*s_.environment, ray.direction) : s_.image.background;
       if (rec) {
         rec->set("hit", nullptr);
         rec->set("color", vec_json(c));

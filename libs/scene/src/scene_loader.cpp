@@ -177,6 +177,15 @@ void read_render(const Value& v, RenderSettings& s) {
   s.shadows = choice(r, "shadows", s.shadows,
                      {{"none", Shadows::None}, {"planar", Shadows::Planar}, {"projective", Shadows::Projective},
                       {"volume", Shadows::Volume}, {"map", Shadows::Map}});
+  if (const Value* sm = r.optional("shadow_map")) {
+    ObjectReader a(*sm, "render.shadow_map");
+    s.shadow_map.size = integer_in(a, "size", s.shadow_map.size, 16, 16384);
+    s.shadow_map.pcf = integer_in(a, "pcf", s.shadow_map.pcf, 1, 15);
+    if (s.shadow_map.pcf % 2 == 0) fail_line(sm->line(), "'pcf' must be odd (the filter is centred on the texel)");
+    s.shadow_map.bias = number_in(a, "bias", s.shadow_map.bias, 0.0, 1e6);
+    s.shadow_map.slope_bias = number_in(a, "slope_bias", s.shadow_map.slope_bias, 0.0, 1e6);
+    a.finish();
+  }
   if (const Value* aa = r.optional("aa")) {
     ObjectReader a(*aa, "render.aa");
     s.aa.method = choice(a, "method", s.aa.method, {{"none", AaMethod::None}, {"ssaa", AaMethod::Ssaa}, {"msaa", AaMethod::Msaa}});
@@ -261,6 +270,7 @@ Material read_material(Context& ctx, const std::string& name, const Value& v) {
                             {{"nearest", Filter::Nearest}, {"bilinear", Filter::Bilinear}, {"trilinear", Filter::Trilinear}});
   if (const Value* t = r.optional("bump_map")) m.bump_map = load_texture(ctx, *t, false, "bump_map");
   if (const Value* s = r.optional("bump_scale")) m.bump_scale = finite_float(*s, "bump_scale");
+  if (const Value* t = r.optional("normal_map")) m.normal_map = load_texture(ctx, *t, false, "normal_map");
   if (const Value* t = r.optional("displacement_map")) m.displacement_map = load_texture(ctx, *t, false, "displacement_map");
   if (const Value* s = r.optional("displacement_scale")) m.displacement_scale = finite_float(*s, "displacement_scale");
   m.reflect = number_in(r, "reflect", m.reflect, 0.0, 1.0);
@@ -271,25 +281,38 @@ Material read_material(Context& ctx, const std::string& name, const Value& v) {
   return m;
 }
 
-CubeMap read_environment(Context& ctx, const Value& v) {
+Environment read_environment(Context& ctx, const Value& v) {
   ObjectReader r(v, "environment");
-  const Value& cube = r.required("cube");
-  const auto& faces = cube.as_array();
+  const Value* cube = r.optional("cube");
+  const Value* equirect = r.optional("equirect");
+  const Value* sphere = r.optional("sphere");
+  if (int(cube != nullptr) + int(equirect != nullptr) + int(sphere != nullptr) != 1)
+    fail_line(v.line(), "'environment' needs exactly one of 'cube', 'equirect' or 'sphere'");
+  r.finish();
+  Environment env;
+  if (!cube) {
+    const Value& ref = equirect ? *equirect : *sphere;
+    env.kind = equirect ? EnvironmentKind::Equirect : EnvironmentKind::Sphere;
+    if (!ref.is_string()) ref.as_string();
+    env.map = read_texture(resolve(ctx, ref, equirect ? "equirect map" : "sphere map"), false);
+    return env;
+  }
+  const auto& faces = cube->as_array();
   if (faces.size() != 6)
-    fail_line(cube.line(), fmt::format("'cube' must list 6 faces (px nx py ny pz nz), found {}", faces.size()));
+    fail_line(cube->line(), fmt::format("'cube' must list 6 faces (px nx py ny pz nz), found {}", faces.size()));
   std::array<ImageF, 6> images;
   for (size_t i = 0; i < 6; ++i) {
     if (!faces[i].is_string()) faces[i].as_string();
     std::string path = resolve(ctx, faces[i], "cube face");
     images[i] = read_imagef(path);
   }
-  r.finish();
   try {
-    return make_cube_map(std::move(images));
+    env.cube = make_cube_map(std::move(images));
   } catch (Error& e) {
-    e.with_line(cube.line());
+    e.with_line(cube->line());
     throw;
   }
+  return env;
 }
 
 glm::mat4 read_transform_item(const Value& item) {

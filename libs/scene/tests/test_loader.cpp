@@ -243,9 +243,9 @@ TEST(SceneLoader, EveryKeyParsed) {
   expect_vec(s.materials[4].kd, {0.2f, 0.4f, 0.6f});
 
   ASSERT_TRUE(s.environment);
-  EXPECT_EQ(s.environment->faces[0].width(), 4);
+  EXPECT_EQ(s.environment->cube.faces[0].width(), 4);
   // Direction +x hits the center of px: the face color (255, 0, 0) / 2.
-  expect_vec(sample(*s.environment, {1, 0, 0}), {127 / 255.0f, 0, 0}, 1e-6f);
+  expect_vec(sample(s.environment->cube, {1, 0, 0}), {127 / 255.0f, 0, 0}, 1e-6f);
 
   ASSERT_EQ(s.objects.size(), 8u);
   const Object& quad = s.objects[0];

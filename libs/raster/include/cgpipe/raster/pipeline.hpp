@@ -18,6 +18,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "cgpipe/image/image.hpp"
@@ -37,7 +38,15 @@ struct RasterMesh {
   std::vector<glm::vec3> normals;  // unit, one per vertex
   std::vector<glm::vec2> uvs;      // one per vertex (zero when the source has none)
   std::vector<uint32_t> indices;   // three per triangle, counter-clockwise from outside
+  // Unit tangent (xyz) and handedness (w = ±1: bitangent = w · cross(normal, tangent)), one
+  // per vertex, in object space; filled (mapping.hpp) only when the material bump-maps.
+  std::vector<glm::vec4> tangents;
   int material = 0;                // index into RasterScene::materials
+  uint32_t object = 0;             // index of the scene object it came from
+  // For `plane` objects: the world-space plane (n, d) with n·x + d = 0, n unit, n the side
+  // the plane faces (receivers of planar shadows); w = 0 and n = 0 otherwise.
+  glm::vec4 plane{0.0f};
+  bool is_plane() const { return plane.x != 0 || plane.y != 0 || plane.z != 0; }
   glm::mat4 world_from_object{1.0f};
   glm::mat3 normal_from_object{1.0f};  // the normal matrix (inverse transpose)
   uint32_t num_triangles() const { return uint32_t(indices.size() / 3); }
@@ -63,6 +72,8 @@ struct RasterScene {
 
   scene::ImageSettings image;
   scene::Camera camera;
+  scene::ShadowMapSettings shadow_map;
+  std::optional<scene::Environment> environment;
   std::vector<scene::Material> materials;
   std::vector<LightSource> lights;
   std::vector<RasterMesh> meshes;
@@ -82,6 +93,7 @@ enum AovFlags : unsigned {
   kAovAlbedo = 4,    // kd after its texture (3 channels)
   kAovOverdraw = 8,  // fragments rasterized per pixel (before the depth test)
   kAovOrder = 16,    // drawing-order index of the primitive last written (-1 where empty)
+  kAovShadowMap = 32,  // the first shadowing light's depth map (shadows.hpp)
 };
 
 struct RasterOptions {
@@ -90,6 +102,7 @@ struct RasterOptions {
   scene::Visibility visibility = scene::Visibility::ZBuffer;
   bool cull_backfaces = true;
   scene::RasterizerKind rasterizer = scene::RasterizerKind::Edge;
+  scene::Shadows shadows = scene::Shadows::None;
   scene::AntiAliasing aa;
   unsigned aovs = 0;       // AovFlags wanted
   int tile_size = 64;      // 8..64
@@ -110,6 +123,7 @@ struct RasterStats {
 struct RasterImage {
   ImageF color;  // linear RGB, width x height x 3
   ImageF depth, normal, albedo, overdraw, order;  // as asked in RasterOptions::aovs
+  ImageF shadowmap;  // kAovShadowMap: window depth in [0, 1] of the first light's map
   RasterStats stats;
 };
 
@@ -123,6 +137,27 @@ glm::ivec2 ssaa_grid(int samples);
 
 // Renders one frame of width x height pixels with the scene's camera.
 RasterImage render_raster(const RasterScene& scene, const RasterOptions& opt, int width, int height);
+
+// ---- depth passes (the shadow techniques draw the scene from the lights) ----------------
+struct DepthPassOptions {
+  bool cull_backfaces = false;  // drop back faces (as seen through clip_from_world)
+  bool cull_frontfaces = false; // drop front faces (second-depth shadow maps)
+  // glPolygonOffset(factor, units): window depth += factor · max(|dz/dx|, |dz/dy|) + units ·
+  // 2^-24 per triangle, before the depth test (OpenGL 4.6 section 14.6.5).
+  float offset_factor = 0.0f, offset_units = 0.0f;
+  bool want_object = false;     // fill DepthImage::object
+};
+struct DepthImage {
+  int width = 0, height = 0;
+  std::vector<float> depth;      // window depth of the nearest surface at each pixel center, 1 where empty; row 0 = bottom
+  std::vector<uint32_t> object;  // RasterMesh::object + 1 of that surface, 0 where empty (when asked)
+  float at(int x, int y) const { return depth[size_t(y) * size_t(width) + size_t(x)]; }
+};
+// Draws every mesh of the scene through clip_from_world (near/far clipping as the camera's
+// frustum, same rasterization rules) into a depth-only image of width x height pixels,
+// z-buffered (strict less), tile-parallel.
+DepthImage render_depth(const RasterScene& scene, const glm::mat4& clip_from_world, int width, int height,
+                        const DepthPassOptions& opt);
 
 // The drawing order the visibility setting asks for: z-buffer: the scene's order;
 // painter: by decreasing farthest eye depth (painter.hpp); BSP: back to front from the

@@ -27,9 +27,16 @@ struct Material {
   Encoding kd_map_encoding = Encoding::Linear;
   Sampler sampler;  // "wrap" (default repeat, as OpenGL) and "filter" (default trilinear)
 
-  // Height maps for issue 5 (bump / displacement mapping); null when absent.
+  // Bump mapping: a height map (its red channel, in [0, 1]) whose gradient over the surface,
+  // times bump_scale (heights in object-space units per unit of height value), tilts the
+  // shading normal; or a tangent-space normal map (RGB = (n + 1) / 2, +z out of the surface,
+  // OpenGL / Mikktspace convention, y up the v direction). Null when absent; a normal map
+  // wins when both are given.
   std::shared_ptr<const Texture> bump_map;
   float bump_scale = 1.0f;
+  std::shared_ptr<const Texture> normal_map;
+  // Displacement mapping: the height map's red channel times displacement_scale moves the
+  // tessellated surface along its normal before visibility.
   std::shared_ptr<const Texture> displacement_map;
   float displacement_scale = 0.05f;
 

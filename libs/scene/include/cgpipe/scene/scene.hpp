@@ -48,6 +48,16 @@ struct AntiAliasing {
   AaFilter filter = AaFilter::Box;
 };
 
+// "render.shadow_map" (SPEC is silent; cgpipe's keys): the depth maps of render.shadows "map"
+// and the shadow textures of "projective". Offsets as glPolygonOffset(slope_bias, bias) while
+// the map is drawn; pcf is the width in texels of the percentage-closer filter (1: none).
+struct ShadowMapSettings {
+  int size = 2048;         // texels per side, 16..16384
+  int pcf = 3;             // odd, 1..15
+  float bias = 2.0f;       // units of the depth resolution, >= 0
+  float slope_bias = 1.5f; // times max |dz/dx|, |dz/dy|, >= 0
+};
+
 // "render": defaults as in SPEC section 3's example.
 struct RenderSettings {
   Renderer renderer = Renderer::Raster;
@@ -56,6 +66,7 @@ struct RenderSettings {
   Visibility visibility = Visibility::ZBuffer;
   bool cull_backfaces = true;
   Shadows shadows = Shadows::None;
+  ShadowMapSettings shadow_map;
   AntiAliasing aa;
   RasterizerKind rasterizer = RasterizerKind::Edge;  // "rasterizer": "edge" | "scanline"
   int max_depth = 5;          // ray bounces, 0..64
@@ -101,7 +112,7 @@ struct Scene {
   // that name, which then takes index 0; the file's other materials follow in file order.
   std::vector<Material> materials{Material{.name = "default"}};
   std::vector<Object> objects;
-  std::optional<CubeMap> environment;
+  std::optional<Environment> environment;
   std::string path;  // scene file ("" for built-in scenes), for messages
 
   // Index of the material named `name`, or -1.

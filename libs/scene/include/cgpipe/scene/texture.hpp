@@ -125,7 +125,39 @@ struct CubeMap {
 CubeMap make_cube_map(std::array<ImageF, 6> faces);
 
 // Bilinear (GL_LINEAR, level 0) lookup in the face the direction selects, clamped to that
-// face's edges. Filtering across faces (GL_TEXTURE_CUBE_MAP_SEAMLESS) is issue 5's.
+// face's edges (OpenGL without GL_TEXTURE_CUBE_MAP_SEAMLESS).
 glm::vec3 sample(const CubeMap& cube, glm::vec3 direction);
+
+// Seamless cube-map filtering (GL_TEXTURE_CUBE_MAP_SEAMLESS, OpenGL 4.6 section 8.13.1): the
+// bilinear footprint of a lookup near a face edge takes its texels across the edge from the
+// neighbouring face (corner texels: the mean of the three faces meeting there), at level of
+// detail lambda (log2 of the footprint in level-0 face texels; trilinear between mip levels
+// as sample(Texture) does; lambda <= 0 or NaN: level 0).
+glm::vec3 sample_seamless(const CubeMap& cube, glm::vec3 direction, float lambda = 0.0f);
+
+// ---- environments (SPEC "environment") ------------------------------------------------
+// A distant environment seen along a world-space direction: a cube map, an equirectangular
+// (latitude-longitude) map, or a sphere map (OpenGL's GL_SPHERE_MAP image, taken as seen
+// from world +z looking down -z).
+enum class EnvironmentKind { Cube, Equirect, Sphere };
+struct Environment {
+  EnvironmentKind kind = EnvironmentKind::Cube;
+  CubeMap cube;  // kind Cube
+  Texture map;   // kind Equirect or Sphere
+};
+
+// The equirectangular map's (s, t) for a unit direction: s = 1/2 + atan2(x, -z) / (2 pi)
+// (s = 1/2 looks down -z, increasing toward +x), t = 1/2 + asin(y) / pi (t = 1: +y, the top
+// row of the file).
+glm::vec2 equirect_coord(glm::vec3 unit_direction);
+// The sphere map's (s, t) for a unit direction r (OpenGL 4.6 compatibility profile, eq. 12.4,
+// with the world as eye space): m = 2 sqrt(rx^2 + ry^2 + (rz + 1)^2), s = rx / m + 1/2,
+// t = ry / m + 1/2. r = (0, 0, -1) is the map's outer rim, (0, 0, 1) its center.
+glm::vec2 sphere_map_coord(glm::vec3 unit_direction);
+
+// The environment along `direction` (need not be unit; zero or non-finite gives black):
+// cube maps seamless, the others bilinear with repeat in s and clamp in t, all at level of
+// detail lambda (0: the full-resolution level).
+glm::vec3 sample_environment(const Environment& env, glm::vec3 direction, float lambda = 0.0f);
 
 }  // namespace cgpipe::scene

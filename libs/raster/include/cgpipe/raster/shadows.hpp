@@ -1,0 +1,124 @@
+// The four raster shadow techniques of render.shadows (SPEC.md section 3, the s_i term of
+// the lighting equation): each gives, per shading point and per shadowing light, s in [0, 1]
+// (1 = lit). The pipeline (pipeline.cpp) builds the technique's state once per frame and
+// reads it while shading:
+//   map         ShadowMaps::visibility(light, p, n)              depth maps seen from the lights
+//   projective  ShadowTextures::visibility(light, p, object)     occluder textures projected on receivers
+//   volume      shadow_volume_masks(...)  bit per light per pixel  stencil shadow volumes, z-fail
+//   planar      planar_shadow_masks(...)  bit per light per pixel  projection onto ground planes
+// Ambient lights are never shadowed; only the first kMaxShadowLights other lights cast
+// shadows (the others light everything).
+// References: Williams 1978 (shadow maps); Reeves, Salesin, Cook 1987 (PCF); Crow 1977,
+// Heidmann 1991, Everitt & Kilgard 2002 (stencil volumes, z-fail, caps at infinity);
+// Blinn 1988 "Me and my (fake) shadow" (planar projection); Segal et al. 1992 (projective
+// textures); Akenine-Möller et al., "Real-Time Rendering" 4th ed., chapter 7.
+#pragma once
+
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+#include <cstdint>
+#include <vector>
+
+#include "cgpipe/image/image.hpp"
+#include "cgpipe/raster/pipeline.hpp"
+
+namespace cgpipe::raster {
+
+constexpr int kMaxShadowLights = 32;
+
+// Indices into RasterScene::lights of the lights that cast shadows: every non-ambient light,
+// the first kMaxShadowLights of them, in scene order. Bit i of a shadow mask is light
+// shadow_lights(scene)[i].
+std::vector<int> shadow_lights(const RasterScene& scene);
+
+// ---- map: shadow maps -------------------------------------------------------------------
+// One depth image seen from a light: window depth in [0, 1] through clip_from_world.
+struct ShadowMapFace {
+  glm::mat4 clip_from_world{1.0f};
+  DepthImage depth;
+};
+struct LightShadowMap {
+  int light = -1;                    // index into RasterScene::lights
+  std::vector<ShadowMapFace> faces;  // 1; point lights (and spots wider than 60°): 6, in CubeFace order
+};
+
+class ShadowMaps {
+ public:
+  // Draws a map of settings.size² texels for every shadowing light with render_depth and
+  // glPolygonOffset(slope_bias, bias): directional lights orthographic, fit to the scene's
+  // bounds as seen from the light, clipped to the camera's view volume (camera_clip_from_world);
+  // spot lights perspective over the cone; point lights a cube of six 90° faces.
+  static ShadowMaps build(const RasterScene& scene, const glm::mat4& camera_clip_from_world,
+                          const scene::ShadowMapSettings& settings);
+  // The fraction of the pcf x pcf percentage-closer taps around p's texel that see p lit
+  // (p: world position of the shading point, n: its unit geometric/shading normal, which a
+  // technique may use for a normal offset). Lights without a map (ambient, beyond
+  // kMaxShadowLights) give 1; points outside a directional/spot map are lit.
+  float visibility(int light, glm::vec3 p, glm::vec3 n) const;
+  // The first map as an image (one channel, window depth, 1 where empty) for --aov
+  // shadowmap: a cube's six faces side by side (px nx py ny pz nz). Empty when no light casts.
+  ImageF debug_image() const;
+  const std::vector<LightShadowMap>& maps() const { return maps_; }
+
+ private:
+  std::vector<LightShadowMap> maps_;
+  std::vector<int> map_of_light_;  // per RasterScene::lights: index into maps_ or -1
+  int pcf_ = 3;
+};
+
+// ---- projective: shadow textures ----------------------------------------------------------
+// Per shadowing light, the occluders drawn from the light into a texture holding, per texel,
+// the object nearest the light (0 = none). A receiver point is shadowed where its projection
+// lands on a texel of another object: no depth comparison, so no self-shadowing, and a
+// receiver between the light and the occluder is darkened too (the technique's drawbacks,
+// documented and shown in examples/). Points behind the light (w <= 0) are lit.
+class ShadowTextures {
+ public:
+  static ShadowTextures build(const RasterScene& scene, const glm::mat4& camera_clip_from_world,
+                              const scene::ShadowMapSettings& settings);
+  // s for the point p (world) of scene object `object` (RasterMesh::object).
+  float visibility(int light, glm::vec3 p, uint32_t object) const;
+  const std::vector<LightShadowMap>& maps() const { return maps_; }  // depth + object
+
+ private:
+  std::vector<LightShadowMap> maps_;
+  std::vector<int> map_of_light_;
+};
+
+// ---- volume: stencil shadow volumes ------------------------------------------------------
+// The shadow volume of one closed mesh from one light, in world homogeneous coordinates:
+// the light-facing triangles (near cap), the silhouette edges extruded away from the light to
+// infinity (w = 0), and the back-facing triangles projected to infinity (far cap), every
+// triangle facing out of the volume. Open meshes (edges with one face) cast no volume.
+struct ShadowVolume {
+  std::vector<glm::vec4> positions;
+  std::vector<uint32_t> indices;  // three per triangle
+  uint64_t silhouette_edges = 0;
+};
+ShadowVolume shadow_volume(const RasterMesh& mesh, const LightSource& light);
+
+// Per-pixel masks from stencil shadow volumes counted z-fail (Carmack's reverse) against the
+// camera's depth image (render_depth through clip_from_world at the frame size; the volumes
+// are drawn with depth clamping, so the camera may stand inside a volume): bit i of
+// mask[y * width + x] is set where the count for shadow_lights(scene)[i] is non-zero.
+// `fill`, when not null, receives the number of volume fragments rasterized (the fill cost).
+std::vector<uint32_t> shadow_volume_masks(const RasterScene& scene, const glm::mat4& clip_from_world,
+                                          const DepthImage& camera_depth, uint64_t* fill = nullptr);
+
+// ---- planar: projected ground shadows ------------------------------------------------------
+// The matrix that projects points from the light onto the plane (n, d) (n·x + d = 0):
+// M = (P·L) I - L P^T with P = (n, d) and L = (position, 1) for point/spot lights or
+// (-direction, 0) for directional ones (Blinn 1988).
+glm::mat4 planar_shadow_matrix(glm::vec4 plane, glm::vec4 light);
+
+// Per-pixel masks of planar shadows: every non-plane mesh is projected from each shadowing
+// light onto each `plane` receiver (RasterMesh::is_plane) lying on the far side of the mesh
+// from the light; the projection is drawn into bit i only at pixels whose visible surface
+// (camera_depth.object, render_depth with want_object) is that receiver, so a shadow never
+// spills past the receiver or darkens twice, and needs no depth test (no z-fighting).
+std::vector<uint32_t> planar_shadow_masks(const RasterScene& scene, const glm::mat4& clip_from_world,
+                                          const DepthImage& camera_depth);
+
+}  // namespace cgpipe::raster
