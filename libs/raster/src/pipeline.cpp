@@ -42,7 +42,7 @@ struct CornerKeyHash {
 
 // Splits one scene object into RasterMeshes of one material each, with one vertex per
 // distinct (position, normal, uv) corner; polygons are fanned (SPEC section 3).
-void add_object(const scene::Object& obj, int num_materials, std::vector<RasterMesh>& out) {
+void add_object(const scene::Object& obj, uint32_t object_index, int num_materials, std::vector<RasterMesh>& out) {
   const mesh::IndexedMesh& im = obj.mesh;
   const bool per_corner = im.normals.binding == mesh::Binding::PerCorner || im.uvs.binding == mesh::Binding::PerCorner;
   std::vector<uint32_t> corner_vertex(im.num_corners());
@@ -130,6 +130,17 @@ void add_object(const scene::Object& obj, int num_materials, std::vector<RasterM
   for (size_t gi = 0; gi < groups.size(); ++gi) {
     RasterMesh rm;
     rm.material = group_material[gi];
+    rm.object = object_index;
+    if (const auto* pl = std::get_if<scene::Plane>(&obj.shape)) {
+      // The receiver plane in world space: point and normal carried by the object's frame.
+      glm::vec3 p = glm::vec3(obj.world_from_object * glm::vec4(pl->point, 1.0f));
+      glm::vec3 n = nm * pl->normal;
+      float len = glm::length(n);
+      if (len > 0 && std::isfinite(len)) {
+        n /= len;
+        rm.plane = glm::vec4(n, -glm::dot(n, p));
+      }
+    }
     rm.world_from_object = obj.world_from_object;
     rm.normal_from_object = nm;
     if (groups.size() == 1) {
@@ -157,8 +168,13 @@ void add_object(const scene::Object& obj, int num_materials, std::vector<RasterM
 }  // namespace
 
 RasterScene::RasterScene(const scene::Scene& s)
-    : image(s.image), camera(s.camera), materials(s.materials), lights(to_light_sources(s.lights)) {
-  for (const scene::Object& obj : s.objects) add_object(obj, int(materials.size()), meshes);
+    : image(s.image),
+      camera(s.camera),
+      shadow_map(s.render.shadow_map),
+      environment(s.environment),
+      materials(s.materials),
+      lights(to_light_sources(s.lights)) {
+  for (size_t i = 0; i < s.objects.size(); ++i) add_object(s.objects[i], uint32_t(i), int(materials.size()), meshes);
 }
 RasterScene::~RasterScene() = default;
 RasterScene::RasterScene(RasterScene&&) noexcept = default;
@@ -268,6 +284,12 @@ struct Frame {
   Reflection reflection;
   bool want_color = true;
   unsigned aovs = 0;
+  // Depth passes (render_depth): no shading at all, a caller-given view, polygon offset.
+  bool depth_only = false;
+  bool custom_view = false;  // clip_from_world set by the caller (view_from_world unused)
+  bool cull_front = false;
+  float offset_factor = 0.0f, offset_units = 0.0f;
+  std::vector<uint32_t>* object_out = nullptr;  // per pixel RasterMesh::object + 1
 
   std::vector<VertexStream> streams;
   std::vector<DrawPrimitive> order;
@@ -293,7 +315,7 @@ void vertex_stage(Frame& f) {
     vs.world.resize(n);
     vs.normal.resize(n);
     vs.outcode.resize(n);
-    const bool gouraud = f.opt.shading == scene::Shading::Gouraud;
+    const bool gouraud = f.opt.shading == scene::Shading::Gouraud && !f.depth_only;
     vs.lit_front.resize(gouraud ? n : 0);
     vs.lit_back.resize(gouraud && !f.opt.cull_backfaces ? n : 0);
     const SurfaceMaterial mat = surface_of(s.materials[size_t(mesh.material)]);
@@ -301,13 +323,14 @@ void vertex_stage(Frame& f) {
       for (int64_t i = b; i < e; ++i) {
         glm::vec4 w = mesh.world_from_object * glm::vec4(mesh.positions[size_t(i)], 1.0f);
         glm::vec3 world = glm::vec3(w) / w.w;
+        vs.world[size_t(i)] = world;
+        vs.clip[size_t(i)] = f.clip_from_world * glm::vec4(world, 1.0f);
+        vs.outcode[size_t(i)] = uint8_t(clip_outcode(vs.clip[size_t(i)], f.volume));
+        if (f.depth_only) continue;
         glm::vec3 nrm = mesh.normal_from_object * mesh.normals[size_t(i)];
         float len = glm::length(nrm);
         nrm = len > 0 ? nrm / len : glm::vec3(0);
-        vs.world[size_t(i)] = world;
         vs.normal[size_t(i)] = nrm;
-        vs.clip[size_t(i)] = f.clip_from_world * glm::vec4(world, 1.0f);
-        vs.outcode[size_t(i)] = uint8_t(clip_outcode(vs.clip[size_t(i)], f.volume));
         if (gouraud) {
           vs.lit_front[size_t(i)] = evaluate_lighting({world, nrm, f.eye}, mat, s.lights, f.reflection);
           if (!f.opt.cull_backfaces)
@@ -388,7 +411,7 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
       int64_t area2 = signed_area2(tx, ty);
       if (area2 == 0) continue;
       const bool back = area2 < 0;  // front faces are counter-clockwise in window space
-      if (back && f.opt.cull_backfaces) {
+      if ((back && f.opt.cull_backfaces) || (!back && f.cull_front)) {
         ++ch.stats.culled;
         continue;
       }
@@ -406,6 +429,19 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
         r.z[j] = wz[sv[j]];
         r.inv_w[j] = iw[sv[j]];
       }
+      if (f.offset_factor != 0.0f || f.offset_units != 0.0f) {
+        // glPolygonOffset: the depth slope m = max(|dz/dx|, |dz/dy|) of the window-space
+        // plane, then z += factor · m + units · r with r = 2^-24, clamped to [0, 1].
+        const double inv_one = 1.0 / double(kSubpixelOne);
+        const double x1 = (tx[1] - tx[0]) * inv_one, y1 = (ty[1] - ty[0]) * inv_one;
+        const double x2 = (tx[2] - tx[0]) * inv_one, y2 = (ty[2] - ty[0]) * inv_one;
+        const double z1 = double(r.z[1]) - r.z[0], z2 = double(r.z[2]) - r.z[0];
+        const double det = x1 * y2 - x2 * y1;
+        const double dzdx = (z1 * y2 - z2 * y1) / det, dzdy = (x1 * z2 - x2 * z1) / det;
+        const double o = double(f.offset_factor) * std::max(std::fabs(dzdx), std::fabs(dzdy)) +
+                         double(f.offset_units) * 0x1p-24;
+        for (int j = 0; j < 3; ++j) r.z[j] = float(std::clamp(double(r.z[j]) + o, 0.0, 1.0));
+      }
       r.mesh = prim.mesh;
       r.triangle = prim.triangle;
       r.order = uint32_t(p);
@@ -418,7 +454,7 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
         ch.bary.push_back({src_bary[sv[0]], src_bary[sv[1]], src_bary[sv[2]]});
       }
       r.flat = -1;
-      if (f.opt.shading == scene::Shading::Flat) {
+      if (f.opt.shading == scene::Shading::Flat && !f.depth_only) {
         int32_t& slot = back ? flat_back : flat_front;
         if (slot < 0) {
           // One evaluation per triangle at its centroid with the face normal.
@@ -855,7 +891,43 @@ struct TileRaster {
     }
   }
 
+  // Depth passes: coverage, depth test (strict less) and the object id; nothing else.
+  void run_depth_only(const TriRecord& r) {
+    bool ok = setup_edges(r.x, r.y, f.width, f.height, e);
+    CGPIPE_CHECK(ok);
+    inv_area = float(1.0 / double(e.area2));
+    const float z0 = r.z[0], z1 = r.z[1], z2 = r.z[2];
+    const uint32_t id = f.scene->meshes[r.mesh].object + 1;
+    const int x0 = std::max(e.xmin, tx0), x1 = std::min(e.xmax, tx1 - 1);
+    const int y0 = std::max(e.ymin, ty0), y1 = std::min(e.ymax, ty1 - 1);
+    if (x0 > x1 || y0 > y1) return;
+    const int n = x1 - x0 + 1;
+    float* const depth = f.depth.data();
+    uint32_t* const ids = f.object_out ? f.object_out->data() : nullptr;
+    for (int y = y0; y <= y1; ++y) {
+      uint64_t covered = row_mask(x0, y, n, kSubpixelOne / 2, kSubpixelOne / 2);
+      if (!covered) continue;
+      fragments += uint64_t(std::popcount(covered));
+      const size_t row = size_t(y) * size_t(f.width) + size_t(x0);
+      while (covered) {
+        const int k = std::countr_zero(covered);
+        covered &= covered - 1;
+        float l[3];
+        lambdas(int64_t(x0 + k) * kSubpixelOne + kSubpixelOne / 2, int64_t(y) * kSubpixelOne + kSubpixelOne / 2, l);
+        const float zf = std::clamp(l[0] * z0 + l[1] * z1 + l[2] * z2, 0.0f, 1.0f);
+        const size_t pix = row + size_t(k);
+        if (!(zf < depth[pix])) continue;
+        depth[pix] = zf;
+        if (ids) ids[pix] = id;
+      }
+    }
+  }
+
   void run(const Chunk& ch, const TriRecord& r) {
+    if (f.depth_only) {
+      run_depth_only(r);
+      return;
+    }
     prepare(ch, r);
     const bool textured = material->kd_map && !material->kd_map->empty();
     if (f.samples > 1)
@@ -880,8 +952,10 @@ void render_frame(Frame& f) {
   const RasterScene& s = *f.scene;
   CGPIPE_CHECK(f.opt.tile_size >= 8 && f.opt.tile_size <= 64);
   const float aspect = float(f.width) / float(f.height);
-  f.view_from_world = s.camera.view_from_world();
-  f.clip_from_world = s.camera.clip_from_view(aspect) * f.view_from_world;
+  if (!f.custom_view) {
+    f.view_from_world = s.camera.view_from_world();
+    f.clip_from_world = s.camera.clip_from_view(aspect) * f.view_from_world;
+  }
   f.eye = s.camera.eye;
   f.reflection = f.opt.reflection == scene::Reflection::Phong ? Reflection::Phong : Reflection::BlinnPhong;
   f.viewport = {0, 0, float(f.width), float(f.height), 0, 1};
@@ -917,6 +991,7 @@ void render_frame(Frame& f) {
   if (f.aovs & kAovAlbedo) f.aov_albedo.reset(f.width, f.height, 3, 0.0f);
   if (f.aovs & kAovOverdraw) f.aov_overdraw.reset(f.width, f.height, 1, 0.0f);
   if (f.aovs & kAovOrder) f.aov_order.reset(f.width, f.height, 1, -1.0f);
+  if (f.object_out) f.object_out->assign(npix, 0u);
 
   const int num_tiles = f.tiles_x * f.tiles_y;
   std::vector<uint64_t> tile_fragments(size_t(num_tiles), 0);
@@ -992,6 +1067,30 @@ ImageF resolve_ssaa(const ImageF& hi, int width, int height, glm::ivec2 g, scene
 }
 
 }  // namespace
+
+DepthImage render_depth(const RasterScene& scene, const glm::mat4& clip_from_world, int width, int height,
+                        const DepthPassOptions& opt) {
+  check_image_size(width, height, 1);
+  RasterOptions ro;
+  ro.cull_backfaces = opt.cull_backfaces;
+  ro.shading = scene::Shading::Gouraud;
+  Frame f{&scene, ro, width, height, 1};
+  f.want_color = false;
+  f.depth_only = true;
+  f.custom_view = true;
+  f.view_from_world = glm::mat4(1.0f);
+  f.clip_from_world = clip_from_world;
+  f.cull_front = opt.cull_frontfaces;
+  f.offset_factor = opt.offset_factor;
+  f.offset_units = opt.offset_units;
+  DepthImage out;
+  out.width = width;
+  out.height = height;
+  if (opt.want_object) f.object_out = &out.object;
+  render_frame(f);
+  out.depth = std::move(f.depth);
+  return out;
+}
 
 RasterImage render_raster(const RasterScene& scene, const RasterOptions& opt, int width, int height) {
   check_image_size(width, height, 3);
