@@ -1,0 +1,304 @@
+// Tangent frames, bump and normal mapping, displacement mapping (mapping.hpp).
+//
+// Tangents follow the idea of Mikkelsen's "Simulation of Wrinkled Surfaces Revisited" (2008,
+// the Mikktspace thesis): per-triangle dP/du, dP/dv from the uv deltas (Lengyel, "Computing
+// Tangent Space Basis Vectors for an Arbitrary Mesh", 2001), projected into each corner's
+// tangent plane, weighted by the corner angle, and pooled over every vertex with the same
+// (position, normal, uv) value so split-but-equal vertices agree. Bump mapping is Blinn's
+// "Simulation of Wrinkled Surfaces" (SIGGRAPH 1978) in its tangent-frame form; displacement is
+// Cook's "Shade Trees" (SIGGRAPH 1984) with uniform 1:4 midpoint subdivision (the "dicing" of
+// Cook, Carpenter, Catmull, "The Reyes Image Rendering Architecture", 1987, without the
+// screen-space adaptivity).
+#include "cgpipe/raster/mapping.hpp"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <utility>
+
+#include "cgpipe/core/error.hpp"
+#include "cgpipe/core/parallel.hpp"
+
+namespace cgpipe::raster {
+namespace {
+
+// Hard ceiling on the triangles displacement produces, whatever the caller's budget: 2^26
+// triangles are ~0.8 GB of indices plus the vertex arrays, the most a CPU frame can use.
+constexpr uint64_t kMaxDisplacedTriangles = uint64_t(1) << 26;
+
+// A float's bits for exact-value comparison, with -0 folded onto +0 (they compare equal and
+// must weld together).
+inline uint32_t value_bits(float f) { return f == 0.0f ? 0u : std::bit_cast<uint32_t>(f); }
+
+bool finite(glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// v / |v|, or zero when v is zero or not finite.
+glm::vec3 safe_normalize(glm::vec3 v) {
+  float len = glm::length(v);
+  return len > 0 && std::isfinite(len) ? v / len : glm::vec3(0);
+}
+
+// A deterministic unit vector perpendicular to n (n unit or zero): Gram-Schmidt of the axis
+// n is least aligned with, so the result is far from degenerate.
+glm::vec3 any_perpendicular(glm::vec3 n) {
+  glm::vec3 a = n;
+  a = glm::abs(a);
+  glm::vec3 axis = a.x <= a.y && a.x <= a.z ? glm::vec3(1, 0, 0) : a.y <= a.z ? glm::vec3(0, 1, 0) : glm::vec3(0, 0, 1);
+  glm::vec3 t = safe_normalize(axis - n * glm::dot(n, axis));
+  return t == glm::vec3(0) ? glm::vec3(1, 0, 0) : t;
+}
+
+// Groups the indices 0..n-1 by an exact key of K words: group[i] is the same for i and j iff
+// key(i) == key(j). Sorting (not hashing) keeps it deterministic and allocation-bounded.
+template <size_t K, class KeyFn>
+std::vector<uint32_t> group_by_value(size_t n, KeyFn key, uint32_t& num_groups) {
+  std::vector<std::array<uint32_t, K>> keys(n);
+  for (size_t i = 0; i < n; ++i) keys[i] = key(i);
+  std::vector<uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return keys[a] < keys[b] || (keys[a] == keys[b] && a < b); });
+  std::vector<uint32_t> group(n);
+  num_groups = 0;
+  for (size_t k = 0; k < n; ++k) {
+    if (k > 0 && keys[order[k]] != keys[order[k - 1]]) ++num_groups;
+    group[order[k]] = num_groups;
+  }
+  if (n > 0) ++num_groups;
+  return group;
+}
+
+std::array<uint32_t, 3> position_key(glm::vec3 p) { return {value_bits(p.x), value_bits(p.y), value_bits(p.z)}; }
+
+void check_indices(std::span<const uint32_t> indices, size_t num_vertices, const char* what) {
+  if (indices.size() % 3 != 0) fail("{}: {} indices is not a whole number of triangles", what, indices.size());
+  for (uint32_t i : indices)
+    if (i >= num_vertices) fail("{}: vertex index {} out of range ({} vertices)", what, i, num_vertices);
+}
+
+// The longest edge of the mesh, squared (in double: huge coordinates must not overflow to a
+// false "short"). NaN coordinates give NaN, which stops subdivision.
+double max_edge_squared(const RasterMesh& m) {
+  double best = 0;
+  for (size_t i = 0; i + 2 < m.indices.size(); i += 3)
+    for (int k = 0; k < 3; ++k) {
+      glm::dvec3 d = glm::dvec3(m.positions[m.indices[i + size_t(k)]]) - glm::dvec3(m.positions[m.indices[i + size_t((k + 1) % 3)]]);
+      double l2 = glm::dot(d, d);
+      if (!(l2 <= best)) best = l2;  // NaN sticks
+    }
+  return best;
+}
+
+// One 1:4 midpoint subdivision. Each undirected edge (vertex pair) gets one midpoint vertex
+// shared by both triangles on it. The midpoint is (a + b) / 2, symmetric in a and b bit for
+// bit, so the two sides of a uv seam (different vertices, same positions) compute the same
+// midpoint position and stay welded by position.
+void subdivide_once(RasterMesh& m) {
+  const size_t num_tris = m.indices.size() / 3;
+  std::vector<std::pair<uint64_t, uint32_t>> edges(num_tris * 3);  // (vertex pair, slot 3t+k)
+  for (size_t t = 0; t < num_tris; ++t)
+    for (size_t k = 0; k < 3; ++k) {
+      uint64_t a = m.indices[3 * t + k], b = m.indices[3 * t + (k + 1) % 3];
+      edges[3 * t + k] = {a < b ? (a << 32 | b) : (b << 32 | a), uint32_t(3 * t + k)};
+    }
+  std::sort(edges.begin(), edges.end());
+  size_t num_unique = 0;
+  for (size_t e = 0; e < edges.size(); ++e) num_unique += e == 0 || edges[e].first != edges[e - 1].first;
+  const size_t nv = m.positions.size();
+  if (nv + num_unique > std::numeric_limits<uint32_t>::max()) fail("displacement: too many vertices");
+  m.positions.resize(nv + num_unique);
+  m.normals.resize(nv + num_unique);
+  m.uvs.resize(nv + num_unique);
+  std::vector<uint32_t> mid(edges.size());
+  uint32_t next = uint32_t(nv);
+  for (size_t e = 0; e < edges.size(); ++e) {
+    if (e > 0 && edges[e].first == edges[e - 1].first) {
+      mid[edges[e].second] = next - 1;
+      continue;
+    }
+    uint32_t a = uint32_t(edges[e].first >> 32), b = uint32_t(edges[e].first & 0xffffffffu);
+    m.positions[next] = (m.positions[a] + m.positions[b]) * 0.5f;
+    m.normals[next] = safe_normalize(m.normals[a] + m.normals[b]);
+    m.uvs[next] = (m.uvs[a] + m.uvs[b]) * 0.5f;
+    mid[edges[e].second] = next++;
+  }
+  std::vector<uint32_t> out(num_tris * 12);
+  for (size_t t = 0; t < num_tris; ++t) {
+    const uint32_t a = m.indices[3 * t], b = m.indices[3 * t + 1], c = m.indices[3 * t + 2];
+    const uint32_t ab = mid[3 * t], bc = mid[3 * t + 1], ca = mid[3 * t + 2];
+    const uint32_t tri[12] = {a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca};
+    std::copy(tri, tri + 12, out.begin() + ptrdiff_t(12 * t));
+  }
+  m.indices = std::move(out);
+}
+
+}  // namespace
+
+std::vector<glm::vec4> compute_tangents(std::span<const glm::vec3> positions, std::span<const glm::vec3> normals,
+                                        std::span<const glm::vec2> uvs, std::span<const uint32_t> indices) {
+  const size_t nv = positions.size();
+  if (normals.size() != nv || uvs.size() != nv)
+    fail("tangents: {} positions but {} normals and {} uvs (one each per vertex)", nv, normals.size(), uvs.size());
+  check_indices(indices, nv, "tangents");
+
+  // Weld by value: every vertex with the same position, normal and uv pools into one group.
+  uint32_t num_groups = 0;
+  std::vector<uint32_t> group = group_by_value<8>(
+      nv,
+      [&](size_t i) {
+        const glm::vec3 &p = positions[i], &n = normals[i];
+        const glm::vec2& uv = uvs[i];
+        return std::array<uint32_t, 8>{value_bits(p.x), value_bits(p.y), value_bits(p.z), value_bits(n.x),
+                                       value_bits(n.y), value_bits(n.z), value_bits(uv.x), value_bits(uv.y)};
+      },
+      num_groups);
+  std::vector<glm::vec3> gnormal(num_groups, glm::vec3(0)), tacc(num_groups, glm::vec3(0)),
+      bacc(num_groups, glm::vec3(0));
+  for (size_t i = 0; i < nv; ++i) gnormal[group[i]] = safe_normalize(normals[i]);  // equal within a group
+
+  for (size_t f = 0; f + 2 < indices.size(); f += 3) {
+    const uint32_t v[3] = {indices[f], indices[f + 1], indices[f + 2]};
+    const glm::vec3 e1 = positions[v[1]] - positions[v[0]], e2 = positions[v[2]] - positions[v[0]];
+    const glm::vec2 d1 = uvs[v[1]] - uvs[v[0]], d2 = uvs[v[2]] - uvs[v[0]];
+    const float det = d1.x * d2.y - d2.x * d1.y;
+    if (!(det != 0) || !std::isfinite(det)) continue;  // degenerate uv: no direction to offer
+    const float r = 1.0f / det;
+    const glm::vec3 dpdu = (e1 * d2.y - e2 * d1.y) * r, dpdv = (e2 * d1.x - e1 * d2.x) * r;
+    if (!finite(dpdu) || !finite(dpdv)) continue;
+    for (int k = 0; k < 3; ++k) {
+      const glm::vec3 a = positions[v[(k + 1) % 3]] - positions[v[k]], c = positions[v[(k + 2) % 3]] - positions[v[k]];
+      const float angle = std::atan2(glm::length(glm::cross(a, c)), glm::dot(a, c));  // 0 for a collapsed corner
+      if (!(angle > 0) || !std::isfinite(angle)) continue;
+      const uint32_t g = group[v[k]];
+      const glm::vec3 n = gnormal[g];
+      // Unit directions in the corner's tangent plane, so big and small triangles weigh by
+      // angle only (Mikktspace), not by their uv scale.
+      glm::vec3 t = safe_normalize(dpdu - n * glm::dot(n, dpdu)), b = safe_normalize(dpdv - n * glm::dot(n, dpdv));
+      tacc[g] += t * angle;
+      bacc[g] += b * angle;
+    }
+  }
+
+  std::vector<glm::vec4> gt(num_groups);
+  for (uint32_t g = 0; g < num_groups; ++g) {
+    const glm::vec3 n = gnormal[g];
+    glm::vec3 t = safe_normalize(tacc[g] - n * glm::dot(n, tacc[g]));  // Gram-Schmidt
+    if (t == glm::vec3(0)) t = any_perpendicular(n);
+    const float w = glm::dot(glm::cross(n, t), bacc[g]) < 0 ? -1.0f : 1.0f;
+    gt[g] = glm::vec4(t, w);
+  }
+  std::vector<glm::vec4> out(nv);
+  for (size_t i = 0; i < nv; ++i) out[i] = gt[group[i]];
+  return out;
+}
+
+glm::vec3 bump_normal(const scene::Texture& height, const scene::Sampler& sampler, glm::vec2 st, float lambda,
+                      float scale, glm::vec3 n, glm::vec3 t, glm::vec3 b) {
+  if (height.empty()) return n;
+  // The level sample() reads (the finer one of a trilinear pair): its texel is the step.
+  int level = 0;
+  if (sampler.filter == scene::Filter::Trilinear && lambda > 0) {
+    const int last = height.num_levels() - 1;
+    level = lambda >= float(last) ? last : int(lambda);
+  }
+  const float ds = 1.0f / float(height.width(level)), dt = 1.0f / float(height.height(level));
+  auto h = [&](float s, float tt) { return scene::sample(height, sampler, {s, tt}, lambda).x; };
+  // Central differences over two texels: per unit of s (and t), as the frame (t, b) is dP/ds.
+  const float dhds = (h(st.x + ds, st.y) - h(st.x - ds, st.y)) * (0.5f * float(height.width(level)));
+  const float dhdt = (h(st.x, st.y + dt) - h(st.x, st.y - dt)) * (0.5f * float(height.height(level)));
+  if (dhds == 0 && dhdt == 0) return n;  // flat: n itself, not a renormalized copy
+  const glm::vec3 tilted = n - scale * (dhds * t + dhdt * b);
+  const glm::vec3 r = safe_normalize(tilted);
+  return r == glm::vec3(0) ? n : r;
+}
+
+glm::vec3 normal_map_normal(const scene::Texture& nmap, const scene::Sampler& sampler, glm::vec2 st, float lambda,
+                            glm::vec3 n, glm::vec3 t, glm::vec3 b) {
+  if (nmap.empty()) return n;
+  const glm::vec3 m = 2.0f * scene::sample(nmap, sampler, st, lambda) - 1.0f;
+  if (m.x == 0 && m.y == 0 && m.z > 0) return n;  // the flat texel
+  const glm::vec3 r = safe_normalize(m.x * t + m.y * b + m.z * n);
+  return r == glm::vec3(0) ? n : r;
+}
+
+void displace_mesh(RasterMesh& mesh, const scene::Texture& height, const scene::Sampler& sampler, float scale,
+                   float max_edge, uint64_t max_triangles) {
+  if (!std::isfinite(scale)) fail("displacement_scale {} is not finite", scale);
+  if (std::isnan(max_edge)) fail("displacement edge length is NaN");
+  if (height.empty()) fail("displacement_map is empty");
+  if (mesh.normals.size() != mesh.positions.size() || mesh.uvs.size() != mesh.positions.size())
+    fail("displacement: {} positions but {} normals and {} uvs", mesh.positions.size(), mesh.normals.size(),
+         mesh.uvs.size());
+  check_indices(mesh.indices, mesh.positions.size(), "displacement");
+
+  // Dice: whole 1:4 levels (every edge halves, so the mesh stays conforming) while an edge is
+  // too long and the next level fits the budget.
+  const uint64_t budget = std::min(max_triangles, kMaxDisplacedTriangles);
+  const double target2 = max_edge > 0 ? double(max_edge) * double(max_edge) : 0.0;
+  while (mesh.num_triangles() > 0 && 4 * uint64_t(mesh.num_triangles()) <= budget && max_edge_squared(mesh) > target2)
+    subdivide_once(mesh);
+
+  const size_t nv = mesh.positions.size();
+  std::vector<glm::vec3> offset(nv);
+  parallel_for(int64_t(nv), 4096, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) {
+      const glm::vec3 n = mesh.normals[size_t(i)];
+      const float h = scene::sample(height, sampler, mesh.uvs[size_t(i)], 0.0f).x;
+      offset[size_t(i)] = finite(n) ? (scale * h) * n : glm::vec3(0);
+    }
+  });
+
+  // One offset per position (the mean over the vertices there) so seams do not crack.
+  uint32_t num_groups = 0;
+  const std::vector<uint32_t> group =
+      group_by_value<3>(nv, [&](size_t i) { return position_key(mesh.positions[i]); }, num_groups);
+  std::vector<glm::vec3> sum(num_groups, glm::vec3(0)), first(num_groups);
+  std::vector<uint32_t> count(num_groups, 0);
+  std::vector<uint8_t> all_equal(num_groups, 1);
+  for (size_t i = 0; i < nv; ++i) {
+    const uint32_t g = group[i];
+    if (count[g] == 0) first[g] = offset[i];
+    else if (offset[i] != first[g]) all_equal[g] = 0;
+    sum[g] += offset[i];
+    ++count[g];
+  }
+  // Equal offsets are taken as they are: (v + v + v) / 3 need not round back to v.
+  for (uint32_t g = 0; g < num_groups; ++g)
+    if (!all_equal[g]) first[g] = sum[g] / float(count[g]);
+  for (size_t i = 0; i < nv; ++i) mesh.positions[i] += first[group[i]];
+
+  // Normals of the displaced surface: area-weighted face normals pooled per (original)
+  // position, so both sides of a seam shade alike.
+  std::vector<glm::vec3> acc(num_groups, glm::vec3(0));
+  for (size_t f = 0; f + 2 < mesh.indices.size(); f += 3) {
+    const uint32_t a = mesh.indices[f], b = mesh.indices[f + 1], c = mesh.indices[f + 2];
+    const glm::vec3 fn = glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
+    if (!finite(fn)) continue;
+    acc[group[a]] += fn;
+    acc[group[b]] += fn;
+    acc[group[c]] += fn;
+  }
+  for (size_t i = 0; i < nv; ++i) {
+    const glm::vec3 n = safe_normalize(acc[group[i]]);
+    mesh.normals[i] = n == glm::vec3(0) ? safe_normalize(mesh.normals[i]) : n;  // flat spot: keep the old one
+  }
+  mesh.tangents.clear();
+}
+
+float default_displacement_edge(const RasterMesh& mesh) {
+  glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
+  for (const glm::vec3& p : mesh.positions)
+    if (finite(p)) {
+      lo = glm::min(lo, p);
+      hi = glm::max(hi, p);
+    }
+  if (!(lo.x <= hi.x)) return 0.0f;  // no finite position
+  const float d = glm::length(glm::dvec3(hi) - glm::dvec3(lo)) / 128.0;
+  return std::isfinite(d) ? d : std::numeric_limits<float>::max();
+}
+
+}  // namespace cgpipe::raster
