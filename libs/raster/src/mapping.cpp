@@ -207,9 +207,16 @@ glm::vec3 bump_normal(const scene::Texture& height, const scene::Sampler& sample
   }
   const float ds = 1.0f / float(height.width(level)), dt = 1.0f / float(height.height(level));
   auto h = [&](float s, float tt) { return scene::sample(height, sampler, {s, tt}, lambda).x; };
+  // A difference within rounding of the heights is no slope: a bilinear blend (1 - a) v + a v
+  // of equal texels, or a box-filtered mip level of a constant, need not give back v exactly,
+  // and a constant map must return n itself.
+  auto difference = [](float hi, float lo) {
+    const float d = hi - lo;
+    return std::fabs(d) <= 1e-6f * std::max(std::fabs(hi), std::fabs(lo)) ? 0.0f : d;
+  };
   // Central differences over two texels: per unit of s (and t), as the frame (t, b) is dP/ds.
-  const float dhds = (h(st.x + ds, st.y) - h(st.x - ds, st.y)) * (0.5f * float(height.width(level)));
-  const float dhdt = (h(st.x, st.y + dt) - h(st.x, st.y - dt)) * (0.5f * float(height.height(level)));
+  const float dhds = difference(h(st.x + ds, st.y), h(st.x - ds, st.y)) * (0.5f * float(height.width(level)));
+  const float dhdt = difference(h(st.x, st.y + dt), h(st.x, st.y - dt)) * (0.5f * float(height.height(level)));
   if (dhds == 0 && dhdt == 0) return n;  // flat: n itself, not a renormalized copy
   const glm::vec3 tilted = n - scale * (dhds * t + dhdt * b);
   const glm::vec3 r = safe_normalize(tilted);
