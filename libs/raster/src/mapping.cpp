@@ -94,9 +94,9 @@ double max_edge_squared(const RasterMesh& m) {
 }
 
 // One 1:4 midpoint subdivision. Each undirected edge (vertex pair) gets one midpoint vertex
-// shared by both triangles on it. The midpoint is (a + b) / 2, symmetric in a and b bit for
-// bit, so the two sides of a uv seam (different vertices, same positions) compute the same
-// midpoint position and stay welded by position.
+// shared by both triangles on it. The two sides of a uv seam have different vertices at the
+// same positions: their midpoints are computed from the endpoints in position order, so they
+// come out bit-identical and the seam stays welded by position.
 void subdivide_once(RasterMesh& m) {
   const size_t num_tris = m.indices.size() / 3;
   std::vector<std::pair<uint64_t, uint32_t>> edges(num_tris * 3);  // (vertex pair, slot 3t+k)
@@ -121,6 +121,9 @@ void subdivide_once(RasterMesh& m) {
       continue;
     }
     uint32_t a = uint32_t(edges[e].first >> 32), b = uint32_t(edges[e].first & 0xffffffffu);
+    // Endpoints in position order, not index order: across a seam the two sides' vertex
+    // indices need not be in the same order, their positions are.
+    if (position_key(m.positions[b]) < position_key(m.positions[a])) std::swap(a, b);
     m.positions[next] = (m.positions[a] + m.positions[b]) * 0.5f;
     m.normals[next] = safe_normalize(m.normals[a] + m.normals[b]);
     m.uvs[next] = (m.uvs[a] + m.uvs[b]) * 0.5f;

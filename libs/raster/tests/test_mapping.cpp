@@ -379,6 +379,31 @@ TEST(Displace, ClosedCubeWithSeamsStaysWatertight) {
   for (const auto& n : disp.normals) EXPECT_NEAR(glm::length(n), 1.0f, 1e-5f);
 }
 
+TEST(Displace, SeamWithReversedVertexOrderSplitsIdentically) {
+  // Two triangles sharing the diagonal p1-p2 through a seam: the right triangle has its own
+  // copies of p1 and p2 (other uvs), stored in the opposite index order.
+  const glm::vec3 p0(0.0f, 0.0f, 0.1f), p1(0.1f, 0.7f, 0.3f), p2(0.9f, 0.2f, 0.65f), p3(1.1f, 0.9f, 0.7f);
+  RasterMesh seam;
+  seam.positions = {p0, p1, p2, p2, p1, p3};
+  seam.uvs = {{0, 0}, {0, 1}, {1, 0}, {0.3f, 0.1f}, {0.2f, 0.9f}, {0.9f, 0.8f}};
+  seam.indices = {0, 2, 1, 3, 5, 4};
+  RasterMesh joined;
+  joined.positions = {p0, p1, p2, p3};
+  joined.uvs = {{0, 0}, {0, 1}, {1, 0}, {0.9f, 0.8f}};
+  joined.indices = {0, 2, 1, 2, 3, 1};
+  for (RasterMesh* m : {&seam, &joined}) {
+    m->normals.assign(m->positions.size(), glm::normalize(glm::cross(p2 - p0, p1 - p0)));
+    displace_mesh(*m, noise_texture(8), {}, 0.05f, 0.05f, 1'000'000);
+  }
+  ASSERT_EQ(seam.num_triangles(), joined.num_triangles());
+  ASSERT_GT(seam.num_triangles(), 100u);
+  uint32_t n_seam = 0, n_joined = 0;
+  weld(seam, n_seam);
+  weld(joined, n_joined);
+  EXPECT_EQ(n_seam, n_joined);  // every seam vertex has its twin at the same position
+  EXPECT_GT(seam.positions.size(), n_seam);
+}
+
 TEST(Displace, EdgeTargetIsMetWithTheFewestLevels) {
   RasterMesh m = raster_mesh_of(scene::tessellate(scene::Box{}, 16));  // 2 x 2 unit cells per face
   const uint32_t t0 = m.num_triangles();
