@@ -18,7 +18,6 @@
 #include <bit>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <utility>
 
 #include "cgpipe/core/error.hpp"
@@ -53,22 +52,35 @@ glm::vec3 any_perpendicular(glm::vec3 n) {
   return t == glm::vec3(0) ? glm::vec3(1, 0, 0) : t;
 }
 
-// Groups the indices 0..n-1 by an exact key of K words: group[i] is the same for i and j iff
-// key(i) == key(j). Sorting (not hashing) keeps it deterministic and allocation-bounded.
+// Groups the indices 0..n-1 by an exact key of K words: group[i] == group[j] iff key(i) ==
+// key(j). Open addressing over the key bits; groups are numbered in order of first
+// occurrence, so the result does not depend on the hash.
 template <size_t K, class KeyFn>
 std::vector<uint32_t> group_by_value(size_t n, KeyFn key, uint32_t& num_groups) {
   std::vector<std::array<uint32_t, K>> keys(n);
   for (size_t i = 0; i < n; ++i) keys[i] = key(i);
-  std::vector<uint32_t> order(n);
-  std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return keys[a] < keys[b] || (keys[a] == keys[b] && a < b); });
+  const size_t cap = std::bit_ceil(std::max<size_t>(16, 2 * n));
+  constexpr uint32_t kEmpty = std::numeric_limits<uint32_t>::max();
+  std::vector<uint32_t> table(cap, kEmpty);  // a representative index per slot
   std::vector<uint32_t> group(n);
   num_groups = 0;
-  for (size_t k = 0; k < n; ++k) {
-    if (k > 0 && keys[order[k]] != keys[order[k - 1]]) ++num_groups;
-    group[order[k]] = num_groups;
+  for (size_t i = 0; i < n; ++i) {
+    uint64_t h = 0x9E3779B97F4A7C15ull;
+    for (uint32_t w : keys[i]) h = (h ^ w) * 0xBF58476D1CE4E5B9ull;
+    h = (h ^ (h >> 30)) * 0x94D049BB133111EBull;  // splitmix64's finalizer: low bits from all bits
+    h ^= h >> 31;
+    for (size_t slot = size_t(h) & (cap - 1);; slot = (slot + 1) & (cap - 1)) {
+      if (table[slot] == kEmpty) {
+        table[slot] = uint32_t(i);
+        group[i] = num_groups++;
+        break;
+      }
+      if (keys[table[slot]] == keys[i]) {
+        group[i] = group[table[slot]];
+        break;
+      }
+    }
   }
-  if (n > 0) ++num_groups;
   return group;
 }
 
@@ -99,36 +111,50 @@ double max_edge_squared(const RasterMesh& m) {
 // come out bit-identical and the seam stays welded by position.
 void subdivide_once(RasterMesh& m) {
   const size_t num_tris = m.indices.size() / 3;
-  std::vector<std::pair<uint64_t, uint32_t>> edges(num_tris * 3);  // (vertex pair, slot 3t+k)
-  for (size_t t = 0; t < num_tris; ++t)
-    for (size_t k = 0; k < 3; ++k) {
-      uint64_t a = m.indices[3 * t + k], b = m.indices[3 * t + (k + 1) % 3];
-      edges[3 * t + k] = {a < b ? (a << 32 | b) : (b << 32 | a), uint32_t(3 * t + k)};
-    }
-  std::sort(edges.begin(), edges.end());
-  size_t num_unique = 0;
-  for (size_t e = 0; e < edges.size(); ++e) num_unique += e == 0 || edges[e].first != edges[e - 1].first;
   const size_t nv = m.positions.size();
-  if (nv + num_unique > std::numeric_limits<uint32_t>::max()) fail("displacement: too many vertices");
-  m.positions.resize(nv + num_unique);
-  m.normals.resize(nv + num_unique);
-  m.uvs.resize(nv + num_unique);
-  std::vector<uint32_t> mid(edges.size());
-  uint32_t next = uint32_t(nv);
-  for (size_t e = 0; e < edges.size(); ++e) {
-    if (e > 0 && edges[e].first == edges[e - 1].first) {
-      mid[edges[e].second] = next - 1;
-      continue;
-    }
-    uint32_t a = uint32_t(edges[e].first >> 32), b = uint32_t(edges[e].first & 0xffffffffu);
-    // Endpoints in position order, not index order: across a seam the two sides' vertex
-    // indices need not be in the same order, their positions are.
-    if (position_key(m.positions[b]) < position_key(m.positions[a])) std::swap(a, b);
-    m.positions[next] = (m.positions[a] + m.positions[b]) * 0.5f;
-    m.normals[next] = safe_normalize(m.normals[a] + m.normals[b]);
-    m.uvs[next] = (m.uvs[a] + m.uvs[b]) * 0.5f;
-    mid[edges[e].second] = next++;
+  // The triangle edge slots 3t + k bucketed by their lower vertex (a counting sort), so each
+  // undirected edge is found in one bucket in time linear in the mesh.
+  std::vector<uint32_t> start(nv + 1, 0), slots(num_tris * 3);
+  auto ends = [&](size_t e) {
+    uint32_t a = m.indices[e], b = m.indices[e - e % 3 + (e % 3 + 1) % 3];
+    return a < b ? std::pair(a, b) : std::pair(b, a);
+  };
+  for (size_t e = 0; e < slots.size(); ++e) ++start[ends(e).first + 1];
+  for (size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  {
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (size_t e = 0; e < slots.size(); ++e) slots[fill[ends(e).first]++] = uint32_t(e);
   }
+  // Midpoints numbered by (lower vertex, first slot): deterministic. seen[b] == a + 1 marks
+  // that edge (a, b) already has its midpoint, mid_of[b].
+  std::vector<uint32_t> seen(nv, 0), mid_of(nv), mid(slots.size()), edge_of_new;
+  edge_of_new.reserve(slots.size() / 2 + 3);
+  for (size_t a = 0; a < nv; ++a)
+    for (uint32_t k = start[a]; k < start[a + 1]; ++k) {
+      const uint32_t b = ends(slots[k]).second;
+      if (seen[b] != a + 1) {
+        seen[b] = uint32_t(a + 1);
+        mid_of[b] = uint32_t(nv + edge_of_new.size());
+        edge_of_new.push_back(slots[k]);
+      }
+      mid[slots[k]] = mid_of[b];
+    }
+  if (nv + edge_of_new.size() > std::numeric_limits<uint32_t>::max()) fail("displacement: too many vertices");
+  m.positions.resize(nv + edge_of_new.size());
+  m.normals.resize(nv + edge_of_new.size());
+  m.uvs.resize(nv + edge_of_new.size());
+  parallel_for(int64_t(edge_of_new.size()), 8192, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) {
+      auto [a, b] = ends(edge_of_new[size_t(i)]);
+      // Endpoints in position order, not index order: across a seam the two sides' vertex
+      // indices need not be in the same order, their positions are.
+      if (position_key(m.positions[b]) < position_key(m.positions[a])) std::swap(a, b);
+      const size_t v = nv + size_t(i);
+      m.positions[v] = (m.positions[a] + m.positions[b]) * 0.5f;
+      m.normals[v] = safe_normalize(m.normals[a] + m.normals[b]);
+      m.uvs[v] = (m.uvs[a] + m.uvs[b]) * 0.5f;
+    }
+  });
   std::vector<uint32_t> out(num_tris * 12);
   for (size_t t = 0; t < num_tris; ++t) {
     const uint32_t a = m.indices[3 * t], b = m.indices[3 * t + 1], c = m.indices[3 * t + 2];
@@ -163,26 +189,45 @@ std::vector<glm::vec4> compute_tangents(std::span<const glm::vec3> positions, st
       bacc(num_groups, glm::vec3(0));
   for (size_t i = 0; i < nv; ++i) gnormal[group[i]] = safe_normalize(normals[i]);  // equal within a group
 
-  for (size_t f = 0; f + 2 < indices.size(); f += 3) {
-    const uint32_t v[3] = {indices[f], indices[f + 1], indices[f + 2]};
-    const glm::vec3 e1 = positions[v[1]] - positions[v[0]], e2 = positions[v[2]] - positions[v[0]];
-    const glm::vec2 d1 = uvs[v[1]] - uvs[v[0]], d2 = uvs[v[2]] - uvs[v[0]];
-    const float det = d1.x * d2.y - d2.x * d1.y;
-    if (!(det != 0) || !std::isfinite(det)) continue;  // degenerate uv: no direction to offer
-    const float r = 1.0f / det;
-    const glm::vec3 dpdu = (e1 * d2.y - e2 * d1.y) * r, dpdv = (e2 * d1.x - e1 * d2.x) * r;
-    if (!finite(dpdu) || !finite(dpdv)) continue;
+  // Per triangle, in parallel (the transcendental part): dP/du, dP/dv and the corner angles.
+  struct Triangle {
+    glm::vec3 dpdu, dpdv;
+    float angle[3];
+  };
+  const size_t num_tris = indices.size() / 3;
+  std::vector<Triangle> tris(num_tris);
+  parallel_for(int64_t(num_tris), 4096, [&](int64_t begin, int64_t end) {
+    for (int64_t f = begin; f < end; ++f) {
+      Triangle& tri = tris[size_t(f)];
+      tri = Triangle{glm::vec3(0), glm::vec3(0), {0, 0, 0}};
+      const uint32_t* v = &indices[3 * size_t(f)];
+      const glm::vec3 e1 = positions[v[1]] - positions[v[0]], e2 = positions[v[2]] - positions[v[0]];
+      const glm::vec2 d1 = uvs[v[1]] - uvs[v[0]], d2 = uvs[v[2]] - uvs[v[0]];
+      const float det = d1.x * d2.y - d2.x * d1.y;
+      if (!(det != 0) || !std::isfinite(det)) continue;  // degenerate uv: no direction to offer
+      const float r = 1.0f / det;
+      const glm::vec3 dpdu = (e1 * d2.y - e2 * d1.y) * r, dpdv = (e2 * d1.x - e1 * d2.x) * r;
+      if (!finite(dpdu) || !finite(dpdv)) continue;
+      tri.dpdu = dpdu;
+      tri.dpdv = dpdv;
+      for (int k = 0; k < 3; ++k) {
+        const glm::vec3 a = positions[v[(k + 1) % 3]] - positions[v[k]], c = positions[v[(k + 2) % 3]] - positions[v[k]];
+        const float angle = std::atan2(glm::length(glm::cross(a, c)), glm::dot(a, c));  // 0 for a collapsed corner
+        tri.angle[k] = angle > 0 && std::isfinite(angle) ? angle : 0.0f;
+      }
+    }
+  });
+  // Pooled per group in triangle order (serial: the sums must not depend on the threads).
+  for (size_t f = 0; f < num_tris; ++f) {
+    const Triangle& tri = tris[f];
     for (int k = 0; k < 3; ++k) {
-      const glm::vec3 a = positions[v[(k + 1) % 3]] - positions[v[k]], c = positions[v[(k + 2) % 3]] - positions[v[k]];
-      const float angle = std::atan2(glm::length(glm::cross(a, c)), glm::dot(a, c));  // 0 for a collapsed corner
-      if (!(angle > 0) || !std::isfinite(angle)) continue;
-      const uint32_t g = group[v[k]];
+      if (tri.angle[k] == 0) continue;
+      const uint32_t g = group[indices[3 * f + size_t(k)]];
       const glm::vec3 n = gnormal[g];
       // Unit directions in the corner's tangent plane, so big and small triangles weigh by
       // angle only (Mikktspace), not by their uv scale.
-      glm::vec3 t = safe_normalize(dpdu - n * glm::dot(n, dpdu)), b = safe_normalize(dpdv - n * glm::dot(n, dpdv));
-      tacc[g] += t * angle;
-      bacc[g] += b * angle;
+      tacc[g] += safe_normalize(tri.dpdu - n * glm::dot(n, tri.dpdu)) * tri.angle[k];
+      bacc[g] += safe_normalize(tri.dpdv - n * glm::dot(n, tri.dpdv)) * tri.angle[k];
     }
   }
 
@@ -244,6 +289,19 @@ void displace_mesh(RasterMesh& mesh, const scene::Texture& height, const scene::
     fail("displacement: {} positions but {} normals and {} uvs", mesh.positions.size(), mesh.normals.size(),
          mesh.uvs.size());
   check_indices(mesh.indices, mesh.positions.size(), "displacement");
+  // Refuse up front (the mesh untouched) what would move a vertex to infinity: samples are
+  // convex blends of texels, so |offset| <= |scale| max|texel| max|n| (midpoint normals are
+  // unit), and a moved position stays below max|p| plus that.
+  double max_h = 0, max_n = 1, max_p = 0;
+  const ImageF& level0 = height.level(0);
+  for (size_t i = 0; i < level0.size(); i += size_t(level0.channels()))  // the red channel
+    max_h = std::max(max_h, double(std::fabs(level0.data()[i])));
+  for (const glm::vec3& n : mesh.normals)
+    if (finite(n)) max_n = std::max(max_n, double(glm::length(glm::dvec3(n))));
+  for (const glm::vec3& p : mesh.positions)
+    if (finite(p)) max_p = std::max({max_p, double(std::fabs(p.x)), double(std::fabs(p.y)), double(std::fabs(p.z))});
+  if (!(max_p + std::fabs(double(scale)) * max_h * max_n < double(std::numeric_limits<float>::max())))
+    fail("displacement_scale {} moves vertices out of float range", scale);
 
   // Dice: whole 1:4 levels (every edge halves, so the mesh stays conforming) while an edge is
   // too long and the next level fits the budget.
@@ -253,12 +311,13 @@ void displace_mesh(RasterMesh& mesh, const scene::Texture& height, const scene::
     subdivide_once(mesh);
 
   const size_t nv = mesh.positions.size();
+  // Heights from level 0 (bilinear): the dicing is in object space, there is no footprint.
   std::vector<glm::vec3> offset(nv);
-  parallel_for(int64_t(nv), 4096, [&](int64_t begin, int64_t end) {
+  parallel_for(int64_t(nv), 8192, [&](int64_t begin, int64_t end) {
     for (int64_t i = begin; i < end; ++i) {
       const glm::vec3 n = mesh.normals[size_t(i)];
       const float h = scene::sample(height, sampler, mesh.uvs[size_t(i)], 0.0f).x;
-      offset[size_t(i)] = finite(n) ? (scale * h) * n : glm::vec3(0);
+      offset[size_t(i)] = finite(n) ? scale * (h * n) : glm::vec3(0);
     }
   });
 
@@ -266,19 +325,20 @@ void displace_mesh(RasterMesh& mesh, const scene::Texture& height, const scene::
   uint32_t num_groups = 0;
   const std::vector<uint32_t> group =
       group_by_value<3>(nv, [&](size_t i) { return position_key(mesh.positions[i]); }, num_groups);
-  std::vector<glm::vec3> sum(num_groups, glm::vec3(0)), first(num_groups);
+  std::vector<glm::dvec3> sum(num_groups, glm::dvec3(0));  // double: many copies cannot overflow
+  std::vector<glm::vec3> first(num_groups);
   std::vector<uint32_t> count(num_groups, 0);
   std::vector<uint8_t> all_equal(num_groups, 1);
   for (size_t i = 0; i < nv; ++i) {
     const uint32_t g = group[i];
     if (count[g] == 0) first[g] = offset[i];
     else if (offset[i] != first[g]) all_equal[g] = 0;
-    sum[g] += offset[i];
+    sum[g] += glm::dvec3(offset[i]);
     ++count[g];
   }
   // Equal offsets are taken as they are: (v + v + v) / 3 need not round back to v.
   for (uint32_t g = 0; g < num_groups; ++g)
-    if (!all_equal[g]) first[g] = sum[g] / float(count[g]);
+    if (!all_equal[g]) first[g] = glm::vec3(sum[g] / double(count[g]));
   for (size_t i = 0; i < nv; ++i) mesh.positions[i] += first[group[i]];
 
   // Normals of the displaced surface: area-weighted face normals pooled per (original)

@@ -435,6 +435,7 @@ TEST(Displace, BadArgumentsAreErrors) {
   EXPECT_THROW(displace_mesh(m, h, {}, std::numeric_limits<float>::quiet_NaN(), 0.1f, 100), Error);
   EXPECT_THROW(displace_mesh(m, h, {}, 1.0f, std::numeric_limits<float>::quiet_NaN(), 100), Error);
   EXPECT_THROW(displace_mesh(m, scene::Texture(), {}, 1.0f, 0.1f, 100), Error);
+  EXPECT_THROW(displace_mesh(m, constant_texture(1e30f), {}, 1e30f, 0.1f, 100), Error);  // offset overflows
   RasterMesh broken = plane_quad();
   broken.indices.push_back(9);
   EXPECT_THROW(displace_mesh(broken, h, {}, 1.0f, 0.1f, 100), Error);
