@@ -376,7 +376,17 @@ TEST(Displace, ClosedCubeWithSeamsStaysWatertight) {
   }
   EXPECT_GT(moved_off_normal, 0);
   expect_watertight(disp);
-  for (const auto& n : disp.normals) EXPECT_NEAR(glm::length(n), 1.0f, 1e-5f);
+  // Normals: area-weighted face normals summed over every vertex at the same position.
+  uint32_t nw = 0;
+  std::vector<uint32_t> w = weld(disp, nw);
+  std::vector<glm::dvec3> acc(nw, glm::dvec3(0));
+  for (size_t i = 0; i < disp.indices.size(); i += 3) {
+    glm::dvec3 a(disp.positions[disp.indices[i]]), b(disp.positions[disp.indices[i + 1]]),
+        c(disp.positions[disp.indices[i + 2]]);
+    for (int k = 0; k < 3; ++k) acc[w[disp.indices[i + k]]] += glm::cross(b - a, c - a);
+  }
+  for (size_t v = 0; v < disp.positions.size(); ++v)
+    expect_near(disp.normals[v], glm::vec3(glm::normalize(acc[w[v]])), 1e-5f, "normal");
 }
 
 TEST(Displace, SeamWithReversedVertexOrderSplitsIdentically) {
