@@ -130,9 +130,14 @@ glm::vec3 sample(const CubeMap& cube, glm::vec3 direction);
 
 // Seamless cube-map filtering (GL_TEXTURE_CUBE_MAP_SEAMLESS, OpenGL 4.6 section 8.13.1): the
 // bilinear footprint of a lookup near a face edge takes its texels across the edge from the
-// neighbouring face (corner texels: the mean of the three faces meeting there), at level of
-// detail lambda (log2 of the footprint in level-0 face texels; trilinear between mip levels
-// as sample(Texture) does; lambda <= 0 or NaN: level 0).
+// neighbouring face (the texel touching the edge there, as the faces meet on the cube); at a
+// cube corner the footprint's fourth texel, which no face has, is the mean of the other three
+// (the spec's recommended choice). Level of detail lambda (log2 of the footprint in level-0
+// face texels) as sample(Texture) with trilinear filtering: lambda <= 0 or NaN is level 0,
+// else the blend of levels floor(lambda) and floor(lambda) + 1 of the faces' pyramids
+// (clamped to the last level). A footprint inside one face gives exactly the per-face result
+// (sample(cube, direction) at level 0; sample(face, {Clamp, Trilinear}, {s, 1 - t}, lambda)).
+// Allocation-free.
 glm::vec3 sample_seamless(const CubeMap& cube, glm::vec3 direction, float lambda = 0.0f);
 
 // ---- environments (SPEC "environment") ------------------------------------------------
@@ -156,8 +161,10 @@ glm::vec2 equirect_coord(glm::vec3 unit_direction);
 glm::vec2 sphere_map_coord(glm::vec3 unit_direction);
 
 // The environment along `direction` (need not be unit; zero or non-finite gives black):
-// cube maps seamless, the others bilinear with repeat in s and clamp in t, all at level of
-// detail lambda (0: the full-resolution level).
+// cube maps seamless; equirect maps GL_LINEAR with REPEAT in s (longitude wraps) and
+// CLAMP_TO_EDGE in t (the poles' rows are not blended with each other); sphere maps
+// CLAMP_TO_EDGE in both; all at level of detail lambda as sample(Texture) with trilinear
+// filtering (lambda <= 0: the full-resolution level).
 glm::vec3 sample_environment(const Environment& env, glm::vec3 direction, float lambda = 0.0f);
 
 }  // namespace cgpipe::scene
