@@ -98,7 +98,8 @@ double max_edge_squared(const RasterMesh& m) {
   double best = 0;
   for (size_t i = 0; i + 2 < m.indices.size(); i += 3)
     for (int k = 0; k < 3; ++k) {
-      glm::dvec3 d = glm::dvec3(m.positions[m.indices[i + size_t(k)]]) - glm::dvec3(m.positions[m.indices[i + size_t((k + 1) % 3)]]);
+      const glm::dvec3 a(m.positions[m.indices[i + size_t(k)]]), b(m.positions[m.indices[i + size_t((k + 1) % 3)]]);
+      const glm::dvec3 d = b - a;
       double l2 = glm::dot(d, d);
       if (!(l2 <= best)) best = l2;  // NaN sticks
     }
@@ -211,7 +212,8 @@ std::vector<glm::vec4> compute_tangents(std::span<const glm::vec3> positions, st
       tri.dpdu = dpdu;
       tri.dpdv = dpdv;
       for (int k = 0; k < 3; ++k) {
-        const glm::vec3 a = positions[v[(k + 1) % 3]] - positions[v[k]], c = positions[v[(k + 2) % 3]] - positions[v[k]];
+        const glm::vec3 a = positions[v[(k + 1) % 3]] - positions[v[k]];
+        const glm::vec3 c = positions[v[(k + 2) % 3]] - positions[v[k]];
         const float angle = std::atan2(glm::length(glm::cross(a, c)), glm::dot(a, c));  // 0 for a collapsed corner
         tri.angle[k] = angle > 0 && std::isfinite(angle) ? angle : 0.0f;
       }

@@ -72,7 +72,8 @@ double max_edge_length(const RasterMesh& m) {
   double best = 0;
   for (size_t i = 0; i < m.indices.size(); i += 3)
     for (int k = 0; k < 3; ++k)
-      best = std::max(best, double(glm::length(m.positions[m.indices[i + k]] - m.positions[m.indices[i + (k + 1) % 3]])));
+      best = std::max(best,
+                      double(glm::length(m.positions[m.indices[i + k]] - m.positions[m.indices[i + (k + 1) % 3]])));
   return best;
 }
 
@@ -80,7 +81,8 @@ double max_edge_length(const RasterMesh& m) {
 std::vector<uint32_t> weld(const RasterMesh& m, uint32_t& count) {
   std::map<std::tuple<float, float, float>, uint32_t> ids;
   std::vector<uint32_t> out;
-  for (const auto& p : m.positions) out.push_back(ids.emplace(std::tuple(p.x, p.y, p.z), uint32_t(ids.size())).first->second);
+  for (const auto& p : m.positions)
+    out.push_back(ids.emplace(std::tuple(p.x, p.y, p.z), uint32_t(ids.size())).first->second);
   count = uint32_t(ids.size());
   return out;
 }
@@ -235,7 +237,8 @@ TEST(Bump, ConstantHeightReturnsNExactly) {
 scene::Texture ramp_texture(int w, int h, float k, bool along_t) {
   ImageF img(w, h, 1);
   for (int j = 0; j < h; ++j)
-    for (int i = 0; i < w; ++i) img.at(i, j) = along_t ? k * (float(j) + 0.5f) / float(h) : k * (float(i) + 0.5f) / float(w);
+    for (int i = 0; i < w; ++i)
+      img.at(i, j) = along_t ? k * (float(j) + 0.5f) / float(h) : k * (float(i) + 0.5f) / float(w);
   return scene::Texture(img);
 }
 
