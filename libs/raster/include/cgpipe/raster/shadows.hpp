@@ -47,24 +47,39 @@ struct LightShadowMap {
 class ShadowMaps {
  public:
   // Draws a map of settings.size² texels for every shadowing light with render_depth and
-  // glPolygonOffset(slope_bias, bias): directional lights orthographic, fit to the scene's
-  // bounds as seen from the light, clipped to the camera's view volume (camera_clip_from_world);
-  // spot lights perspective over the cone; point lights a cube of six 90° faces.
+  // glPolygonOffset(slope_bias, bias), both faces of every triangle: directional lights
+  // orthographic, fit to the scene's bounds as seen from the light, clipped sideways to the
+  // camera's view volume (camera_clip_from_world), near/far from the scene's bounds; spot
+  // lights perspective over the cone (+0.5° and a few texels for the PCF taps), aspect 1;
+  // point lights, and spots wider than 60° or without a cone, a cube of six 90° faces
+  // oriented as scene::cube_face's table. Perspective near/far: from the distance to the
+  // scene's bounding box (at least far/1000) to its farthest corner. Should all the maps
+  // exceed 2^29 texels, every map is halved in size until they fit. A scene without
+  // triangles gets no maps. Bad settings throw cgpipe::Error.
   static ShadowMaps build(const RasterScene& scene, const glm::mat4& camera_clip_from_world,
                           const scene::ShadowMapSettings& settings);
   // The fraction of the pcf x pcf percentage-closer taps around p's texel that see p lit
-  // (p: world position of the shading point, n: its unit geometric/shading normal, which a
-  // technique may use for a normal offset). Lights without a map (ambient, beyond
-  // kMaxShadowLights) give 1; points outside a directional/spot map are lit.
+  // (p: world position of the shading point, n: its unit normal, either sign; pass the
+  // interpolated geometric normal, not a bump-mapped one). A tap is lit when the receiver's
+  // depth at the tap's texel center is <= the stored depth, the receiver's depth there
+  // extrapolated from p's window depth along the tangent plane of n (receiver-plane depth
+  // bias; a zero or edge-on n compares p's own depth). Lights without a map (ambient,
+  // beyond kMaxShadowLights) give 1; points outside a directional/spot map, beyond its far
+  // plane, behind the light, or not finite are lit. Cubes pick the face by cube_face(p -
+  // light position). No allocation: called per pixel, from many threads.
   float visibility(int light, glm::vec3 p, glm::vec3 n) const;
-  // The first map as an image (one channel, window depth, 1 where empty) for --aov
-  // shadowmap: a cube's six faces side by side (px nx py ny pz nz). Empty when no light casts.
+  // The first map as an image (one channel, window depth, 1 where empty, row 0 = the map's
+  // row 0) for --aov shadowmap: size x size, or a cube's six faces side by side (px nx py ny
+  // pz nz), 6·size x size. Faces too large for one image (6 x 16384²) are shrunk by the
+  // smallest integer factor that fits, each texel the minimum of its block. Empty when no
+  // light casts.
   ImageF debug_image() const;
   const std::vector<LightShadowMap>& maps() const { return maps_; }
 
  private:
   std::vector<LightShadowMap> maps_;
   std::vector<int> map_of_light_;  // per RasterScene::lights: index into maps_ or -1
+  std::vector<glm::vec3> origin_;  // per map: the light's position (picks a cube's face)
   int pcf_ = 3;
 };
 
