@@ -44,7 +44,6 @@
 
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -411,27 +410,31 @@ uint64_t back_end(const VolumeFrame& f, const std::vector<Chunk>& chunks, const 
       const VolumeTri& r = ch.tris[uint32_t(*it & 0xffffffffu)];
       EdgeSetup e;
       if (!setup_edges(r.x, r.y, f.width, f.height, e)) continue;
-      // The same λ_i = E_i / 2A in float as render_depth's fragment loop.
       const float inv_area = float(1.0 / double(e.area2));
       const int x0 = std::max(e.xmin, tx0), x1 = std::min(e.xmax, tx1);
       const int y0 = std::max(e.ymin, ty0), y1 = std::min(e.ymax, ty1);
       if (x0 > x1 || y0 > y1) continue;
-      const int n = x1 - x0 + 1;
       for (int y = y0; y <= y1; ++y) {
-        uint64_t covered = edge_row_mask(e, x0, y, n);
-        if (!covered) continue;
-        fragments += uint64_t(std::popcount(covered));
+        // Volume triangles are often long slivers across many tiles: the row's exact span
+        // (scanline_span: the same coverage as the edge functions) costs three divisions,
+        // where testing every sample of the clamped box would cost its width.
+        int xb, xe;
+        scanline_span(e, y, &xb, &xe);
+        xb = std::max(xb, x0);
+        xe = std::min(xe, x1 + 1);
+        if (xb >= xe) continue;
+        fragments += uint64_t(xe - xb);
         const int64_t py = int64_t(y) * kSubpixelOne + kSubpixelOne / 2;
-        const float* drow = scene_depth + size_t(y) * size_t(f.width) + size_t(x0);
-        int32_t* crow = &count[size_t(y - ty0) * kTile + size_t(x0 - tx0)];
-        while (covered) {
-          const int k = std::countr_zero(covered);
-          covered &= covered - 1;
-          const int64_t px = int64_t(x0 + k) * kSubpixelOne + kSubpixelOne / 2;
-          float l[3];
-          for (int i = 0; i < 3; ++i) l[i] = float(e.a[i] * px + e.b[i] * py + e.c[i]) * inv_area;
-          const float zf = std::clamp(l[0] * r.z[0] + l[1] * r.z[1] + l[2] * r.z[2], 0.0f, 1.0f);
-          if (zf >= drow[k] - r.bias) crow[k] += r.step;  // the depth test (less) fails: z-fail counts
+        const float* drow = scene_depth + size_t(y) * size_t(f.width);
+        int32_t* crow = count.data() + size_t(y - ty0) * kTile;
+        const int64_t row0 = e.b[0] * py + e.c[0], row1 = e.b[1] * py + e.c[1], row2 = e.b[2] * py + e.c[2];
+        for (int x = xb; x < xe; ++x) {
+          const int64_t px = int64_t(x) * kSubpixelOne + kSubpixelOne / 2;
+          // λ_i = E_i / 2A in float, exactly as render_depth's fragment loop.
+          const float l0 = float(e.a[0] * px + row0) * inv_area, l1 = float(e.a[1] * px + row1) * inv_area,
+                      l2 = float(e.a[2] * px + row2) * inv_area;
+          const float zf = std::clamp(l0 * r.z[0] + l1 * r.z[1] + l2 * r.z[2], 0.0f, 1.0f);
+          if (zf >= drow[x] - r.bias) crow[x - tx0] += r.step;  // the depth test (less) fails: z-fail counts
         }
       }
     }

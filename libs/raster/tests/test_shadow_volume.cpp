@@ -372,14 +372,22 @@ Comparison compare(const std::vector<uint32_t>& mask, uint32_t bit, const Truth&
   return c;
 }
 
-TEST(ShadowVolume, MasksMatchRayCastingForPointSpotAndDirectionalLights) {
+// Ground (open: receives, casts nothing), a sphere, a tilted torus and a box; an ambient
+// light first (never a shadow bit), then point, spot and directional lights.
+void expect_masks_match_ray_casting(bool orthographic) {
   const int W = 160, H = 120;
   scene::Scene s = testing::base_scene(W, H);
   s.lights = {ambient_light(), point_light({1.5f, 4.5f, 1.5f}), spot_light({-2.5f, 3.5f, 1}, {0, 0, 0}, 40),
               directional_light({0.35f, -1, -0.25f})};
   s.camera.eye = {0.5f, 3.2f, 5.0f};
   s.camera.target = {0, 0.4f, 0};
-  s.objects.push_back(object_of(quad_mesh({-5, 0, 5}, {5, 0, 5}, {5, 0, -5}, {-5, 0, -5})));  // ground, open
+  if (orthographic) {
+    s.camera.projection = scene::Projection::Orthographic;
+    s.camera.ortho_height = 4.5f;
+    s.camera.near = 1;
+    s.camera.far = 12;
+  }
+  s.objects.push_back(object_of(quad_mesh({-5, 0, 5}, {5, 0, 5}, {5, 0, -5}, {-5, 0, -5})));
   s.objects.push_back(object_of(translated(geodesic_sphere(4, 0.7f), {-0.6f, 1.1f, 0})));
   s.objects.push_back(object_of(torus_mesh(32, 16, 0.6f, 0.2f), 0,
                                 glm::rotate(glm::translate(glm::mat4(1), glm::vec3(1.1f, 0.7f, 0.4f)), 1.0f, glm::vec3(1, 0, 0.3f))));
@@ -404,6 +412,11 @@ TEST(ShadowVolume, MasksMatchRayCastingForPointSpotAndDirectionalLights) {
   }
   for (uint32_t m : mask) EXPECT_EQ(m >> 3, 0u);  // only three shadowing lights
 }
+
+TEST(ShadowVolume, MasksMatchRayCastingForPointSpotAndDirectionalLights) { expect_masks_match_ray_casting(false); }
+
+// Orthographic: every point at infinity has w = 0 (cut at w = 2^-60 far past the far plane).
+TEST(ShadowVolume, MasksMatchRayCastingThroughAnOrthographicCamera) { expect_masks_match_ray_casting(true); }
 
 TEST(ShadowVolume, CameraInsideAVolume) {
   // The camera stands under a large slab, inside its shadow volume, looking at the ground in
