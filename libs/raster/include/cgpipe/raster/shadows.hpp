@@ -103,10 +103,18 @@ class ShadowTextures {
 };
 
 // ---- volume: stencil shadow volumes ------------------------------------------------------
-// The shadow volume of one closed mesh from one light, in world homogeneous coordinates:
-// the light-facing triangles (near cap), the silhouette edges extruded away from the light to
-// infinity (w = 0), and the back-facing triangles projected to infinity (far cap), every
-// triangle facing out of the volume. Open meshes (edges with one face) cast no volume.
+// The shadow volume of one closed mesh from one light, in world homogeneous coordinates
+// (world_from_object applied): the light-facing triangles (near cap, w = 1), each silhouette
+// edge (between a light-facing and a back-facing triangle) extruded away from the light to
+// infinity (w = 0: p - L for point and spot lights, the light's direction for directional
+// ones), and the back-facing triangles projected to infinity (far cap; directional lights
+// need none, their points at infinity being all one point). Every triangle faces out of the
+// volume: each edge, points at infinity included, has exactly two triangles running it in
+// opposite directions. A triangle faces the light when the light position (directional:
+// -direction) is strictly on the outer side of its plane. The mesh is welded by position
+// value first (RasterMesh splits vertices at normal and uv seams); open meshes (an edge with
+// one face, three or more, or two running it the same way) and non-finite ones cast no
+// volume (empty result). Ambient lights cast none either.
 struct ShadowVolume {
   std::vector<glm::vec4> positions;
   std::vector<uint32_t> indices;  // three per triangle
@@ -115,10 +123,17 @@ struct ShadowVolume {
 ShadowVolume shadow_volume(const RasterMesh& mesh, const LightSource& light);
 
 // Per-pixel masks from stencil shadow volumes counted z-fail (Carmack's reverse) against the
-// camera's depth image (render_depth through clip_from_world at the frame size; the volumes
-// are drawn with depth clamping, so the camera may stand inside a volume): bit i of
-// mask[y * width + x] is set where the count for shadow_lights(scene)[i] is non-zero.
-// `fill`, when not null, receives the number of volume fragments rasterized (the fill cost).
+// camera's depth image (render_depth through clip_from_world at the frame size): the volume
+// triangles are clipped against the near plane and the guard band only and drawn with depth
+// clamping instead of far clipping (GL_DEPTH_CLAMP), with render_depth's rasterization rules;
+// a fragment whose depth is >= the scene's (the depth test fails) counts +1 on back-facing
+// and -1 on front-facing triangles, so the camera may stand inside a volume. Bit i of
+// mask[y * width + x] is set where the count for shadow_lights(scene)[i] is non-zero and
+// something was drawn (depth < 1). Lights are counted one after the other (memory: one
+// light's volumes and their tile bins), each tile-parallel in int counters: the same masks
+// for any thread count. `fill`, when not null, receives the number of volume fragments
+// rasterized over all lights (the fill cost). A depth image whose vector does not hold
+// width x height values throws cgpipe::Error.
 std::vector<uint32_t> shadow_volume_masks(const RasterScene& scene, const glm::mat4& clip_from_world,
                                           const DepthImage& camera_depth, uint64_t* fill = nullptr);
 
