@@ -63,7 +63,8 @@ class ShadowMaps {
   // interpolated geometric normal, not a bump-mapped one). A tap is lit when the receiver's
   // depth at the tap's texel center is <= the stored depth, the receiver's depth there
   // extrapolated from p's window depth along the tangent plane of n (receiver-plane depth
-  // bias; a zero or edge-on n compares p's own depth). Lights without a map (ambient,
+  // bias, slopes capped at 85°, allowing n 6° of tilt: interpolated normals are off their
+  // facets; a zero or non-finite n compares p's own depth). Lights without a map (ambient,
   // beyond kMaxShadowLights) give 1; points outside a directional/spot map, beyond its far
   // plane, behind the light, or not finite are lit. Cubes pick the face by cube_face(p -
   // light position). No allocation: called per pixel, from many threads.
