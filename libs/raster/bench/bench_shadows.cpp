@@ -66,6 +66,8 @@ constexpr float kSlopeBias = 1.5f, kBias = 2.0f;  // glPolygonOffset(factor, uni
 
 struct Timing {
   double wall_ms = -1, cpu_ms = -1;
+  double count = -1;  // (v): pixels in shadow (non-zero count), to check both sides agree
+  double fill = -1;   // (v): volume fragments rasterized (an occlusion query with the depth test off)
 };
 
 double cpu_seconds() {
@@ -202,6 +204,7 @@ struct Ours {
   Timing t;
   std::string note;   // "not measured: ..." when empty timing
   uint64_t fill = 0;  // (v): volume fragments
+  Timing build;       // (v): shadow_volume() of every shadowing light and mesh (single-threaded)
 };
 
 Ours ours_shade(const raster::RasterScene& rs, scene::Shadows shadows, int threads, int min_frames) {
@@ -267,6 +270,15 @@ Ours ours_volume(const raster::RasterScene& rs, int threads, int min_frames) {
           sink = sink + m[0];
         },
         min_frames);
+    volatile size_t vsink = 0;
+    o.build = measure(
+        [&] {
+          for (int li : raster::shadow_lights(rs))
+            for (const raster::RasterMesh& mesh : rs.meshes) vsink = vsink + raster::shadow_volume(mesh, rs.lights[size_t(li)]).indices.size();
+        },
+        min_frames);
+    const std::vector<uint32_t> m = raster::shadow_volume_masks(rs, cam, depth);
+    o.t.count = double(std::count_if(m.begin(), m.end(), [](uint32_t v) { return v != 0; }));
   } catch (const std::exception& e) {
     o.note = std::string("not measured: ") + e.what();
   }
@@ -729,6 +741,24 @@ class Peer {
           glFinish();
         },
         min_frames);
+    std::vector<uint8_t> stencil(size_t(kWidth) * kHeight);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, kWidth, kHeight, GL_STENCIL_INDEX, GL_UNSIGNED_BYTE, stencil.data());
+    t.count = double(std::count_if(stencil.begin(), stencil.end(), [](uint8_t v) { return v != 0; }));
+    GLuint query;
+    glGenQueries(1, &query);
+    glDepthFunc(GL_ALWAYS);
+    glBeginQuery(GL_SAMPLES_PASSED, query);
+    for (const auto& [vao, count] : vols) {
+      glBindVertexArray(vao);
+      glDrawElements(GL_TRIANGLES, count, GL_UNSIGNED_INT, nullptr);
+    }
+    glEndQuery(GL_SAMPLES_PASSED);
+    GLuint passed = 0;  // 32 bits suffice below 4G fragments (the 64-bit query is not exported by libOSMesa)
+    glGetQueryObjectuiv(query, GL_QUERY_RESULT, &passed);
+    glDeleteQueries(1, &query);
+    glDepthFunc(GL_LESS);
+    t.fill = double(passed);
     glDisable(GL_STENCIL_TEST);
     glDisable(GL_DEPTH_CLAMP);
     glDepthMask(GL_TRUE);
@@ -900,9 +930,14 @@ int main(int argc, char** argv) {
     const uint64_t tris = rs.num_triangles();
     for (int k = 0; k < 2; ++k) {
       Ours o = ours_volume(rs, thread_counts[k], min_frames);
-      char extra[96] = "";
-      if (o.note.empty()) std::snprintf(extra, sizeof extra, "  fill %llu volume fragments", static_cast<unsigned long long>(o.fill));
+      char extra[200] = "";
+      if (o.note.empty())
+        std::snprintf(extra, sizeof extra, "  fill (volume fragments) ours %llu, GL %.0f; shadowed px ours %.0f, GL %.0f",
+                      static_cast<unsigned long long>(o.fill), peer[k][kV].fill, o.t.count, peer[k][kV].count);
       print_row("v stencil volumes z-fail", thread_counts[k], tris, o, peer[k][kV], extra);
+      if (o.note.empty() && k == 1)
+        std::printf("%-26s %3d %7s %9.1f/%9.1f   (ours only; the GL side uploads these volumes once, untimed)\n",
+                    "v   shadow_volume() alone", 1, "", o.build.wall_ms, o.build.cpu_ms);
     }
   }
   return 0;
