@@ -21,6 +21,8 @@
 // (LP_NUM_THREADS is read once, when the screen is made), cgpipe under ThreadLimit. Warm-up
 // frames, then the median of many frames (glFinish ends each GL frame); wall and process CPU.
 // The GL colour target is OSMesa's RGBA8 buffer (as bench_raster), cgpipe's is float RGB.
+// CGPIPE_BENCH_DUMP=DIR writes both sides' images of (c) and (s1) there; CGPIPE_BENCH_GL_TEX8=1
+// gives llvmpipe an 8-bit texture instead.
 //   bench_bench_shadows [min_frames (default 9) [case letters: c, 0 (s0), 1 (s1), v [--no-peer]]]
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -469,6 +471,13 @@ GlMesh upload(const raster::RasterMesh& m) {
   return g;
 }
 
+// GL_RGB32F (cgpipe's float texels exactly), or GL_RGBA8 with CGPIPE_BENCH_GL_TEX8=1 (what a
+// GL program would usually upload; shows how much llvmpipe's float texture path costs).
+GLint texture_format() {
+  const char* v = std::getenv("CGPIPE_BENCH_GL_TEX8");
+  return v && std::string(v) == "1" ? GL_RGBA8 : GL_RGB32F;
+}
+
 // The cgpipe pyramid level by level (no glGenerateMipmap: the same texels on both sides).
 GLuint upload_texture(const scene::Texture& t) {
   GLuint id;
@@ -476,7 +485,7 @@ GLuint upload_texture(const scene::Texture& t) {
   glBindTexture(GL_TEXTURE_2D, id);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   for (int k = 0; k < t.num_levels(); ++k)
-    glTexImage2D(GL_TEXTURE_2D, k, GL_RGB32F, t.width(k), t.height(k), 0, GL_RGB, GL_FLOAT, t.level(k).data());
+    glTexImage2D(GL_TEXTURE_2D, k, texture_format(), t.width(k), t.height(k), 0, GL_RGB, GL_FLOAT, t.level(k).data());
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_BASE_LEVEL, 0);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, t.num_levels() - 1);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
