@@ -79,6 +79,9 @@ install(TARGETS cgpipe EXPORT cgpipeTargets)
 
 add_subdirectory(apps/cgpipe)
 add_subdirectory(fuzz)
+if(CGPIPE_BUILD_TESTS)
+  add_subdirectory(tests/osmesa)  # the OpenGL agreement test; skips itself without OSMesa
+endif()
 
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/cgpipeConfig.cmake.in
