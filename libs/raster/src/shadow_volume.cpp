@@ -3,10 +3,11 @@
 // Shadow Volumes for Hardware-Accelerated Rendering" (NVIDIA, 2002: z-fail / Carmack's
 // reverse, caps, extrusion to infinity, depth clamping instead of far-plane clipping).
 //
-// Volume geometry. A closed mesh is welded by position value (RasterMesh splits vertices at
-// normal and uv seams) and checked to be a closed, consistently oriented 2-manifold-with-
-// pinches: every undirected edge has exactly two triangles traversing it in opposite
-// directions. Each triangle faces the light or not (its plane against the light position,
+// Volume geometry. A mesh (in shadow_volume_masks: all the raster meshes of one scene
+// object, which RasterScene splits by material) is welded by world position value
+// (RasterMesh splits vertices at normal and uv seams) and checked to be closed and
+// consistently oriented: every undirected edge has exactly two triangles traversing it in
+// opposite directions (pinched vertices are fine). Each triangle faces the light or not (its plane against the light position,
 // or its normal against a directional light's direction; edge-on counts as not facing).
 // The volume is then the mesh with its back-facing part moved to infinity: the light-facing
 // triangles as they are (near cap), each silhouette edge a→b of a light-facing triangle
@@ -48,6 +49,7 @@
 #include <cstring>
 #include <limits>
 #include <numeric>
+#include <span>
 
 #include "cgpipe/core/camera.hpp"
 #include "cgpipe/core/error.hpp"
@@ -70,19 +72,33 @@ struct Topology {
   std::vector<uint32_t> twin;    // per half-edge 3t + k (v[k] -> v[k+1]): the opposite half-edge
 };
 
-Topology build_topology(const RasterMesh& mesh) {
+// `meshes`: the raster meshes of one scene object (it is split by material), together.
+Topology build_topology(std::span<const RasterMesh* const> meshes) {
   Topology t;
-  const size_t nv = mesh.positions.size();
-  if (mesh.indices.empty() || mesh.indices.size() % 3 != 0 || nv >= size_t(kNone)) return t;
-  for (uint32_t i : mesh.indices)
-    if (i >= nv) return t;
-  for (const glm::vec3& p : mesh.positions)
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return t;
+  // World positions of all the meshes' vertices, exactly as render_depth transforms them
+  // (so the near cap's depths match its bit for bit).
+  size_t nv = 0, ni = 0;
+  for (const RasterMesh* m : meshes) {
+    nv += m->positions.size();
+    ni += m->indices.size();
+    if (m->indices.size() % 3 != 0) return t;
+    for (uint32_t i : m->indices)
+      if (i >= m->positions.size()) return t;
+  }
+  if (ni == 0 || nv >= size_t(kNone)) return t;
+  std::vector<glm::vec3> P;
+  P.reserve(nv);
+  for (const RasterMesh* m : meshes)
+    for (const glm::vec3& p : m->positions) {
+      const glm::vec4 w = m->world_from_object * glm::vec4(p, 1.0f);
+      const glm::vec3 world = glm::vec3(w) / w.w;
+      if (!std::isfinite(world.x) || !std::isfinite(world.y) || !std::isfinite(world.z)) return t;
+      P.push_back(world);
+    }
 
   // Weld: equal positions (compared as floats, so -0 == +0) become one vertex.
   std::vector<uint32_t> order(nv);
   std::iota(order.begin(), order.end(), 0u);
-  const auto& P = mesh.positions;
   std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
     if (P[a].x != P[b].x) return P[a].x < P[b].x;
     if (P[a].y != P[b].y) return P[a].y < P[b].y;
@@ -97,24 +113,23 @@ Topology build_topology(const RasterMesh& mesh) {
       continue;
     }
     weld[v] = uint32_t(t.world.size());
-    // Exactly render_depth's vertex transform, so the near cap's depths match it bit for bit.
-    const glm::vec4 w = mesh.world_from_object * glm::vec4(P[v], 1.0f);
-    const glm::vec3 world = glm::vec3(w) / w.w;
-    if (!std::isfinite(world.x) || !std::isfinite(world.y) || !std::isfinite(world.z)) return t;
-    t.world.push_back(world);
+    t.world.push_back(P[v]);
   }
 
-  // A mirroring transform turns the winding: swap two corners so "counter-clockwise from
-  // outside" holds in world space.
-  const bool mirror = glm::determinant(glm::mat3(mesh.world_from_object)) < 0.0f;
-  const size_t nt_in = mesh.indices.size() / 3;
-  t.tris.reserve(mesh.indices.size());
-  for (size_t f = 0; f < nt_in; ++f) {
-    uint32_t a = weld[mesh.indices[3 * f]], b = weld[mesh.indices[3 * f + 1]], c = weld[mesh.indices[3 * f + 2]];
-    if (mirror) std::swap(b, c);
-    // A triangle with a repeated vertex has no area and its two proper edges cancel: drop it.
-    if (a == b || b == c || c == a) continue;
-    t.tris.insert(t.tris.end(), {a, b, c});
+  t.tris.reserve(ni);
+  size_t base = 0;
+  for (const RasterMesh* m : meshes) {
+    // A mirroring transform turns the winding: swap two corners so "counter-clockwise from
+    // outside" holds in world space.
+    const bool mirror = glm::determinant(glm::mat3(m->world_from_object)) < 0.0f;
+    for (size_t f = 0; f + 2 < m->indices.size(); f += 3) {
+      uint32_t a = weld[base + m->indices[f]], b = weld[base + m->indices[f + 1]], c = weld[base + m->indices[f + 2]];
+      if (mirror) std::swap(b, c);
+      // A triangle with a repeated vertex has no area and its two proper edges cancel: drop it.
+      if (a == b || b == c || c == a) continue;
+      t.tris.insert(t.tris.end(), {a, b, c});
+    }
+    base += m->positions.size();
   }
   const size_t nh = t.tris.size();
   if (nh == 0) return t;
@@ -450,7 +465,8 @@ uint64_t back_end(const VolumeFrame& f, const std::vector<Chunk>& chunks, const 
 }  // namespace
 
 ShadowVolume shadow_volume(const RasterMesh& mesh, const LightSource& light) {
-  return volume_of(build_topology(mesh), light);
+  const RasterMesh* one[1] = {&mesh};
+  return volume_of(build_topology(one), light);
 }
 
 std::vector<uint32_t> shadow_volume_masks(const RasterScene& scene, const glm::mat4& clip_from_world,
@@ -463,10 +479,23 @@ std::vector<uint32_t> shadow_volume_masks(const RasterScene& scene, const glm::m
   const std::vector<int> lights = shadow_lights(scene);
   if (lights.empty() || scene.meshes.empty()) return mask;
 
-  const size_t nm = scene.meshes.size();
+  // One volume per scene object: its raster meshes (one per material) are closed together.
+  std::vector<std::vector<const RasterMesh*>> groups;
+  {
+    std::vector<uint32_t> by_object(scene.meshes.size());
+    std::iota(by_object.begin(), by_object.end(), 0u);
+    std::stable_sort(by_object.begin(), by_object.end(),
+                     [&](uint32_t a, uint32_t b) { return scene.meshes[a].object < scene.meshes[b].object; });
+    for (size_t i = 0; i < by_object.size(); ++i) {
+      const RasterMesh& m = scene.meshes[by_object[i]];
+      if (i == 0 || m.object != scene.meshes[by_object[i - 1]].object) groups.emplace_back();
+      groups.back().push_back(&m);
+    }
+  }
+  const size_t nm = groups.size();
   std::vector<Topology> topo(nm);
   parallel_for(int64_t(nm), 1, [&](int64_t b, int64_t e) {
-    for (int64_t m = b; m < e; ++m) topo[size_t(m)] = build_topology(scene.meshes[size_t(m)]);
+    for (int64_t m = b; m < e; ++m) topo[size_t(m)] = build_topology(groups[size_t(m)]);
   });
   if (std::none_of(topo.begin(), topo.end(), [](const Topology& t) { return t.closed; })) return mask;
 

@@ -222,7 +222,14 @@ TEST(ShadowVolume, OpenMeshesCastNothing) {
     cut.add_face({fv[0], fv[1], fv[2]});
   }
   s.objects.push_back(object_of(translated(cut, {1.5f, 1.5f, 0})));
+  // A closed box of two materials is two open raster meshes: shadow_volume (one mesh) casts
+  // nothing for either; shadow_volume_masks closes them together (tested with ray casting).
+  s.materials.push_back(scene::Material{.name = "second"});
+  mesh::IndexedMesh box = box_mesh({-2.5f, 0.5f, -2.5f}, {-2.0f, 1.0f, -2.0f});
+  for (uint32_t f = 0; f < box.num_faces(); ++f) box.face_materials.push_back(int(f / 6));
+  s.objects.push_back(object_of(box));
   RasterScene rs(s);
+  ASSERT_EQ(rs.meshes.size(), 5u);
   for (const RasterMesh& m : rs.meshes) {
     ShadowVolume v = shadow_volume(m, rs.lights[0]);
     EXPECT_TRUE(v.indices.empty());
@@ -231,8 +238,10 @@ TEST(ShadowVolume, OpenMeshesCastNothing) {
   }
   const glm::mat4 clip = rs.camera.clip_from_world(64.0f / 48.0f);
   DepthImage d = render_depth(rs, clip, 64, 48, {});
+  s.objects.pop_back();  // the masks of the open meshes alone
+  RasterScene open_only(s);
   uint64_t fill = 1;
-  std::vector<uint32_t> mask = shadow_volume_masks(rs, clip, d, &fill);
+  std::vector<uint32_t> mask = shadow_volume_masks(open_only, clip, d, &fill);
   ASSERT_EQ(mask.size(), d.depth.size());
   for (uint32_t b : mask) EXPECT_EQ(b, 0u);
   EXPECT_EQ(fill, 0u);
@@ -388,11 +397,16 @@ void expect_masks_match_ray_casting(bool orthographic) {
     s.camera.far = 12;
   }
   s.objects.push_back(object_of(quad_mesh({-5, 0, 5}, {5, 0, 5}, {5, 0, -5}, {-5, 0, -5})));
-  s.objects.push_back(object_of(translated(geodesic_sphere(4, 0.7f), {-0.6f, 1.1f, 0})));
+  s.objects.push_back(object_of(translated(geodesic_sphere(3, 0.7f), {-0.6f, 1.1f, 0})));
   s.objects.push_back(object_of(torus_mesh(32, 16, 0.6f, 0.2f), 0,
                                 glm::rotate(glm::translate(glm::mat4(1), glm::vec3(1.1f, 0.7f, 0.4f)), 1.0f, glm::vec3(1, 0, 0.3f))));
-  s.objects.push_back(object_of(box_mesh({-2.0f, 0.0f, -1.6f}, {-1.4f, 0.9f, -1.0f})));
+  // The box has two materials: two raster meshes, each open, closed together.
+  s.materials.push_back(scene::Material{.name = "second"});
+  mesh::IndexedMesh box = box_mesh({-2.0f, 0.0f, -1.6f}, {-1.4f, 0.9f, -1.0f});
+  for (uint32_t f = 0; f < box.num_faces(); ++f) box.face_materials.push_back(int(f % 2));
+  s.objects.push_back(object_of(box));
   RasterScene rs(s);
+  ASSERT_EQ(rs.meshes.size(), 5u);
   const glm::mat4 clip = rs.camera.clip_from_world(float(W) / float(H));
   DepthImage d = render_depth(rs, clip, W, H, {.want_object = true});
   uint64_t fill = 0;
@@ -454,7 +468,7 @@ TEST(ShadowVolume, ClosedMeshesShadowThemselves) {
   s.lights = {directional_light({1, -0.12f, 0.05f}), point_light({-4, 0.6f, 0.2f})};
   s.camera.eye = {-1.5f, 2.8f, 2.5f};
   s.camera.target = {0.3f, 0, 0};
-  s.objects.push_back(object_of(torus_mesh(48, 24, 1.0f, 0.3f)));
+  s.objects.push_back(object_of(torus_mesh(36, 18, 1.0f, 0.3f)));
   s.objects.push_back(object_of(two_spheres(), 0, glm::translate(glm::mat4(1), glm::vec3(0, 0.2f, -1.6f))));
   RasterScene rs(s);
   const glm::mat4 clip = rs.camera.clip_from_world(float(W) / float(H));
