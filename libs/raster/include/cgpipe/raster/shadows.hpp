@@ -130,11 +130,12 @@ ShadowVolume shadow_volume(const RasterMesh& mesh, const LightSource& light);
 // a fragment whose depth is >= the scene's (the depth test fails) counts +1 on back-facing
 // and -1 on front-facing triangles, so the camera may stand inside a volume. Bit i of
 // mask[y * width + x] is set where the count for shadow_lights(scene)[i] is non-zero and
-// something was drawn (depth < 1). Lights are counted one after the other (memory: one
-// light's volumes and their tile bins), each tile-parallel in int counters: the same masks
-// for any thread count. `fill`, when not null, receives the number of volume fragments
-// rasterized over all lights (the fill cost). A depth image whose vector does not hold
-// width x height values throws cgpipe::Error.
+// something was drawn (depth < 1). The volumes are shadow_volume's, one per scene object:
+// its raster meshes (one per material) are welded and closed together. Lights are counted
+// one after the other (memory: one light's volumes and their tile bins), each tile-parallel
+// in int counters: the same masks for any thread count. `fill`, when not null, receives the
+// number of volume fragments rasterized over all lights (the fill cost). A depth image whose
+// vector does not hold width x height values throws cgpipe::Error.
 std::vector<uint32_t> shadow_volume_masks(const RasterScene& scene, const glm::mat4& clip_from_world,
                                           const DepthImage& camera_depth, uint64_t* fill = nullptr);
 
