@@ -6,8 +6,9 @@
 // shader taking pcf x pcf nearest taps of a sampler2DShadow (GL_COMPARE_REF_TO_TEXTURE,
 // GL_LEQUAL) at the texel centers around the point's texel, each against the receiver's
 // depth extrapolated to that texel center along the receiver's tangent plane (receiver-plane
-// depth bias, the kernel ShadowMaps::visibility documents in shadows.hpp), against the same
-// kernel evaluated in C++ on cgpipe's map.
+// depth bias), against the same kernel evaluated in C++ on cgpipe's map; and
+// ShadowMaps::visibility itself against its kernel in GLSL 4.00 doubles with
+// sampler2DShadow comparisons, on cgpipe's map and on GL's.
 #include <glm/geometric.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
@@ -19,6 +20,7 @@
 #include "cases.hpp"
 #include "cgpipe/core/camera.hpp"
 #include "cgpipe/raster/pipeline.hpp"
+#include "cgpipe/raster/shadows.hpp"
 #include "cgpipe/scene/primitives.hpp"
 
 namespace cgpipe::osmesa {
@@ -343,6 +345,202 @@ LookupAgreement gl_lookup(GlContext& ctx, const GlDepthMap& map, const raster::D
   return a;
 }
 
+// ShadowMaps::visibility's kernel (shadow_map.cpp) in GLSL 4.00 doubles, the comparisons by
+// the sampler2DShadow (GL_LEQUAL, nearest, at the tap's texel center, reference rounded to
+// float): the window position of p through the light's clip_from_world, outside the map /
+// behind the light / beyond the far plane lit, the receiver plane from the Jacobian of
+// world -> window applied to n, its slope capped at 85 degrees, a normal slack of tan 6
+// degrees times the 45-degree depth step per texel of tap distance, pcf x pcf taps clamped to
+// the map, each compared at its clamped texel's center.
+const char* kShadowMapsFragment = R"(#version 400 compatibility
+uniform sampler2D points;
+uniform sampler2D normals;
+uniform sampler2DShadow map;
+uniform mat4 light;
+uniform int size;
+uniform int pcf;
+const double kTanNormalSlack = 0.10510423526567647LF;
+const double kMaxSlope2 = 130.64609564386LF;
+float visibility(dvec3 q, dvec3 dn) {
+  dmat4 m = dmat4(light);
+  double c[4];
+  for (int i = 0; i < 4; ++i) c[i] = m[0][i] * q.x + m[1][i] * q.y + m[2][i] * q.z + m[3][i];
+  if (!(c[3] > 0.0LF)) return 1.0;
+  double inv_w = 1.0LF / c[3];
+  double nx = c[0] * inv_w, ny = c[1] * inv_w, nz = c[2] * inv_w;
+  double W = double(size), H = double(size);
+  double x = (nx + 1.0LF) * 0.5LF * W, y = (ny + 1.0LF) * 0.5LF * H, z = nz * 0.5LF + 0.5LF;
+  if (!(x >= 0.0LF && x <= W && y >= 0.0LF && y <= H)) return 1.0;
+  if (z > 1.0LF) return 1.0;
+  dvec3 mw = dvec3(m[0][3], m[1][3], m[2][3]);
+  dvec3 jx = (dvec3(m[0][0], m[1][0], m[2][0]) - nx * mw) * (0.5LF * W * inv_w);
+  dvec3 jy = (dvec3(m[0][1], m[1][1], m[2][1]) - ny * mw) * (0.5LF * H * inv_w);
+  dvec3 jz = (dvec3(m[0][2], m[1][2], m[2][2]) - nz * mw) * (0.5LF * inv_w);
+  double Nx = dot(cross(jy, jz), dn), Ny = dot(cross(jz, jx), dn), Nz = dot(cross(jx, jy), dn);
+  double gx = 0.0LF, gy = 0.0LF;
+  if (Nz != 0.0LF) {
+    gx = -Nx / Nz;
+    gy = -Ny / Nz;
+    if (isinf(gx) || isnan(gx) || isinf(gy) || isnan(gy)) gx = gy = 0.0LF;
+  }
+  dvec3 cxy = cross(jx, jy);
+  double area = length(cxy);
+  double s45 = area > 0.0LF ? abs(dot(jz, cxy)) / (area * sqrt(area)) : 0.0LF;
+  double slack = 0.0LF;
+  if (s45 > 0.0LF && !isinf(s45) && !isnan(s45)) {
+    double slope2 = (gx * gx + gy * gy) / (s45 * s45);
+    if (slope2 > kMaxSlope2) {
+      double shrink = sqrt(kMaxSlope2 / slope2);
+      gx *= shrink;
+      gy *= shrink;
+      slope2 = kMaxSlope2;
+    }
+    slack = kTanNormalSlack * s45 * (1.0LF + slope2);
+  } else {
+    gx = gy = 0.0LF;
+  }
+  int ix = min(int(x), size - 1), iy = min(int(y), size - 1);
+  int r = pcf / 2;
+  float lit = 0.0;
+  for (int ty = iy - r; ty <= iy + r; ++ty) {
+    int cy = clamp(ty, 0, size - 1);
+    double oy = double(cy) + 0.5LF - y, zy = z + gy * oy;
+    for (int tx = ix - r; tx <= ix + r; ++tx) {
+      int cx = clamp(tx, 0, size - 1);
+      double ox = double(cx) + 0.5LF - x;
+      double zt = zy + gx * ox - slack * sqrt(ox * ox + oy * oy);
+      lit += texture(map, vec3((float(cx) + 0.5) / float(size), (float(cy) + 0.5) / float(size), float(zt)));
+    }
+  }
+  return lit / float((2 * r + 1) * (2 * r + 1));
+}
+void main() {
+  ivec2 ij = ivec2(gl_FragCoord.xy);
+  gl_FragColor = vec4(visibility(dvec3(texelFetch(points, ij, 0).xyz), dvec3(texelFetch(normals, ij, 0).xyz)), 0.0, 0.0, 1.0);
+}
+)";
+
+// Runs kShadowMapsFragment over the receivers on the depth texture `map_tex` (size² texels)
+// and compares with ShadowMaps::visibility of light `light`.
+LookupAgreement gl_lookup_shadow_maps(GlContext& ctx, GLuint map_tex, int size, const glm::mat4& L, int pcf,
+                                      const raster::ShadowMaps& sm, int light, const std::vector<glm::vec3>& pts,
+                                      const std::vector<glm::vec3>& nrm) {
+  const GlFunctions& gl = ctx.gl();
+  ctx.resize(kRecvW, kRecvH);
+  GLuint tex[2];
+  glGenTextures(2, tex);
+  const std::vector<glm::vec3>* data[2] = {&pts, &nrm};
+  for (int k = 0; k < 2; ++k) {
+    gl.glActiveTexture(GLenum(GL_TEXTURE0 + k));
+    glBindTexture(GL_TEXTURE_2D, tex[k]);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB32F, kRecvW, kRecvH, 0, GL_RGB, GL_FLOAT, data[k]->data());
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+  }
+  gl.glActiveTexture(GL_TEXTURE2);
+  glBindTexture(GL_TEXTURE_2D, map_tex);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+  const GLuint prog = build_program(gl, kVertex, kShadowMapsFragment);
+  gl.glUseProgram(prog);
+  gl.glUniform1i(gl.glGetUniformLocation(prog, "points"), 0);
+  gl.glUniform1i(gl.glGetUniformLocation(prog, "normals"), 1);
+  gl.glUniform1i(gl.glGetUniformLocation(prog, "map"), 2);
+  gl.glUniform1i(gl.glGetUniformLocation(prog, "size"), size);
+  gl.glUniform1i(gl.glGetUniformLocation(prog, "pcf"), pcf);
+  gl.glUniformMatrix4fv(gl.glGetUniformLocation(prog, "light"), 1, GL_FALSE, glm::value_ptr(L));
+  glViewport(0, 0, kRecvW, kRecvH);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  gl.glClampColor(GL_CLAMP_FRAGMENT_COLOR, GL_FALSE);
+  glClear(GL_COLOR_BUFFER_BIT);
+  glBegin(GL_QUADS);
+  glVertex2f(-1, -1);
+  glVertex2f(1, -1);
+  glVertex2f(1, 1);
+  glVertex2f(-1, 1);
+  glEnd();
+  const std::vector<float>& out = ctx.finish();
+  LookupAgreement a;
+  int64_t same = 0;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const float v = sm.visibility(light, pts[i], nrm[i]);
+    const double d = std::fabs(double(v) - double(out[4 * i]));
+    same += d < 1e-6;
+    a.max_diff = std::max(a.max_diff, d);
+    a.mean_diff += d;
+    a.mean_vis += v;
+  }
+  a.same = double(same) / double(pts.size());
+  a.mean_diff /= double(pts.size());
+  a.mean_vis /= double(pts.size());
+  gl.glUseProgram(0);
+  gl.glDeleteProgram(prog);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_NONE);
+  glDeleteTextures(2, tex);
+  gl.glActiveTexture(GL_TEXTURE0);
+  return a;
+}
+
+// ShadowMaps (render.shadows "map") for a spot light over the shadow scene: its map and
+// visibility against GL's. Returns false when a limit is exceeded.
+bool run_shadow_maps_visibility(GlContext& ctx) {
+  const GlFunctions& gl = ctx.gl();
+  scene::Scene s = shadow_scene();
+  const glm::vec3 pos(3.0f, 6.0f, 3.0f);
+  s.lights.push_back({.type = scene::LightType::Spot, .position = pos,
+                      .direction = glm::normalize(glm::vec3(0.0f, -0.6f, 0.0f) - pos), .cutoff = 35.0f});
+  const raster::RasterScene rs(s);
+  scene::ShadowMapSettings settings;
+  settings.size = kSize;
+  settings.pcf = 3;
+  const raster::ShadowMaps sm = raster::ShadowMaps::build(rs, rs.camera.clip_from_world(1.0f), settings);
+  if (sm.maps().size() != 1 || sm.maps()[0].faces.size() != 1) fail("expected one single-face shadow map");
+  const raster::ShadowMapFace& face = sm.maps()[0].faces[0];
+  const int size = face.depth.width;
+  std::vector<glm::vec3> pts, nrm;
+  receivers(pts, nrm);
+  bool ok = true;
+  // (1) The lookup alone: cgpipe's own map uploaded as a 32F depth texture.
+  {
+    GLuint t = 0;
+    glGenTextures(1, &t);
+    glBindTexture(GL_TEXTURE_2D, t);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, size, size, 0, GL_DEPTH_COMPONENT, GL_FLOAT, face.depth.depth.data());
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+    LookupAgreement la = gl_lookup_shadow_maps(ctx, t, size, face.clip_from_world, settings.pcf, sm, 0, pts, nrm);
+    const bool pass = la.same >= 0.9999 && la.max_diff <= 1.0 / 9 + 1e-6;
+    fmt::print("{:<40} same {:8.4f}%  max |Δ| {:.4f}  mean |Δ| {:.2e}  (mean visibility {:.3f}; limits same >= 99.99%, "
+               "max <= 1/9)  {}\n",
+               "shadowmaps_visibility_on_cgpipe_map", 100 * la.same, la.max_diff, la.mean_diff, la.mean_vis,
+               pass ? "ok" : "FAIL");
+    ok &= pass;
+    glDeleteTextures(1, &t);
+  }
+  // (2) End to end: GL's own map through the same matrix with glPolygonOffset(slope_bias,
+  // bias / 2) into a 24-bit depth texture (llvmpipe's unit there is 2^-23, cgpipe's 2^-24).
+  {
+    if (size != kSize) fail("shadow map size {} != {}", size, kSize);
+    GlDepthMap gm = gl_depth_map(gl, rs, face.clip_from_world, GL_DEPTH_COMPONENT24, settings.slope_bias,
+                                 settings.bias / 2);
+    LookupAgreement la = gl_lookup_shadow_maps(ctx, gm.tex, size, face.clip_from_world, settings.pcf, sm, 0, pts, nrm);
+    const bool pass = la.same >= 0.999 && la.max_diff <= 1.0 / 9 + 1e-6;
+    fmt::print("{:<40} same {:8.4f}%  max |Δ| {:.4f}  mean |Δ| {:.2e}  (mean visibility {:.3f}; limits same >= 99.9%, "
+               "max <= 1/9)  {}\n",
+               "shadowmaps_visibility_on_gl_map", 100 * la.same, la.max_diff, la.mean_diff, la.mean_vis,
+               pass ? "ok" : "FAIL");
+    ok &= pass;
+    release(gl, gm);
+  }
+  return ok;
+}
+
 struct DepthCase {
   const char* name;
   GLenum format;
@@ -426,6 +624,7 @@ bool run_shadow_maps(GlContext& ctx) {
     };
     ok &= run_depth_cases(ctx, "ortho_grid", rs, L, cases, std::size(cases), false);
   }
+  ok &= run_shadow_maps_visibility(ctx);
   return ok;
 }
 
