@@ -85,6 +85,8 @@ struct GlDrawOptions {
   // y direction (which triangle owns a horizontal edge through pixel centers, which row of a
   // 2x2 quad gives d/dx) then fall the way cgpipe's do.
   bool mirror_y = false;
+  // Draw into a framebuffer object (RGBA32F colour, 24-bit depth) instead of OSMesa's buffer.
+  bool fbo = false;
 };
 
 void gl_vec4(GLenum light, GLenum pname, glm::vec3 v, float w) {
@@ -123,6 +125,25 @@ GLuint upload_texture(const scene::Texture& tex, const scene::Sampler& sampler) 
 const std::vector<float>& gl_draw_scene(GlContext& ctx, const scene::Scene& s, const raster::RasterScene& rs,
                                         const GlDrawOptions& o) {
   const int w = ctx.width(), h = ctx.height();
+  GLuint fbo = 0, fbo_tex[2] = {0, 0};
+  if (o.fbo) {
+    const GlFunctions& gl = ctx.gl();
+    glGenTextures(2, fbo_tex);
+    glBindTexture(GL_TEXTURE_2D, fbo_tex[0]);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glBindTexture(GL_TEXTURE_2D, fbo_tex[1]);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, w, h, 0, GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    gl.glGenFramebuffers(1, &fbo);
+    gl.glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    gl.glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, fbo_tex[0], 0);
+    gl.glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, fbo_tex[1], 0);
+    if (gl.glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) fail("colour framebuffer incomplete");
+    glDrawBuffer(GL_COLOR_ATTACHMENT0);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+  }
   glViewport(0, 0, w, h);
   glDepthRange(0.0, 1.0);
   glClearColor(s.image.background.r, s.image.background.g, s.image.background.b, 1.0f);
@@ -228,7 +249,20 @@ const std::vector<float>& gl_draw_scene(GlContext& ctx, const scene::Scene& s, c
   glDisableClientState(GL_NORMAL_ARRAY);
   glDisableClientState(GL_TEXTURE_COORD_ARRAY);
   glDisable(GL_TEXTURE_2D);
-  const std::vector<float>& out = ctx.finish();
+  const std::vector<float>* result = &ctx.finish();
+  static thread_local std::vector<float> from_fbo;
+  if (o.fbo) {
+    from_fbo.resize(size_t(w) * size_t(h) * 4);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, from_fbo.data());
+    ctx.gl().glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    ctx.gl().glDeleteFramebuffers(1, &fbo);
+    glDeleteTextures(2, fbo_tex);
+    glDrawBuffer(GL_FRONT);
+    glReadBuffer(GL_FRONT);
+    result = &from_fbo;
+  }
+  const std::vector<float>& out = *result;
   for (GLuint t : textures)
     if (t) glDeleteTextures(1, &t);
   glFrontFace(GL_CCW);
@@ -479,6 +513,9 @@ bool run_fixed_function(GlContext& ctx) {
   // above it (larger window y), cgpipe (SPEC section 1) to the one below; mirrored in y, 0.
   cases.push_back({"a_coverage", coverage_scene(), {}, {.max_diff = 255, .frac_gt1 = 0.023, .frac_gt8 = 0.023, .differing = 1424}});
   cases.push_back({"a_coverage", coverage_scene(), {.mirror_y = true}, {.max_diff = 0, .frac_gt1 = 0, .frac_gt8 = 0, .differing = 0}});
+  // The same in a framebuffer object: llvmpipe's rule does not depend on the render target.
+  cases.push_back({"a_coverage", coverage_scene(), {.fbo = true},
+                   {.max_diff = 255, .frac_gt1 = 0.023, .frac_gt8 = 0.023, .differing = 1424}});
   cases.push_back({"b_lit_gouraud", lit_scene(), {}, {.max_diff = 1, .frac_gt1 = 0, .frac_gt8 = 0, .differing = 400}});
   cases.push_back({"b_lit_bright", lit_scene(2.5f), {}, {.max_diff = 1, .frac_gt1 = 0, .frac_gt8 = 0, .differing = 400}});
   // OpenGL 1.x clamps each lit vertex colour to [0, 1] before interpolation, cgpipe does not:
@@ -497,7 +534,7 @@ bool run_fixed_function(GlContext& ctx) {
   cases.push_back({"d_depth", depth_scene(), {}, {.max_diff = 255, .frac_gt1 = 0.0001, .frac_gt8 = 0.0001, .differing = 4}});
   bool ok = true;
   for (Case& c : cases) {
-    const std::string name = std::string(c.name) + (c.gl.mirror_y ? "_mirror_y" : "");
+    const std::string name = std::string(c.name) + (c.gl.mirror_y ? "_mirror_y" : "") + (c.gl.fbo ? "_fbo" : "");
     raster::RasterScene rs(c.scene);
     raster::RasterOptions opt;
     opt.shading = scene::Shading::Gouraud;
