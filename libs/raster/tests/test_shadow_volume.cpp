@@ -14,11 +14,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <map>
 #include <set>
 #include <tuple>
 
 #include "cgpipe/core/error.hpp"
+#include "cgpipe/core/parallel.hpp"
 #include "cgpipe/raster/pipeline.hpp"
 #include "cgpipe/raster/shadows.hpp"
 #include "raster_test_scenes.hpp"
@@ -523,6 +525,19 @@ TEST(ShadowVolume, DISABLED_Perf100kAt1080p) {
   uint64_t fill = 0;
   std::vector<uint32_t> mask = shadow_volume_masks(rs, clip, d, &fill);
   auto t3 = std::chrono::steady_clock::now();
+  double one_thread;
+  {
+    ThreadLimit limit(1);
+    // CPU time of this thread (the machine may be shared): with one worker TBB runs the
+    // loops on the calling thread.
+    timespec a, b;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &a);
+    std::vector<uint32_t> again = shadow_volume_masks(rs, clip, d);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &b);
+    one_thread = 1e3 * double(b.tv_sec - a.tv_sec) + 1e-6 * double(b.tv_nsec - a.tv_nsec);
+    EXPECT_EQ(again, mask);  // the same for any thread count
+  }
+  std::printf("shadow_volume_masks on one thread: %.1f ms CPU\n", one_thread);
   size_t shadowed = 0;
   for (uint32_t m : mask) shadowed += m & 1u;
   auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
