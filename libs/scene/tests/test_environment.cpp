@@ -184,30 +184,31 @@ std::vector<glm::vec3> test_directions(std::mt19937& rng, double band, int count
 // ---- seamless cube filtering ----
 
 TEST(Seamless, ApproximatesTheSmoothFunctionEverywhere) {
-  const int n = 16;
-  CubeMap cube = analytic_cube(n);
-  Bounds b = derive_bounds(n);
-  std::mt19937 rng(7);
-  int edges = 0, corners = 0;
-  glm::dvec3 worst_edge(0), worst_corner(0);
-  for (glm::vec3 d : test_directions(rng, 2.0 / n, 6000)) {
-    glm::dvec3 err = abs3(to_d(sample_seamless(cube, d)) - f_env(to_d(d)));
-    Place p = place(d, n);
-    if (p.near_s && p.near_t) {
-      ++corners;
-      worst_corner = glm::max(worst_corner, err);
-      EXPECT_TRUE(le3(err, b.corner)) << d.x << " " << d.y << " " << d.z;
-    } else {
-      edges += p.near_s || p.near_t;
-      worst_edge = glm::max(worst_edge, err);
-      EXPECT_TRUE(le3(err, b.edge)) << d.x << " " << d.y << " " << d.z << " err " << max_abs(err);
+  for (int n : {7, 16}) {  // odd and even sizes
+    CubeMap cube = analytic_cube(n);
+    Bounds b = derive_bounds(n);
+    std::mt19937 rng(7);
+    int edges = 0, corners = 0;
+    glm::dvec3 worst_edge(0), worst_corner(0);
+    for (glm::vec3 d : test_directions(rng, 2.0 / n, 6000)) {
+      glm::dvec3 err = abs3(to_d(sample_seamless(cube, d)) - f_env(to_d(d)));
+      Place p = place(d, n);
+      if (p.near_s && p.near_t) {
+        ++corners;
+        worst_corner = glm::max(worst_corner, err);
+        EXPECT_TRUE(le3(err, b.corner)) << n << ": " << d.x << " " << d.y << " " << d.z;
+      } else {
+        edges += p.near_s || p.near_t;
+        worst_edge = glm::max(worst_edge, err);
+        EXPECT_TRUE(le3(err, b.edge)) << n << ": " << d.x << " " << d.y << " " << d.z << " err " << max_abs(err);
+      }
     }
+    EXPECT_GT(edges, 1000);
+    EXPECT_GT(corners, 100);
+    // The bounds are not vacuous: each is within a small factor of what is observed.
+    EXPECT_GT(max_abs(worst_edge), 0.2 * max_abs(b.edge)) << n;
+    EXPECT_GT(max_abs(worst_corner), 0.04 * max_abs(b.corner)) << n;  // a crude first-order bound
   }
-  EXPECT_GT(edges, 1000);
-  EXPECT_GT(corners, 100);
-  // The bounds are not vacuous: each is within a small factor of what is observed.
-  EXPECT_GT(max_abs(worst_edge), 0.2 * max_abs(b.edge));
-  EXPECT_GT(max_abs(worst_corner), 0.04 * max_abs(b.corner));  // a crude first-order bound
 }
 
 TEST(Seamless, BeatsThePerFaceLookupAtEdges) {
@@ -681,8 +682,8 @@ TEST(EnvironmentLoader, CubeSceneIsSeamlessWithFileOrientation) {
 
 TEST(EnvironmentLoader, TwoKindsAtOnceIsAnErrorWithItsLine) {
   const char* texts[] = {
-      "{\"image\": {},\n\"environment\": {\"cube\": [\"a\", \"b\", \"c\", \"d\", \"e\", \"f\"],\n"
-      "\"equirect\": \"x.ppm\"}}",
+      ("{\"image\": {},\n\"environment\": {\"cube\": [\"a\", \"b\", \"c\", \"d\", \"e\", \"f\"],\n"
+       "\"equirect\": \"x.ppm\"}}"),
       "{\"image\": {},\n\"environment\": {\"equirect\": \"x.ppm\", \"sphere\": \"y.ppm\"}}",
       "{\"image\": {},\n\"environment\": {}}",
   };
