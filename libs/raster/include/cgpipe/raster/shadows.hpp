@@ -85,22 +85,36 @@ class ShadowMaps {
 };
 
 // ---- projective: shadow textures ----------------------------------------------------------
-// Per shadowing light, the occluders drawn from the light into a texture holding, per texel,
-// the object nearest the light (0 = none). A receiver point is shadowed where its projection
-// lands on a texel of another object: no depth comparison, so no self-shadowing, and a
-// receiver between the light and the occluder is darkened too (the technique's drawbacks,
-// documented and shown in examples/). Points behind the light (w <= 0) are lit.
+// Per shadowing light, the scene drawn from the light (render_depth with want_object, no
+// culling) into a settings.size² texture holding, per texel, the object nearest the light
+// (RasterMesh::object + 1, 0 = none): directional lights orthographic, fit to the light-space
+// bounds of the non-plane meshes (planes only widen the depth range); spots up to 60°
+// perspective over the cone; point lights and wider spots six 90° faces in CubeFace order
+// (oriented as scene::cube_face's table). Should all the faces exceed 2^29 texels, every face
+// is halved in size until they fit. A receiver point is shadowed where its projection lands
+// on a texel of another object: no depth comparison, so no acne and no bias, but no
+// self-shadowing (an object never darkens itself), and a receiver between the light and the
+// occluder is darkened where it does not own its texel itself: geometry thinner than a texel
+// or edge-on to the light, and texels at silhouettes (the technique's drawbacks, documented
+// and shown in examples/). Points behind the light (w <= 0) and points outside a
+// directional/spot map are lit.
+// camera_clip_from_world is not used (the map covers the whole scene).
 class ShadowTextures {
  public:
   static ShadowTextures build(const RasterScene& scene, const glm::mat4& camera_clip_from_world,
                               const scene::ShadowMapSettings& settings);
-  // s for the point p (world) of scene object `object` (RasterMesh::object).
+  // s for the point p (world) of scene object `object` (RasterMesh::object): the fraction of
+  // the settings.pcf x pcf texels around p's texel showing no object or `object` itself
+  // (taps off a directional/spot map count as lit; a cube face's taps clamp to its edges).
   float visibility(int light, glm::vec3 p, uint32_t object) const;
   const std::vector<LightShadowMap>& maps() const { return maps_; }  // depth + object
 
  private:
   std::vector<LightShadowMap> maps_;
   std::vector<int> map_of_light_;
+  std::vector<glm::vec3> eyes_;  // per map: the light's position (selects the cube face)
+  int size_ = 0;
+  int pcf_ = 1;
 };
 
 // ---- volume: stencil shadow volumes ------------------------------------------------------
@@ -150,6 +164,11 @@ glm::mat4 planar_shadow_matrix(glm::vec4 plane, glm::vec4 light);
 // from the light; the projection is drawn into bit i only at pixels whose visible surface
 // (camera_depth.object, render_depth with want_object) is that receiver, so a shadow never
 // spills past the receiver or darkens twice, and needs no depth test (no z-fighting).
+// Only the part of a mesh strictly on the light's side of the plane casts (for point and
+// spot lights also strictly nearer to the plane than the light: what lies beyond the light
+// would project to a false shadow); a receiver facing away from the light (the light behind
+// or in its plane) gets none. Coverage follows the pipeline's rasterization rules.
+// mask.size() = camera_depth.width · height; camera_depth without object ids is an Error.
 std::vector<uint32_t> planar_shadow_masks(const RasterScene& scene, const glm::mat4& clip_from_world,
                                           const DepthImage& camera_depth);
 
