@@ -244,6 +244,21 @@ Ours ours_shade(const raster::RasterScene& rs, scene::Shadows shadows, int threa
   return o;
 }
 
+// The maps of (s1) alone: ShadowMaps::build as render_raster calls it (the scene's
+// render.shadow_map settings: 2048², PCF 3, offsets 1.5 / 2).
+Ours ours_maps(const raster::RasterScene& rs, int threads, int min_frames) {
+  ThreadLimit limit(threads);
+  Ours o;
+  try {
+    const glm::mat4 cam = rs.camera.clip_from_world(float(kWidth) / float(kHeight));
+    volatile size_t sink = 0;
+    o.t = measure([&] { sink = sink + raster::ShadowMaps::build(rs, cam, rs.shadow_map).maps().size(); }, min_frames);
+  } catch (const std::exception& e) {
+    o.note = std::string("not measured: ") + e.what();
+  }
+  return o;
+}
+
 Ours ours_depth(const raster::RasterScene& rs, const glm::mat4& light_clip, int threads, int min_frames) {
   ThreadLimit limit(threads);
   Ours o;
@@ -556,7 +571,8 @@ class Peer {
   }
 
   // (c) and (s1): the shaded frame, with the depth maps of every shadowing light first.
-  Timing shade(const raster::RasterScene& rs, bool shadows, int min_frames) {
+  // maps_only: the depth passes alone (the part of (s1) that builds the maps).
+  Timing shade(const raster::RasterScene& rs, bool shadows, int min_frames, bool maps_only = false) {
     const std::vector<int> casting = raster::shadow_lights(rs);
     GLuint tex2d = 0, texcube = 0, fbo2d = 0;
     GLuint fbocube[6] = {};
@@ -656,6 +672,10 @@ class Peer {
               for (int i = 0; i < 6; ++i) draw_depth(fbocube[i], cube_clip[size_t(i)]);
             glPolygonOffset(0, 0);
             glDisable(GL_POLYGON_OFFSET_FILL);
+            if (maps_only) {
+              glFinish();
+              return;
+            }
           }
           glBindFramebuffer(GL_FRAMEBUFFER, 0);
           glViewport(0, 0, kWidth, kHeight);
@@ -688,7 +708,7 @@ class Peer {
     if (fbocube[0]) glDeleteFramebuffers(6, fbocube);
     glDeleteTextures(1, &tex2d);
     glDeleteTextures(1, &texcube);
-    dump_gl(shadows ? "llvmpipe_s1.png" : "llvmpipe_c.png");
+    if (!maps_only) dump_gl(shadows ? "llvmpipe_s1.png" : "llvmpipe_c.png");
     return t;
   }
 
@@ -839,7 +859,7 @@ class Peer {
 struct Want {
   bool c = true, s0 = true, s1 = true, v = true;
 };
-enum PeerCase { kC, kS0, kS1, kV, kNumCases };
+enum PeerCase { kC, kS0, kS1, kS1Maps, kV, kNumCases };
 
 #ifdef CGPIPE_HAVE_OSMESA
 std::array<Timing, kNumCases> llvmpipe_series(const Want& want, int threads, int min_frames) {
@@ -863,7 +883,10 @@ std::array<Timing, kNumCases> llvmpipe_series(const Want& want, int threads, int
             const int d = first_light_of(rs, raster::LightType::Directional);
             t[kS0] = peer.depth_pass(directional_clip_from_world(rs, rs.lights[size_t(d)].direction), min_frames);
           }
-          if (want.s1) t[kS1] = peer.shade(rs, true, min_frames);
+          if (want.s1) {
+            t[kS1] = peer.shade(rs, true, min_frames);
+            t[kS1Maps] = peer.shade(rs, true, min_frames, true);
+          }
         }
 #ifdef CGPIPE_HAVE_SHADOW_VOLUME
         if (want.v) {
@@ -932,6 +955,7 @@ int main(int argc, char** argv) {
       if (want.s1)
         print_row("s1 (c)+shadow maps PCF3", thr, tris, ours_shade(rs, scene::Shadows::Map, thr, min_frames), peer[k][kS1],
                   "  [GL: dir 2048^2 + point cube 6x2048^2]");
+      if (want.s1) print_row("s1   of which the maps", thr, tris, ours_maps(rs, thr, min_frames), peer[k][kS1Maps]);
     }
   }
   if (want.v) {
