@@ -7,9 +7,10 @@
 // Only the part of an occluder strictly between the light and the plane may cast: the
 // triangles are clipped in world space against the plane's half-space on the light's side
 // and, for point and spot lights, against the parallel plane through the light (geometry
-// beyond the light would project "upward" into a false shadow, with w <= 0 after the
-// projection). After both clips the projected w is > 0, so the homogeneous clipper sees an
-// ordinary triangle. Coverage uses the pipeline's fixed-point edge functions and top-left
+// beyond the light would project through the light into a false shadow, with w < 0 after
+// the projection; the camera's homogeneous clipper happens to reject such points too, but
+// the explicit clip states the rule and keeps projected vertices off w = 0). After both
+// clips the projected w is > 0, so the homogeneous clipper sees an ordinary triangle. Coverage uses the pipeline's fixed-point edge functions and top-left
 // rule (rasterizer.hpp), so a shadow edge falls on the same pixels as geometry would.
 //
 // Parallel over chunks of occluder triangles; bits are OR-ed with relaxed atomics, and OR
@@ -81,7 +82,7 @@ int clip_to_half_space(const glm::vec3* in, int n, const glm::vec4& plane, glm::
 }
 
 struct Receiver {
-  uint32_t id = 0;   // RasterMesh::object + 1, as in DepthImage::object
+  uint32_t id = 0;  // RasterMesh::object + 1, as in DepthImage::object
   glm::vec4 plane{0.0f};
   int xmin = 0, ymin = 0, xmax = -1, ymax = -1;  // pixels showing the receiver (inclusive)
 };
@@ -118,6 +119,10 @@ std::vector<uint32_t> planar_shadow_masks(const RasterScene& scene, const glm::m
   std::vector<Receiver> receivers;
   for (const RasterMesh& m : scene.meshes) {
     if (!m.is_plane()) continue;
+    // One receiver per object (a plane split by material would otherwise be drawn twice).
+    bool seen = false;
+    for (const Receiver& r : receivers) seen = seen || (r.id == m.object + 1 && r.plane == m.plane);
+    if (seen) continue;
     Receiver r;
     r.id = m.object + 1;
     r.plane = m.plane;
@@ -177,7 +182,8 @@ std::vector<uint32_t> planar_shadow_masks(const RasterScene& scene, const glm::m
       const RasterMesh& m = scene.meshes[occluders[size_t(k)]];
       std::vector<glm::vec3>& out = world[occluders[size_t(k)]];
       out.resize(m.positions.size());
-      for (size_t v = 0; v < m.positions.size(); ++v) out[v] = glm::vec3(m.world_from_object * glm::vec4(m.positions[v], 1.0f));
+      for (size_t v = 0; v < m.positions.size(); ++v)
+        out[v] = glm::vec3(m.world_from_object * glm::vec4(m.positions[v], 1.0f));
     }
   });
 
@@ -185,7 +191,8 @@ std::vector<uint32_t> planar_shadow_masks(const RasterScene& scene, const glm::m
   for (const Job& j : jobs)
     for (uint32_t m : occluders)
       for (uint32_t t = 0; t < scene.meshes[m].num_triangles(); t += uint32_t(kTrianglesPerTask))
-        tasks.push_back({&j, m, t, std::min<uint32_t>(scene.meshes[m].num_triangles(), t + uint32_t(kTrianglesPerTask))});
+        tasks.push_back(
+            {&j, m, t, std::min<uint32_t>(scene.meshes[m].num_triangles(), t + uint32_t(kTrianglesPerTask))});
 
   const Viewport viewport{0, 0, float(width), float(height), 0, 1};
   ClipVolume volume;
@@ -262,7 +269,8 @@ std::vector<uint32_t> planar_shadow_masks(const RasterScene& scene, const glm::m
                   bits &= bits - 1;
                   if (object[p] != rec.id) continue;  // the stencil test
                   std::atomic_ref<uint32_t> word(out_mask[p]);
-                  if (!(word.load(std::memory_order_relaxed) & job.bit)) word.fetch_or(job.bit, std::memory_order_relaxed);
+                  if (!(word.load(std::memory_order_relaxed) & job.bit))
+                    word.fetch_or(job.bit, std::memory_order_relaxed);
                 }
               }
             }

@@ -60,7 +60,8 @@ Bounds world_bounds(const RasterScene& scene) {
 void near_far(const Bounds& world, glm::vec3 eye, float half_angle_radians, float& near, float& far) {
   float dmax = 0;
   for (int k = 0; k < 8; ++k) {
-    glm::vec3 c((k & 1) ? world.hi.x : world.lo.x, (k & 2) ? world.hi.y : world.lo.y, (k & 4) ? world.hi.z : world.lo.z);
+    glm::vec3 c((k & 1) ? world.hi.x : world.lo.x, (k & 2) ? world.hi.y : world.lo.y,
+                (k & 4) ? world.hi.z : world.lo.z);
     dmax = std::max(dmax, glm::length(c - eye));
   }
   const glm::vec3 nearest = glm::clamp(eye, world.lo, world.hi);

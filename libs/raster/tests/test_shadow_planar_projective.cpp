@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "cgpipe/core/error.hpp"
+#include "cgpipe/core/parallel.hpp"
 #include "cgpipe/raster/pipeline.hpp"
 #include "cgpipe/raster/shadows.hpp"
 #include "raster_test_scenes.hpp"
@@ -30,7 +31,8 @@ using testing::quad_mesh;
 // A closed box, faces counter-clockwise from outside.
 mesh::IndexedMesh box_mesh(glm::vec3 lo, glm::vec3 hi) {
   mesh::IndexedMesh m;
-  for (int k = 0; k < 8; ++k) m.positions.push_back({(k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y, (k & 4) ? hi.z : lo.z});
+  for (int k = 0; k < 8; ++k)
+    m.positions.push_back({(k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y, (k & 4) ? hi.z : lo.z});
   const uint32_t q[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
   for (auto& f : q) {
     m.add_face({f[0], f[1], f[2]});
@@ -60,7 +62,8 @@ scene::Light directional_light(glm::vec3 d) {
   return {.type = scene::LightType::Directional, .direction = glm::normalize(d)};
 }
 scene::Light ambient_light() {
-  return {.type = scene::LightType::Ambient, .ambient = glm::vec3(0.2f), .diffuse = glm::vec3(0), .specular = glm::vec3(0)};
+  return {
+      .type = scene::LightType::Ambient, .ambient = glm::vec3(0.2f), .diffuse = glm::vec3(0), .specular = glm::vec3(0)};
 }
 
 // Marks the meshes of `object` as plane receivers (as the scene builder does for `plane`s).
@@ -96,7 +99,8 @@ std::vector<WorldTriangle> world_triangles(const RasterScene& rs, bool skip_plan
     for (uint32_t t = 0; t < m.num_triangles(); ++t) {
       WorldTriangle tri{{}, m.object};
       for (int k = 0; k < 3; ++k)
-        tri.v[size_t(k)] = glm::dvec3(m.world_from_object * glm::vec4(m.positions[m.indices[3 * t + uint32_t(k)]], 1.0f));
+        tri.v[size_t(k)] =
+            glm::dvec3(m.world_from_object * glm::vec4(m.positions[m.indices[3 * t + uint32_t(k)]], 1.0f));
       out.push_back(tri);
     }
   }
@@ -168,7 +172,8 @@ TEST(PlanarShadowMatrix, ProjectsOntoThePlaneAlongTheLightsLine) {
       const glm::dvec3 a = point ? lp - x : dir;
       const glm::dvec3 b = y - x;
       if (glm::length(b) < 1e-3 * (1 + glm::length(x))) continue;  // x is on the plane: y = x
-      EXPECT_LT(glm::length(glm::cross(a, b)) / (glm::length(a) * glm::length(b)), 2e-4 * (1 + glm::length(y))) << trial;
+      EXPECT_LT(glm::length(glm::cross(a, b)) / (glm::length(a) * glm::length(b)), 2e-4 * (1 + glm::length(y)))
+          << trial;
     }
     // A point on the plane is its own shadow.
     glm::dvec3 onp = 3.0 * rvec();
@@ -190,7 +195,8 @@ scene::Scene planar_scene(int w, int h) {
   s.camera.target = {0, 0.5f, 0};
   s.objects.push_back(object_of(ground()));
   s.objects.push_back(object_of(box_mesh({-0.5f, 0.5f, -0.5f}, {0.5f, 1.5f, 0.5f})));
-  s.objects.push_back(object_of(geodesic_sphere(2, 0.5f), 0, glm::translate(glm::mat4(1), glm::vec3(-1.6f, 1.0f, -1.0f))));
+  s.objects.push_back(
+      object_of(geodesic_sphere(2, 0.5f), 0, glm::translate(glm::mat4(1), glm::vec3(-1.6f, 1.0f, -1.0f))));
   s.objects.push_back(object_of(box_mesh({1.4f, -0.6f, -1.4f}, {2.0f, 0.6f, -0.8f})));
   s.objects.push_back(object_of(quad_mesh({0.7f, 6, 1.7f}, {1.3f, 6, 1.7f}, {1.3f, 6, 2.3f}, {0.7f, 6, 2.3f})));
   s.objects.push_back(object_of(box_mesh({-2.5f, -1.5f, 1.0f}, {-1.5f, -0.5f, 2.0f})));
@@ -319,7 +325,8 @@ TEST(PlanarShadowMasks, NothingBelowThePlaneBeyondTheLightOrFacingAway) {
                            {point_light(lp), directional_light({0.2f, -1, 0.1f})})),
             0);
   // A face lying in the plane casts nothing either (strictly the light's side).
-  EXPECT_EQ(count(masks_of({object_of(quad_mesh({-1, 0, 1}, {1, 0, 1}, {1, 0, -1}, {-1, 0, -1}))}, {point_light(lp)})), 0);
+  EXPECT_EQ(count(masks_of({object_of(quad_mesh({-1, 0, 1}, {1, 0, 1}, {1, 0, -1}, {-1, 0, -1}))}, {point_light(lp)})),
+            0);
   // Beyond the point light (farther from the plane than the light): nothing.
   EXPECT_EQ(count(masks_of({object_of(box_mesh({-0.5f, 4.5f, -0.5f}, {0.5f, 5.0f, 0.5f}))}, {point_light(lp)})), 0);
   // A wide roof above the light (and the camera, which does not see it): projected through the
@@ -332,6 +339,20 @@ TEST(PlanarShadowMasks, NothingBelowThePlaneBeyondTheLightOrFacingAway) {
   EXPECT_EQ(count(masks_of({object_of(box_mesh({-0.5f, 0.5f, -0.5f}, {0.5f, 1.5f, 0.5f}))},
                            {point_light({0, -3, 0}), directional_light({0, 1, 0})})),
             0);
+}
+
+TEST(PlanarShadowMasks, SameForAnyThreadCount) {
+  const int w = 128, h = 96;
+  RasterScene rs(planar_scene(w, h));
+  mark_plane(rs, 0, {0, 1, 0, 0});
+  const Frame f = camera_frame(rs, w, h);
+  const std::vector<uint32_t> many = planar_shadow_masks(rs, f.clip_from_world, f.depth);
+  std::vector<uint32_t> one;
+  {
+    ThreadLimit limit(1);
+    one = planar_shadow_masks(rs, f.clip_from_world, f.depth);
+  }
+  EXPECT_EQ(one, many);
 }
 
 TEST(PlanarShadowMasks, WithoutObjectIdsIsAnError) {
@@ -364,16 +385,16 @@ TEST(ShadowTextures, UnderTheOccluderDarkOutsideLitNeverSelfShadowed) {
   scene::Light spot{.type = scene::LightType::Spot, .position = {0, 5, 0}, .direction = {0, -1, 0}, .cutoff = 35};
   scene::Light wide_spot = spot;
   wide_spot.cutoff = 80;
-  const std::vector<scene::Light> lights = {ambient_light(), directional_light({0.1f, -1, 0.05f}), point_light({0.2f, 5, 0.1f}),
-                                            spot, wide_spot};
+  const std::vector<scene::Light> lights = {ambient_light(), directional_light({0.1f, -1, 0.05f}),
+                                            point_light({0.2f, 5, 0.1f}), spot, wide_spot};
   RasterScene rs(projective_scene(lights));
   mark_plane(rs, 0, {0, 1, 0, 0});
   const ShadowTextures st = ShadowTextures::build(rs, rs.camera.clip_from_world(1.0f), texture_settings(256));
   ASSERT_EQ(st.maps().size(), 4u);
-  EXPECT_EQ(st.maps()[0].faces.size(), 1u);  // directional
-  EXPECT_EQ(st.maps()[1].faces.size(), 6u);  // point: a cube
-  EXPECT_EQ(st.maps()[2].faces.size(), 1u);  // spot 35°
-  EXPECT_EQ(st.maps()[3].faces.size(), 6u);  // spot 80°
+  EXPECT_EQ(st.maps()[0].faces.size(), 1u);         // directional
+  EXPECT_EQ(st.maps()[1].faces.size(), 6u);         // point: a cube
+  EXPECT_EQ(st.maps()[2].faces.size(), 1u);         // spot 35°
+  EXPECT_EQ(st.maps()[3].faces.size(), 6u);         // spot 80°
   EXPECT_EQ(st.visibility(0, {0, 0, 0}, 0), 1.0f);  // ambient: never shadowed
 
   const auto tris = world_triangles(rs, false);
@@ -425,9 +446,9 @@ TEST(ShadowTextures, CubeFacesAgreeWithTheirProjection) {
   scene::Scene s = base_scene(64, 64);
   s.lights = {point_light({0, 5, 0})};
   s.objects.push_back(object_of(quad_mesh({3, 2, -3}, {3, 2, 3}, {3, 8, 3}, {3, 8, -3})));  // object 0, faces -x
-  s.objects.push_back(object_of(box_mesh({1.5f, 4.8f, -0.2f}, {1.8f, 5.2f, 0.2f})));     // object 1
-  s.objects.push_back(object_of(box_mesh({-0.2f, 2.0f, -0.2f}, {0.2f, 2.4f, 0.2f})));    // object 2
-  s.objects.push_back(object_of(ground()));                                              // object 3
+  s.objects.push_back(object_of(box_mesh({1.5f, 4.8f, -0.2f}, {1.8f, 5.2f, 0.2f})));        // object 1
+  s.objects.push_back(object_of(box_mesh({-0.2f, 2.0f, -0.2f}, {0.2f, 2.4f, 0.2f})));       // object 2
+  s.objects.push_back(object_of(ground()));                                                 // object 3
   RasterScene rs(s);
   const ShadowTextures st = ShadowTextures::build(rs, glm::mat4(1.0f), texture_settings(256));
   const auto tris = world_triangles(rs, false);
@@ -438,7 +459,8 @@ TEST(ShadowTextures, CubeFacesAgreeWithTheirProjection) {
     // Wall points and ground points, each tested against ray casting away from the boxes'
     // shadow edges (the projections of the boxes' corners from the light).
     const bool wall = k % 2 == 0;
-    const glm::vec3 p = wall ? glm::vec3(3.0f, 5.0f + 1.2f * u(rng), 1.2f * u(rng)) : glm::vec3(1.0f * u(rng), 0.0f, 1.0f * u(rng));
+    const glm::vec3 p =
+        wall ? glm::vec3(3.0f, 5.0f + 1.2f * u(rng), 1.2f * u(rng)) : glm::vec3(1.0f * u(rng), 0.0f, 1.0f * u(rng));
     const uint32_t obj = wall ? 0 : 3;
     const bool ray = occluded(glm::dvec3(p), rs.lights[0], tris, obj);
     // Skip points near the edge: a jitter of 0.1 (2 texels) changes the ray's answer.
@@ -450,7 +472,8 @@ TEST(ShadowTextures, CubeFacesAgreeWithTheirProjection) {
     if (near_edge) continue;
     ++checked;
     dark += ray;
-    EXPECT_EQ(st.visibility(0, p, obj), ray ? 0.0f : 1.0f) << (wall ? "wall " : "ground ") << p.x << "," << p.y << "," << p.z;
+    EXPECT_EQ(st.visibility(0, p, obj), ray ? 0.0f : 1.0f)
+        << (wall ? "wall " : "ground ") << p.x << "," << p.y << "," << p.z;
   }
   EXPECT_GT(dark, 200);
   EXPECT_GT(checked, 2000);
@@ -469,7 +492,8 @@ TEST(ShadowTextures, NoSelfShadowingAndTheDrawbackOfTheIdTest) {
   s.objects.push_back(object_of(merged(quad_mesh({-3, 1, -2}, {-3, 1, -3}, {-2, 1, -3}, {-2, 1, -2}),
                                        quad_mesh({-3, 2, -2}, {-3, 2, -3}, {-2, 2, -3}, {-2, 2, -2}))));
   s.objects.push_back(object_of(box_mesh({1, 0.5f, 1}, {2, 1.5f, 2})));
-  s.objects.push_back(object_of(quad_mesh({1.5f, 2.5f, 1.2f}, {1.5f, 2.5f, 1.8f}, {1.5f, 3.5f, 1.8f}, {1.5f, 3.5f, 1.2f})));
+  s.objects.push_back(
+      object_of(quad_mesh({1.5f, 2.5f, 1.2f}, {1.5f, 2.5f, 1.8f}, {1.5f, 3.5f, 1.8f}, {1.5f, 3.5f, 1.2f})));
   s.objects.push_back(object_of(quad_mesh({1.2f, 3, 1.8f}, {1.4f, 3, 1.8f}, {1.4f, 3, 1.2f}, {1.2f, 3, 1.2f})));
   RasterScene rs(s);
   mark_plane(rs, 0, {0, 1, 0, 0});
