@@ -224,6 +224,10 @@ ShadowMaps ShadowMaps::build(const RasterScene& scene, const glm::mat4& camera_c
                              .want_object = false};
   for (int li : lights) {
     const LightSource& l = scene.lights[size_t(li)];
+    const bool aimed = l.type != LightType::Point, placed = l.type != LightType::Directional;
+    auto finite = [](glm::vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
+    if ((aimed && !(finite(l.direction) && glm::length(l.direction) > 0)) || (placed && !finite(l.position)))
+      fail("shadow map: light {} needs a finite position and a non-zero direction", li);
     LightShadowMap m;
     m.light = li;
     std::vector<glm::mat4> clips;

@@ -466,6 +466,31 @@ TEST(ShadowMaps, MapVolumesHoldTheSceneAndTheCameraView) {
   }
 }
 
+// Spots up to 60° get one perspective map holding their whole cone (every direction inside
+// the cone lands inside the map, with room for the PCF taps); wider spots get a cube.
+TEST(ShadowMaps, SpotMapsCoverTheConeAndWideSpotsGetCubes) {
+  for (float cutoff : {5.0f, 30.0f, 60.0f, 61.0f, 90.0f, 180.0f}) {
+    SCOPED_TRACE(cutoff);
+    const glm::vec3 dir = glm::normalize(glm::vec3(0.2f, -1, 0.3f));
+    scene::Scene s = occluder_scene(spot({0.3f, 7, 0.4f}, dir, cutoff));
+    RasterScene rs(s);
+    scene::ShadowMapSettings st;
+    st.size = 64;
+    st.pcf = 5;
+    ShadowMaps sm = ShadowMaps::build(rs, s.camera.clip_from_world(1.0f), st);
+    ASSERT_EQ(sm.maps()[0].faces.size(), cutoff <= 60 ? 1u : 6u);
+    if (cutoff > 60) continue;
+    auto [u, v] = across(glm::dvec3(dir));
+    Pcg32 rng(2);
+    for (int i = 0; i < 500; ++i) {
+      double a = double(cutoff) * kPi / 180 * std::sqrt(rng.uniform_double()), phi = 2 * kPi * rng.uniform_double();
+      glm::dvec3 d = std::cos(a) * glm::dvec3(dir) + std::sin(a) * (std::cos(phi) * u + std::sin(phi) * v);
+      glm::dvec3 w = window_of(sm.maps()[0].faces[0], glm::dvec3(rs.lights[1].position) + 5.0 * d);
+      EXPECT_TRUE(w.x >= 3 && w.x <= 61 && w.y >= 3 && w.y <= 61) << w.x << " " << w.y;  // pcf 5 taps inside
+    }
+  }
+}
+
 TEST(ShadowMaps, DebugImageLaysOutTheFirstMap) {
   {
     scene::Scene s = occluder_scene(directional({0.35f, -1, 0.25f}));
@@ -543,6 +568,8 @@ TEST(ShadowMaps, LitWhereTheMapSaysNothing) {
   bad = {};
   bad.bias = -1;
   EXPECT_THROW(ShadowMaps::build(rs, glm::mat4(1.0f), bad), Error);
+  rs.lights[1].direction = glm::vec3(0);
+  EXPECT_THROW(ShadowMaps::build(rs, glm::mat4(1.0f), st), Error);
 }
 
 }  // namespace
