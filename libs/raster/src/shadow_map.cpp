@@ -336,11 +336,12 @@ ImageF ShadowMaps::debug_image() const {
   while (int64_t(n) * out_size(k) > kMaxImageDim || int64_t(n) * out_size(k) * out_size(k) > kMaxImagePixels) ++k;
   const int os = out_size(k);
   ImageF img(n * os, os, 1, 1.0f);
+  const bool cube = n == 6;  // faces as cube-map files hold them: t = 0 on the top row
   for (int f = 0; f < n; ++f) {
     const DepthImage& d = faces[size_t(f)].depth;
     for (int y = 0; y < d.height; ++y)
       for (int x = 0; x < d.width; ++x) {
-        float& o = img.at(f * os + x / k, y / k);
+        float& o = img.at(f * os + x / k, cube ? os - 1 - y / k : y / k);
         o = std::min(o, d.at(x, y));
       }
   }

@@ -519,19 +519,22 @@ TEST(ShadowMaps, DebugImageLaysOutTheFirstMap) {
     ImageF img = sm.debug_image();
     ASSERT_EQ(img.width(), 6 * 64);
     ASSERT_EQ(img.height(), 64);
-    for (int f = 0; f < 6; ++f) {
+    for (int f = 0; f < 6; ++f) {  // each face upside down: t = 0 on the image's top row
       const DepthImage& d = sm.maps()[0].faces[size_t(f)].depth;
       for (int y = 0; y < 64; ++y)
-        for (int x = 0; x < 64; ++x) ASSERT_EQ(img.at(f * 64 + x, y), d.at(x, y));
+        for (int x = 0; x < 64; ++x) ASSERT_EQ(img.at(f * 64 + x, 63 - y), d.at(x, y));
     }
     for (int y = 0; y < 64; ++y)
       for (int x = 0; x < 64; ++x) {
         EXPECT_EQ(img.at(2 * 64 + x, y), 1.0f);  // +y: sky
         EXPECT_LT(img.at(3 * 64 + x, y), 1.0f);  // -y: the ground fills the face
       }
-    // +x: tc = -ry, so t (row) grows downward: row 54 sees the ground, row 10 the sky.
-    EXPECT_LT(img.at(0 * 64 + 32, 54), 1.0f);
-    EXPECT_EQ(img.at(0 * 64 + 32, 10), 1.0f);
+    // +x: tc = -ry, t grows downward, so the side faces stand upright in the image as in a
+    // skybox file: the ground in the bottom rows, the sky in the top rows.
+    for (int f : {0, 1, 4, 5}) {
+      EXPECT_LT(img.at(f * 64 + 32, 10), 1.0f);
+      EXPECT_EQ(img.at(f * 64 + 32, 54), 1.0f);
+    }
   }
   scene::Scene empty = base(point({0, 3, 0}));
   RasterScene rs(empty);
