@@ -69,11 +69,12 @@ class ShadowMaps {
   // plane, behind the light, or not finite are lit. Cubes pick the face by cube_face(p -
   // light position). No allocation: called per pixel, from many threads.
   float visibility(int light, glm::vec3 p, glm::vec3 n) const;
-  // The first map as an image (one channel, window depth, 1 where empty, row 0 = the map's
-  // row 0) for --aov shadowmap: size x size, or a cube's six faces side by side (px nx py ny
-  // pz nz), 6·size x size. Faces too large for one image (6 x 16384²) are shrunk by the
-  // smallest integer factor that fits, each texel the minimum of its block. Empty when no
-  // light casts.
+  // The first map as an image (one channel, window depth, 1 where empty) for --aov
+  // shadowmap: size x size (row 0 = the map's row 0), or a cube's six faces side by side (px
+  // nx py ny pz nz), 6·size x size, each as a cube-map file holds it (t = 0 on the top row,
+  // so the side faces stand upright). Faces too large for one image (6 x 16384²) are shrunk
+  // by the smallest integer factor that fits, each texel the minimum of its block. Empty when
+  // no light casts.
   ImageF debug_image() const;
   const std::vector<LightShadowMap>& maps() const { return maps_; }
 
