@@ -33,7 +33,7 @@ struct AovRequest {
   unsigned flag;
 };
 
-const char* kAovNames = "depth, normal, albedo, overdraw, order";
+const char* kAovNames = "depth, normal, albedo, overdraw, order, shadowmap";
 
 unsigned aov_flag(const std::string& name) {
   if (name == "depth") return raster::kAovDepth;
@@ -41,6 +41,7 @@ unsigned aov_flag(const std::string& name) {
   if (name == "albedo") return raster::kAovAlbedo;
   if (name == "overdraw") return raster::kAovOverdraw;
   if (name == "order") return raster::kAovOrder;
+  if (name == "shadowmap") return raster::kAovShadowMap;
   return 0;
 }
 
@@ -53,12 +54,14 @@ bool ends_with(const std::string& s, const char* suffix) {
 }
 
 // A PNG debug view of a float AOV: depth near = white .. far = black over the finite range;
-// normals as n/2 + 1/2; albedo as is; overdraw and order as gray over [0, max].
+// normals as n/2 + 1/2; albedo as is; overdraw and order as gray over [0, max]; shadowmap
+// (window depth, 1 = empty) near = white .. far = dark over the range drawn, empty black.
 Image8 aov_view(const std::string& name, const ImageF& img) {
   ImageF v(img.width(), img.height(), 3, 0.0f);
   float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+  const bool shadowmap = name == "shadowmap";
   for (float x : img.values())
-    if (std::isfinite(x) && x >= 0) {
+    if (std::isfinite(x) && x >= 0 && !(shadowmap && x >= 1.0f)) {
       lo = std::min(lo, x);
       hi = std::max(hi, x);
     }
@@ -72,7 +75,8 @@ Image8 aov_view(const std::string& name, const ImageF& img) {
       }
       float g = 0;
       if (std::isfinite(s[0]) && s[0] >= 0 && hi >= lo) {
-        if (name == "depth") g = hi > lo ? 1.0f - 0.9f * (s[0] - lo) / (hi - lo) : 1.0f;
+        if (shadowmap && s[0] >= 1.0f) g = 0.0f;
+        else if (name == "depth" || shadowmap) g = hi > lo ? 1.0f - 0.9f * (s[0] - lo) / (hi - lo) : 1.0f;
         else g = hi > 0 ? s[0] / hi : 0.0f;
       }
       d[0] = d[1] = d[2] = g;
@@ -105,8 +109,7 @@ void add_render_command(CLI::App& app, Context& ctx) {
         auto eq = v.find('=');
         if (eq == std::string::npos || eq + 1 == v.size()) return "expected NAME=FILE";
         if (!aov_flag(v.substr(0, eq)))
-          return v.substr(0, eq) == "shadowmap" ? "the shadowmap AOV needs shadow mapping, which is not part of this build"
-                                                : std::string("unknown AOV '") + v.substr(0, eq) + "' (known: " + kAovNames + ")";
+          return std::string("unknown AOV '") + v.substr(0, eq) + "' (known: " + kAovNames + ")";
         return {};
       });
   cmd->add_option("--ref", args->ref, "reference PNG to compare the result with");
@@ -170,7 +173,8 @@ void add_render_command(CLI::App& app, Context& ctx) {
     raytrace::WhittedOptions wopt = raytrace::WhittedOptions::from_settings(sc.render);
     wopt.tile_size = opt.tile_size;
     if (raytrace) {
-      if (flags & (raster::kAovOverdraw | raster::kAovOrder)) throw Error("the overdraw and order AOVs are raster only", where);
+      if (flags & (raster::kAovOverdraw | raster::kAovOrder | raster::kAovShadowMap))
+        throw Error("the overdraw, order and shadowmap AOVs are raster only", where);
       ts = std::make_unique<raytrace::TraceScene>(sc);
     }
     const double prepare_ms = now_ms() - t_prep0;
@@ -220,7 +224,9 @@ void add_render_command(CLI::App& app, Context& ctx) {
                         : a.flag == raster::kAovNormal   ? img.normal
                         : a.flag == raster::kAovAlbedo   ? img.albedo
                         : a.flag == raster::kAovOverdraw ? img.overdraw
-                                                         : img.order;
+                        : a.flag == raster::kAovOrder    ? img.order
+                                                         : img.shadowmap;
+      if (f.empty()) throw Error("the shadowmap AOV needs a light that casts shadows (point, spot or directional)", where);
       if (ends_with(a.path, ".png")) write_png(a.path, aov_view(a.name, f));
       else write_pfm(a.path, f);
     }

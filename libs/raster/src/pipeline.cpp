@@ -20,6 +20,8 @@
 #include "cgpipe/raster/bsp.hpp"
 #include "cgpipe/raster/homogeneous_clip.hpp"
 #include "cgpipe/raster/rasterizer.hpp"
+#include "cgpipe/raster/mapping.hpp"
+#include "cgpipe/raster/shadows.hpp"
 #include "cgpipe/scene/texture.hpp"
 
 namespace cgpipe::raster {
@@ -27,6 +29,9 @@ namespace cgpipe::raster {
 // ---- scene preparation ----------------------------------------------------------------
 
 namespace {
+
+// The most triangles displacement tessellates one mesh to.
+constexpr uint64_t kMaxDisplacedTriangles = uint64_t(1) << 22;
 
 struct CornerKey {
   uint32_t v, n, u;
@@ -175,6 +180,16 @@ RasterScene::RasterScene(const scene::Scene& s)
       materials(s.materials),
       lights(to_light_sources(s.lights)) {
   for (size_t i = 0; i < s.objects.size(); ++i) add_object(s.objects[i], uint32_t(i), int(materials.size()), meshes);
+  for (RasterMesh& m : meshes) {
+    const scene::Material& mat = materials[size_t(m.material)];
+    // Displacement moves the surface before visibility (so silhouettes and shadows change);
+    // bump and normal maps need tangent frames, computed after it.
+    if (mat.displacement_map && !mat.displacement_map->empty())
+      displace_mesh(m, *mat.displacement_map, mat.sampler, mat.displacement_scale, default_displacement_edge(m),
+                    kMaxDisplacedTriangles);
+    if ((mat.bump_map && !mat.bump_map->empty()) || (mat.normal_map && !mat.normal_map->empty()))
+      m.tangents = compute_tangents(m.positions, m.normals, m.uvs, m.indices);
+  }
 }
 RasterScene::~RasterScene() = default;
 RasterScene::RasterScene(RasterScene&&) noexcept = default;
@@ -192,6 +207,7 @@ RasterOptions RasterOptions::from_settings(const scene::RenderSettings& r) {
   o.visibility = r.visibility;
   o.cull_backfaces = r.cull_backfaces;
   o.rasterizer = r.rasterizer;
+  o.shadows = r.shadows;
   o.aa = r.aa;
   return o;
 }
@@ -242,6 +258,10 @@ struct VertexStream {
   std::vector<glm::vec4> clip;
   std::vector<glm::vec3> world, normal;
   std::vector<LightingResult> lit_front, lit_back;  // Gouraud: per-vertex lighting
+  // Gouraud with shadows: each shadowing light's own term per vertex (stride = number of
+  // shadowing lights), so a pixel's s_i can take it out: I = total - Σ (1 - s_i) term_i.
+  std::vector<LightingResult> terms_front, terms_back;
+  std::vector<glm::vec4> tangent;  // world-space tangent frames (bump-mapped materials)
   std::vector<uint8_t> outcode;  // clip_outcode of each vertex (shared by its triangles)
 };
 
@@ -262,6 +282,7 @@ struct Chunk {
   std::vector<TriRecord> tris;
   std::vector<Piece> bary;
   std::vector<LightingResult> flat;
+  std::vector<LightingResult> flat_terms;  // with shadows: per flat slot, one per shadowing light
   std::vector<glm::vec3> flat_normal;
   std::vector<uint64_t> bins;  // (tile << 32) | triangle, sorted
   RasterStats stats;
@@ -291,6 +312,15 @@ struct Frame {
   float offset_factor = 0.0f, offset_units = 0.0f;
   std::vector<uint32_t>* object_out = nullptr;  // per pixel RasterMesh::object + 1
 
+  // Shadows (shadows.hpp): the technique, its lights (bit i = light shadow_light[i]) and
+  // its state: maps or textures built per render_raster call, masks per frame.
+  scene::Shadows shadows = scene::Shadows::None;
+  std::vector<int> shadow_light;
+  std::vector<int> shadow_bit;  // per light: its bit, or -1
+  const ShadowMaps* maps = nullptr;
+  const ShadowTextures* textures = nullptr;
+  std::vector<uint32_t> masks;  // volume, planar: per pixel
+
   std::vector<VertexStream> streams;
   std::vector<DrawPrimitive> order;
   std::vector<Piece> pieces;
@@ -319,6 +349,16 @@ void vertex_stage(Frame& f) {
     vs.lit_front.resize(gouraud ? n : 0);
     vs.lit_back.resize(gouraud && !f.opt.cull_backfaces ? n : 0);
     const SurfaceMaterial mat = surface_of(s.materials[size_t(mesh.material)]);
+    const size_t L = f.shadow_light.size();
+    const bool terms = gouraud && L > 0;
+    vs.terms_front.resize(terms ? n * L : 0);
+    vs.terms_back.resize(terms && !f.opt.cull_backfaces ? n * L : 0);
+    SurfaceMaterial mat_terms = mat;
+    mat_terms.ke = glm::vec3(0.0f);  // a single non-ambient light's term: no ke, no ka·La
+    const bool tangents = !f.depth_only && !mesh.tangents.empty();
+    vs.tangent.resize(tangents ? n : 0);
+    const glm::mat3 tangent_from_object(mesh.world_from_object);
+    const float handedness = glm::determinant(tangent_from_object) < 0 ? -1.0f : 1.0f;
     parallel_for(int64_t(n), 4096, [&](int64_t b, int64_t e) {
       for (int64_t i = b; i < e; ++i) {
         glm::vec4 w = mesh.world_from_object * glm::vec4(mesh.positions[size_t(i)], 1.0f);
@@ -335,6 +375,18 @@ void vertex_stage(Frame& f) {
           vs.lit_front[size_t(i)] = evaluate_lighting({world, nrm, f.eye}, mat, s.lights, f.reflection);
           if (!f.opt.cull_backfaces)
             vs.lit_back[size_t(i)] = evaluate_lighting({world, -nrm, f.eye}, mat, s.lights, f.reflection);
+        }
+        for (size_t j = 0; terms && j < L; ++j) {
+          std::span<const LightSource> one(&s.lights[size_t(f.shadow_light[j])], 1);
+          vs.terms_front[size_t(i) * L + j] = evaluate_lighting({world, nrm, f.eye}, mat_terms, one, f.reflection);
+          if (!f.opt.cull_backfaces)
+            vs.terms_back[size_t(i) * L + j] = evaluate_lighting({world, -nrm, f.eye}, mat_terms, one, f.reflection);
+        }
+        if (tangents) {
+          const glm::vec4& t = mesh.tangents[size_t(i)];
+          glm::vec3 tw = tangent_from_object * glm::vec3(t);
+          float tl = glm::length(tw);
+          vs.tangent[size_t(i)] = glm::vec4(tl > 0 ? tw / tl : glm::vec3(0), t.w * handedness);
         }
       }
     });
@@ -431,7 +483,8 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
       }
       if (f.offset_factor != 0.0f || f.offset_units != 0.0f) {
         // glPolygonOffset: the depth slope m = max(|dz/dx|, |dz/dy|) of the window-space
-        // plane, then z += factor · m + units · r with r = 2^-24, clamped to [0, 1].
+        // plane, then z += factor · m + units · r with r = 2^-24; the fragment depth is
+        // clamped to [0, 1] (OpenGL 4.6 14.6.5), not the vertex's: the plane keeps its slope.
         const double inv_one = 1.0 / double(kSubpixelOne);
         const double x1 = (tx[1] - tx[0]) * inv_one, y1 = (ty[1] - ty[0]) * inv_one;
         const double x2 = (tx[2] - tx[0]) * inv_one, y2 = (ty[2] - ty[0]) * inv_one;
@@ -440,7 +493,7 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
         const double dzdx = (z1 * y2 - z2 * y1) / det, dzdy = (x1 * z2 - x2 * z1) / det;
         const double o = double(f.offset_factor) * std::max(std::fabs(dzdx), std::fabs(dzdy)) +
                          double(f.offset_units) * 0x1p-24;
-        for (int j = 0; j < 3; ++j) r.z[j] = float(std::clamp(double(r.z[j]) + o, 0.0, 1.0));
+        for (int j = 0; j < 3; ++j) r.z[j] = float(double(r.z[j]) + o);
       }
       r.mesh = prim.mesh;
       r.triangle = prim.triangle;
@@ -465,9 +518,16 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
           if (back) nf = -nf;
           glm::vec3 centroid = (p0 + p1 + p2) / 3.0f;
           slot = int32_t(ch.flat.size());
-          ch.flat.push_back(evaluate_lighting({centroid, nf, f.eye}, surface_of(s.materials[size_t(mesh.material)]),
-                                              s.lights, f.reflection));
+          const SurfaceMaterial fm = surface_of(s.materials[size_t(mesh.material)]);
+          ch.flat.push_back(evaluate_lighting({centroid, nf, f.eye}, fm, s.lights, f.reflection));
           ch.flat_normal.push_back(nf);
+          if (!f.shadow_light.empty()) {
+            SurfaceMaterial ft = fm;
+            ft.ke = glm::vec3(0.0f);
+            for (int li : f.shadow_light)
+              ch.flat_terms.push_back(evaluate_lighting({centroid, nf, f.eye}, ft, std::span(&s.lights[size_t(li)], 1),
+                                                        f.reflection));
+          }
         }
         r.flat = slot;
       }
@@ -581,6 +641,18 @@ struct TileRaster {
   SurfaceMaterial surface;
   uint32_t order;
 
+  // The general fragment path (shade_rich): shadows, bump / normal maps, environment.
+  bool rich = false;
+  const scene::Texture* bump = nullptr;  // the height or normal map
+  bool normal_map = false;
+  bool env = false;
+  float env_weight = 0.0f;
+  uint32_t object = 0;
+  glm::vec4 tan[3];
+  LightingResult term[3][kMaxShadowLights];  // Gouraud with shadows: per vertex, per shadowing light
+  const LightingResult* flat_terms = nullptr;  // flat with shadows: per shadowing light
+  mutable std::vector<float> shadow_buf;       // s_i per scene light
+
   inline void lambdas(int64_t px, int64_t py, float l[3]) const {
     for (int i = 0; i < 3; ++i) l[i] = float(e.a[i] * px + e.b[i] * py + e.c[i]) * inv_area;
   }
@@ -616,13 +688,30 @@ struct TileRaster {
     // Only the attributes this state reads (positions: Phong and the depth AOV; normals:
     // Phong and the normal AOV; uvs: textures).
     const bool phong = f.opt.shading == scene::Shading::Phong;
-    const bool need_pos = phong || (f.aovs & kAovDepth), need_nrm = phong || (f.aovs & kAovNormal);
-    const bool need_uv = material->kd_map && !material->kd_map->empty();
+    object = mesh.object;
+    bump = nullptr;
+    normal_map = false;
+    if (material->normal_map && !material->normal_map->empty() && !vs.tangent.empty()) {
+      bump = material->normal_map.get();
+      normal_map = true;
+    } else if (material->bump_map && !material->bump_map->empty() && !vs.tangent.empty()) {
+      bump = material->bump_map.get();
+    }
+    env = material->environment && f.scene->environment.has_value();
+    env_weight = material->reflect > 0.0f ? material->reflect : 1.0f;
+    rich = f.shadows != scene::Shadows::None || bump || env;
+    const bool need_pos = phong || rich || (f.aovs & kAovDepth), need_nrm = phong || rich || (f.aovs & kAovNormal);
+    const bool need_uv = (material->kd_map && !material->kd_map->empty()) || bump;
+    const size_t L = f.shadow_light.size();
+    const bool terms = gouraud && rich && L > 0;
+    if (shadow_buf.size() != f.scene->lights.size()) shadow_buf.assign(f.scene->lights.size(), 1.0f);
     for (int k = 0; k < 3; ++k) {
       z[k] = r.z[k];
       inv_w[k] = r.inv_w[k];
       pos[k] = nrm[k] = mod[k] = unmod[k] = glm::vec3(0);
       uv[k] = glm::vec2(0);
+      tan[k] = glm::vec4(0);
+      for (size_t j = 0; terms && j < L; ++j) term[k][j] = LightingResult{};
       for (int j = 0; j < 3; ++j) {
         float w = B[k][j];
         if (w == 0.0f) continue;
@@ -630,6 +719,12 @@ struct TileRaster {
         if (need_pos) pos[k] += w * vs.world[v];
         if (need_nrm) nrm[k] += w * vs.normal[v];
         if (need_uv) uv[k] += w * mesh.uvs[v];
+        if (bump) tan[k] += w * vs.tangent[v];
+        for (size_t i = 0; terms && i < L; ++i) {
+          const LightingResult& t = r.back ? vs.terms_back[v * L + i] : vs.terms_front[v * L + i];
+          term[k][i].modulated += w * t.modulated;
+          term[k][i].unmodulated += w * t.unmodulated;
+        }
         if (gouraud) {
           const LightingResult& lr = r.back ? vs.lit_back[v] : vs.lit_front[v];
           mod[k] += w * lr.modulated;
@@ -645,12 +740,112 @@ struct TileRaster {
     if (r.flat >= 0) {
       flat = ch.flat[size_t(r.flat)];
       flat_normal = ch.flat_normal[size_t(r.flat)];
+      flat_terms = L > 0 ? &ch.flat_terms[size_t(r.flat) * L] : nullptr;
     }
+  }
+
+  // s for shadowing light bit j (light index li) at world point p with normal n, pixel pix.
+  inline float shadow_factor(int j, int li, glm::vec3 p, glm::vec3 n, size_t pix) const {
+    switch (f.shadows) {
+      case scene::Shadows::Map:
+        return f.maps->visibility(li, p, n);
+      case scene::Shadows::Projective:
+        return f.textures->visibility(li, p, object);
+      case scene::Shadows::Volume:
+      case scene::Shadows::Planar:
+        return (f.masks[pix] >> j) & 1u ? 0.0f : 1.0f;
+      case scene::Shadows::None:
+        break;
+    }
+    return 1.0f;
+  }
+
+  // The general fragment: every attribute per pixel; the shading normal tilted by the bump or
+  // normal map; s_i from the shadow technique (Gouraud and flat keep their per-vertex / per-face
+  // evaluation and take each shadowed light's own term out); plus reflect · environment(r).
+  template <scene::Shading kShade, bool kTex>
+  glm::vec3 shade_rich(int x, int y, const float b[3], glm::vec3* normal_out, glm::vec3* albedo_out) const {
+    glm::vec2 st = b[0] * uv[0] + b[1] * uv[1] + b[2] * uv[2];
+    glm::vec2 du(0), dv(0);
+    const bool trilinear_kd = kTex && material->sampler.filter == scene::Filter::Trilinear;
+    if (trilinear_kd || (bump && material->sampler.filter == scene::Filter::Trilinear)) {
+      int qx = x & ~1, qy = y & ~1;  // derivatives over the 2x2 quad, as OpenGL's dFdx/dFdy
+      glm::vec2 u00 = uv_at(qx, qy);
+      du = uv_at(qx + 1, qy) - u00;
+      dv = uv_at(qx, qy + 1) - u00;
+    }
+    glm::vec3 t(1.0f);
+    if constexpr (kTex) {
+      float lambda = trilinear_kd ? scene::mip_lambda(du, dv, material->kd_map->width(), material->kd_map->height()) : 0.0f;
+      t = scene::sample(*material->kd_map, material->sampler, st, lambda);
+    }
+    if (albedo_out) *albedo_out = surface.kd * t;
+    const glm::vec3 p = b[0] * pos[0] + b[1] * pos[1] + b[2] * pos[2];
+    glm::vec3 n;
+    if constexpr (kShade == scene::Shading::Flat) {
+      n = flat_normal;
+    } else {
+      n = b[0] * nrm[0] + b[1] * nrm[1] + b[2] * nrm[2];
+      float len = glm::length(n);
+      n = len > 0 ? n / len : n;
+    }
+    const glm::vec3 n_geo = n;
+    if (bump) {
+      glm::vec4 tg = b[0] * tan[0] + b[1] * tan[1] + b[2] * tan[2];
+      glm::vec3 tt = glm::vec3(tg) - n * glm::dot(n, glm::vec3(tg));
+      float tl = glm::length(tt);
+      if (tl > 1e-12f) {
+        tt /= tl;
+        glm::vec3 bt = (tg.w < 0 ? -1.0f : 1.0f) * glm::cross(n, tt);
+        float lambda = material->sampler.filter == scene::Filter::Trilinear
+                           ? scene::mip_lambda(du, dv, bump->width(), bump->height())
+                           : 0.0f;
+        n = normal_map ? normal_map_normal(*bump, material->sampler, st, lambda, n, tt, bt)
+                       : bump_normal(*bump, material->sampler, st, lambda, material->bump_scale, n, tt, bt);
+      }
+    }
+    if (normal_out) *normal_out = n;
+    const size_t pix = size_t(y) * size_t(f.width) + size_t(x);
+    const size_t L = f.shadow_light.size();
+    float s_local[kMaxShadowLights];
+    for (size_t j = 0; j < L; ++j) s_local[j] = shadow_factor(int(j), f.shadow_light[j], p, n_geo, pix);
+    glm::vec3 c;
+    if (kShade == scene::Shading::Phong || bump) {
+      for (size_t j = 0; j < L; ++j) shadow_buf[size_t(f.shadow_light[j])] = s_local[j];
+      c = evaluate_lighting({p, n, f.eye}, surface, f.scene->lights, f.reflection,
+                            L ? std::span<const float>(shadow_buf) : std::span<const float>())
+              .total(t);
+    } else if constexpr (kShade == scene::Shading::Gouraud) {
+      glm::vec3 m = b[0] * mod[0] + b[1] * mod[1] + b[2] * mod[2];
+      glm::vec3 u = b[0] * unmod[0] + b[1] * unmod[1] + b[2] * unmod[2];
+      for (size_t j = 0; j < L; ++j) {
+        if (s_local[j] >= 1.0f) continue;
+        const float k = 1.0f - s_local[j];
+        m -= k * (b[0] * term[0][j].modulated + b[1] * term[1][j].modulated + b[2] * term[2][j].modulated);
+        u -= k * (b[0] * term[0][j].unmodulated + b[1] * term[1][j].unmodulated + b[2] * term[2][j].unmodulated);
+      }
+      c = u + t * m;
+    } else {
+      c = flat.total(t);
+      for (size_t j = 0; j < L; ++j)
+        if (s_local[j] < 1.0f) c -= (1.0f - s_local[j]) * flat_terms[j].total(t);
+    }
+    if (env) {
+      glm::vec3 v = f.eye - p;
+      float vl = glm::length(v);
+      if (vl > 0) {
+        v /= vl;
+        glm::vec3 refl = 2.0f * glm::dot(n, v) * n - v;
+        c += env_weight * scene::sample_environment(*f.scene->environment, refl);
+      }
+    }
+    return c;
   }
 
   // Shades the fragment at pixel (x, y) with perspective-correct barycentrics b.
   template <scene::Shading kShade, bool kTex>
   inline glm::vec3 shade(int x, int y, const float b[3], glm::vec3* normal_out, glm::vec3* albedo_out) const {
+    if (rich) return shade_rich<kShade, kTex>(x, y, b, normal_out, albedo_out);
     glm::vec3 t(1.0f);
     if constexpr (kTex) {
       glm::vec2 st = b[0] * uv[0] + b[1] * uv[1] + b[2] * uv[2];
@@ -793,7 +988,8 @@ struct TileRaster {
     const int W = f.width;
     // The common state (one sample, color only, z-buffer, flat or Gouraud without a
     // texture) takes a loop without the per-fragment option tests; same arithmetic.
-    const bool fast = !kMulti && !kTex && kShade != scene::Shading::Phong && f.aovs == 0 && f.want_color && depth_test;
+    const bool fast =
+        !kMulti && !kTex && !rich && kShade != scene::Shading::Phong && f.aovs == 0 && f.want_color && depth_test;
     uint64_t masks[64];
     for (int y = y0; y <= y1; ++y) {
       uint64_t any = 0;
@@ -966,6 +1162,21 @@ void render_frame(Frame& f) {
   f.tiles_y = (f.height + f.tile - 1) / f.tile;
   f.sample_pos = msaa_sample_positions(f.samples);
 
+  if (!f.depth_only && f.shadows != scene::Shadows::None) {
+    f.shadow_light = shadow_lights(s);
+    f.shadow_bit.assign(s.lights.size(), -1);
+    for (size_t j = 0; j < f.shadow_light.size(); ++j) f.shadow_bit[size_t(f.shadow_light[j])] = int(j);
+    if (f.shadows == scene::Shadows::Volume || f.shadows == scene::Shadows::Planar) {
+      // The stencil techniques count against the camera's depth (and, planar, the visible
+      // object) at this frame's resolution: a depth pre-pass.
+      DepthPassOptions dp;
+      dp.cull_backfaces = f.opt.cull_backfaces;
+      dp.want_object = f.shadows == scene::Shadows::Planar;
+      DepthImage cam = render_depth(s, f.clip_from_world, f.width, f.height, dp);
+      f.masks = f.shadows == scene::Shadows::Volume ? shadow_volume_masks(s, f.clip_from_world, cam)
+                                                    : planar_shadow_masks(s, f.clip_from_world, cam);
+    }
+  }
   vertex_stage(f);
   f.order = draw_order(s, f.opt.visibility, f.view_from_world, f.pieces);
   const int64_t num_chunks = (int64_t(f.order.size()) + kChunk - 1) / kChunk;
@@ -979,10 +1190,31 @@ void render_frame(Frame& f) {
   if (f.want_color) {
     f.color.reset(f.width * f.samples, f.height, 3);
     float* const c = f.color.data();
-    for (size_t i = 0; i < npix * size_t(f.samples); ++i) {
-      c[3 * i] = bg.r;
-      c[3 * i + 1] = bg.g;
-      c[3 * i + 2] = bg.b;
+    if (!s.environment) {
+      for (size_t i = 0; i < npix * size_t(f.samples); ++i) {
+        c[3 * i] = bg.r;
+        c[3 * i + 1] = bg.g;
+        c[3 * i + 2] = bg.b;
+      }
+    } else {
+      // The background shows the environment along each pixel center's view ray.
+      const glm::mat4 world_from_clip = glm::inverse(f.clip_from_world);
+      const int S = f.samples;
+      parallel_for(f.height, 4, [&](int64_t yb, int64_t ye) {
+        for (int y = int(yb); y < int(ye); ++y)
+          for (int x = 0; x < f.width; ++x) {
+            const float nx = 2.0f * (x + 0.5f) / float(f.width) - 1.0f, ny = 2.0f * (y + 0.5f) / float(f.height) - 1.0f;
+            glm::vec4 a = world_from_clip * glm::vec4(nx, ny, -1.0f, 1.0f);
+            glm::vec4 b = world_from_clip * glm::vec4(nx, ny, 1.0f, 1.0f);
+            glm::vec3 e = scene::sample_environment(*s.environment, glm::vec3(b) / b.w - glm::vec3(a) / a.w);
+            float* dst = c + 3 * ((size_t(y) * size_t(f.width) + size_t(x)) * size_t(S));
+            for (int k = 0; k < S; ++k) {
+              dst[3 * k] = e.r;
+              dst[3 * k + 1] = e.g;
+              dst[3 * k + 2] = e.b;
+            }
+          }
+      });
     }
   }
   f.depth.assign(npix * size_t(f.samples), 1.0f);
@@ -1099,8 +1331,23 @@ RasterImage render_raster(const RasterScene& scene, const RasterOptions& opt, in
   RasterImage out;
   const bool ssaa = opt.aa.method == scene::AaMethod::Ssaa && opt.aa.samples > 1;
   const bool msaa = opt.aa.method == scene::AaMethod::Msaa && opt.aa.samples > 1;
+  // Shadow maps and shadow textures are seen from the lights: built once for all passes.
+  std::optional<ShadowMaps> maps;
+  std::optional<ShadowTextures> textures;
+  const glm::mat4 camera_clip =
+      scene.camera.clip_from_view(float(width) / float(height)) * scene.camera.view_from_world();
+  if (opt.shadows == scene::Shadows::Map || (opt.aovs & kAovShadowMap))
+    maps = ShadowMaps::build(scene, camera_clip, scene.shadow_map);
+  if (opt.shadows == scene::Shadows::Projective) textures = ShadowTextures::build(scene, camera_clip, scene.shadow_map);
+  if (maps && (opt.aovs & kAovShadowMap)) out.shadowmap = maps->debug_image();
+  auto setup = [&](Frame& f) {
+    f.shadows = opt.shadows;
+    f.maps = maps ? &*maps : nullptr;
+    f.textures = textures ? &*textures : nullptr;
+  };
   if (!ssaa && !msaa) {
     Frame f{&scene, opt, width, height, 1};
+    setup(f);
     f.aovs = opt.aovs;
     render_frame(f);
     out.color = std::move(f.color);
@@ -1112,11 +1359,13 @@ RasterImage render_raster(const RasterScene& scene, const RasterOptions& opt, in
     glm::ivec2 g = ssaa_grid(opt.aa.samples);
     check_image_size(int64_t(width) * g.x, int64_t(height) * g.y, 3);
     Frame f{&scene, opt, width * g.x, height * g.y, 1};
+    setup(f);
     render_frame(f);
     out.color = resolve_ssaa(f.color, width, height, g, opt.aa.filter);
     out.stats = sum_stats(f);
   } else {
     Frame f{&scene, opt, width, height, opt.aa.samples};
+    setup(f);
     render_frame(f);
     out.color.reset(width, height, 3);
     const int S = opt.aa.samples;
@@ -1133,8 +1382,9 @@ RasterImage render_raster(const RasterScene& scene, const RasterOptions& opt, in
     }
     out.stats = sum_stats(f);
   }
-  if (opt.aovs) {  // AOVs are point samples at pixel centers, from a pass without AA
+  if (opt.aovs & ~unsigned(kAovShadowMap)) {  // AOVs are point samples at pixel centers, from a pass without AA
     Frame a{&scene, opt, width, height, 1};
+    setup(a);
     a.aovs = opt.aovs;
     a.want_color = false;
     render_frame(a);
