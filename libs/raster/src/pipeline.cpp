@@ -622,6 +622,36 @@ void shade_span(const SpanInput& in) {
   }
 }
 
+// -- back end, depth passes: the depth test and store of one row span [0, n), four at a
+// time, the same float operations as the scalar loop (so the same depths); ids when asked.
+__attribute__((target_clones("avx2", "default")))
+void depth_span(const int64_t e[3], const int64_t step[3], float ia, const float z[3], int n, float* depth,
+                uint32_t* ids, uint32_t id) {
+  D4 ed[3], sd[3];
+  for (int i = 0; i < 3; ++i) {
+    const double e0 = double(e[i]), s0 = double(step[i]);
+    ed[i] = D4{e0, e0 + s0, e0 + 2 * s0, e0 + 3 * s0};
+    sd[i] = D4{s0, s0, s0, s0} * 4.0;
+  }
+  for (int k = 0; k < n; k += 4) {
+    F4 l0 = __builtin_convertvector(ed[0], F4) * ia;
+    F4 l1 = __builtin_convertvector(ed[1], F4) * ia;
+    F4 l2 = __builtin_convertvector(ed[2], F4) * ia;
+    ed[0] += sd[0];
+    ed[1] += sd[1];
+    ed[2] += sd[2];
+    F4 zf = l0 * z[0] + l1 * z[1] + l2 * z[2];
+    zf = zf < 0.0f ? F4{0, 0, 0, 0} : zf;
+    zf = 1.0f < zf ? F4{1, 1, 1, 1} : zf;
+    const int m = std::min(4, n - k);
+    for (int j = 0; j < m; ++j) {
+      if (!(zf[j] < depth[k + j])) continue;
+      depth[k + j] = zf[j];
+      if (ids) ids[k + j] = id;
+    }
+  }
+}
+
 // -- back end: one triangle over one tile
 struct TileRaster {
   Frame& f;
@@ -1100,7 +1130,42 @@ struct TileRaster {
     const int n = x1 - x0 + 1;
     float* const depth = f.depth.data();
     uint32_t* const ids = f.object_out ? f.object_out->data() : nullptr;
+    constexpr int64_t kExact = int64_t(1) << 52;
+    const float zz[3] = {z0, z1, z2};
+    const int64_t step[3] = {e.a[0] * kSubpixelOne, e.a[1] * kSubpixelOne, e.a[2] * kSubpixelOne};
     for (int y = y0; y <= y1; ++y) {
+      // The row's exact span (the scanline walk gives the edge functions' coverage), then the
+      // depth test four pixels at a time while the edge values stay exact in doubles.
+      // (A row of a triangle is one run of pixels: narrow boxes take the edge-function mask,
+      // cheaper than the scanline walk's divisions.)
+      int xb, xe;
+      if (n <= 32) {
+        const uint64_t m = edge_row_mask(e, x0, y, n, kSubpixelOne / 2, kSubpixelOne / 2);
+        if (!m) continue;
+        xb = x0 + std::countr_zero(m);
+        xe = x0 + 64 - std::countl_zero(m);
+      } else {
+        scanline_span(e, y, &xb, &xe, kSubpixelOne / 2, kSubpixelOne / 2);
+        xb = std::max(xb, x0);
+        xe = std::min(xe, x1 + 1);
+      }
+      if (xb >= xe) continue;
+      const int len = xe - xb;
+      const int64_t px = int64_t(xb) * kSubpixelOne + kSubpixelOne / 2;
+      const int64_t py = int64_t(y) * kSubpixelOne + kSubpixelOne / 2;
+      int64_t ev[3];
+      bool exact = true;
+      for (int i = 0; i < 3; ++i) {
+        ev[i] = e.a[i] * px + e.b[i] * py + e.c[i];
+        const int64_t end = ev[i] + step[i] * (int64_t(len) + 3);
+        exact = exact && ev[i] > -kExact && ev[i] < kExact && end > -kExact && end < kExact;
+      }
+      if (exact) {
+        fragments += uint64_t(len);
+        const size_t row = size_t(y) * size_t(f.width) + size_t(xb);
+        depth_span(ev, step, inv_area, zz, len, depth + row, ids ? ids + row : nullptr, id);
+        continue;
+      }
       uint64_t covered = row_mask(x0, y, n, kSubpixelOne / 2, kSubpixelOne / 2);
       if (!covered) continue;
       fragments += uint64_t(std::popcount(covered));
