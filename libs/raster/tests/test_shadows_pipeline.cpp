@@ -6,6 +6,7 @@
 
 #include <glm/geometric.hpp>
 
+#include <memory>
 #include <string>
 
 #include "cgpipe/image/quantize.hpp"
@@ -109,6 +110,72 @@ TEST(ShadowsPipeline, TechniquesAgreeOnTheExampleScene) {
   // The map differs from the exact volumes only along shadow edges (PCF, texel size).
   EXPECT_LT(fraction_differing(volume, map, 24), 0.03);
   EXPECT_GT(fraction_differing(volume, none, 24), 0.10) << "the scene has shadows to compare";
+}
+
+// A lit, textured quad facing the camera (Phong), optionally height-mapped.
+scene::Scene quad_scene(std::shared_ptr<const scene::Texture> bump, std::shared_ptr<const scene::Texture> disp,
+                        float disp_scale) {
+  scene::Scene s = testing::base_scene(64, 64);
+  s.render.shading = scene::Shading::Phong;
+  scene::Material m;
+  m.kd = {0.7f, 0.5f, 0.3f};
+  m.ks = glm::vec3(0.4f);
+  m.shininess = 20;
+  m.bump_map = std::move(bump);
+  m.bump_scale = 3.0f;
+  m.displacement_map = std::move(disp);
+  m.displacement_scale = disp_scale;
+  s.materials.push_back(m);
+  s.objects.push_back(testing::object_of(testing::quad_mesh({-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}), 1));
+  return s;
+}
+
+std::shared_ptr<const scene::Texture> constant_texture(float v) {
+  return std::make_shared<const scene::Texture>(ImageF(16, 16, 1, v));
+}
+
+TEST(MappingPipeline, ConstantBumpMapChangesNothing) {
+  scene::Scene plain = quad_scene(nullptr, nullptr, 0);
+  scene::Scene bumped = quad_scene(constant_texture(0.6f), nullptr, 0);
+  RasterScene a(plain), b(bumped);
+  ASSERT_FALSE(b.meshes[0].tangents.empty()) << "the bump-mapped mesh gets tangent frames";
+  RasterOptions o = RasterOptions::from_settings(plain.render);
+  o.aovs = kAovNormal;
+  RasterImage ia = render_raster(a, o, 64, 64), ib = render_raster(b, o, 64, 64);
+  ASSERT_EQ(ia.color.size(), ib.color.size());
+  for (size_t i = 0; i < ia.color.size(); ++i) ASSERT_EQ(ia.color.data()[i], ib.color.data()[i]) << i;
+  for (size_t i = 0; i < ia.normal.size(); ++i) ASSERT_EQ(ia.normal.data()[i], ib.normal.data()[i]) << i;
+  // And a varying height map does change the shading (the test can fail).
+  ImageF ramp(16, 16, 1);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x) ramp.pixel(x, y)[0] = float((x * 7 + y * 3) % 16) / 15.0f;
+  scene::Scene varied = quad_scene(std::make_shared<const scene::Texture>(ramp), nullptr, 0);
+  RasterScene c(varied);
+  RasterImage ic = render_raster(c, o, 64, 64);
+  double diff = 0;
+  for (size_t i = 0; i < ia.color.size(); ++i) diff += std::fabs(ia.color.data()[i] - ic.color.data()[i]);
+  EXPECT_GT(diff / double(ia.color.size()), 1e-3);
+}
+
+TEST(MappingPipeline, ConstantDisplacementMovesTheSurfaceByExactlyThatAmount) {
+  // Height 0.5 times scale 0.4 moves the quad 0.2 toward the eye (its normal is +z): the depth
+  // AOV (eye distance along -z, eye at z = 4) drops from 4 to 3.8 at every covered pixel.
+  scene::Scene flat = quad_scene(nullptr, nullptr, 0);
+  scene::Scene moved = quad_scene(nullptr, constant_texture(0.5f), 0.4f);
+  RasterScene a(flat), b(moved);
+  EXPECT_GT(b.meshes[0].num_triangles(), a.meshes[0].num_triangles()) << "tessellated before displacing";
+  RasterOptions o = RasterOptions::from_settings(flat.render);
+  o.aovs = kAovDepth;
+  RasterImage ia = render_raster(a, o, 64, 64), ib = render_raster(b, o, 64, 64);
+  int covered = 0;
+  for (size_t i = 0; i < ia.depth.size(); ++i) {
+    const float da = ia.depth.data()[i], db = ib.depth.data()[i];
+    if (!std::isfinite(da) || !std::isfinite(db)) continue;
+    ++covered;
+    EXPECT_NEAR(da, 4.0f, 1e-5f);
+    EXPECT_NEAR(db, 3.8f, 1e-5f);
+  }
+  EXPECT_GT(covered, 500);
 }
 
 TEST(Golden, ShadowTechniquesAndMapping) {
