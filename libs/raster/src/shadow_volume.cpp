@@ -7,8 +7,9 @@
 // object, which RasterScene splits by material) is welded by world position value
 // (RasterMesh splits vertices at normal and uv seams) and checked to be closed and
 // consistently oriented: every undirected edge has exactly two triangles traversing it in
-// opposite directions (pinched vertices are fine). Each triangle faces the light or not (its plane against the light position,
-// or its normal against a directional light's direction; edge-on counts as not facing).
+// opposite directions (pinched vertices are fine). Each triangle faces the light or not
+// (its plane against the light position, or its normal against a directional light's
+// direction; edge-on counts as not facing).
 // The volume is then the mesh with its back-facing part moved to infinity: the light-facing
 // triangles as they are (near cap), each silhouette edge a→b of a light-facing triangle
 // extruded to the quad (b, a, a∞, b∞) (sides), and the back-facing triangles at infinity
@@ -20,10 +21,12 @@
 // Counting (z-fail). The volumes are drawn through the camera's clip_from_world, clipped
 // only against the near plane, w >= a tiny positive bound (points at infinity straight
 // sideways have w = 0, as every point at infinity of an orthographic camera) and the guard
-// band; the far plane is replaced by clamping the interpolated fragment depth to [0, 1]
-// (GL_DEPTH_CLAMP), so the caps at infinity rasterize at depth 1. A fragment whose depth is
-// >= the scene's (the depth test fails) counts +1 on back-facing and -1 on front-facing
-// volume triangles; a pixel is in shadow where the sum is non-zero. Everything clipping
+// band (homogeneous_clip.hpp always clips the far plane, hence a clipper of our own, built
+// the same way: Sutherland-Hodgman, edges cut from a canonical end). The far plane is
+// replaced by clamping the interpolated fragment depth to [0, 1] (GL_DEPTH_CLAMP), so the
+// caps at infinity rasterize at depth 1. A fragment whose depth is >= the scene's (the
+// depth test fails) counts +1 on back-facing and -1 on front-facing volume triangles; a
+// pixel is in shadow where the sum is non-zero. Everything clipping
 // removes lies in front of the nearest visible surface or off screen, where z-fail never
 // counts: the camera may stand inside a volume. Pixels with nothing drawn (depth 1) are lit.
 //
@@ -38,7 +41,9 @@
 // Work: per light, a parallel front end over chunks of volume triangles (transform, clip,
 // divide, snap, setup, binning to 64x64 tiles, tiles the triangle misses rejected by its
 // edge functions at the tile's corners) and a parallel back end over tiles, each counting in
-// its own 64x64 int buffer; integer sums, so the result does not depend on order or threads.
+// its own 64x64 int buffer over each row's exact span (scanline_span: the same coverage as
+// the edge functions, the top-left rule included); integer sums, so the result does not
+// depend on order or threads.
 #include <glm/geometric.hpp>
 #include <glm/mat3x3.hpp>
 #include <glm/matrix.hpp>
@@ -46,7 +51,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <numeric>
 #include <span>
@@ -54,7 +58,6 @@
 #include "cgpipe/core/camera.hpp"
 #include "cgpipe/core/error.hpp"
 #include "cgpipe/core/parallel.hpp"
-#include "cgpipe/raster/homogeneous_clip.hpp"
 #include "cgpipe/raster/rasterizer.hpp"
 #include "cgpipe/raster/shadows.hpp"
 
@@ -531,7 +534,8 @@ std::vector<uint32_t> shadow_volume_masks(const RasterScene& scene, const glm::m
     });
     const uint32_t bit = 1u << li;
     parallel_for(ntiles, 1, [&](int64_t b, int64_t e) {
-      for (int64_t t = b; t < e; ++t) tile_fill[size_t(t)] = back_end(f, chunks, camera_depth, int(t), bit, mask.data());
+      for (int64_t t = b; t < e; ++t)
+        tile_fill[size_t(t)] = back_end(f, chunks, camera_depth, int(t), bit, mask.data());
     });
     for (uint64_t v : tile_fill) total_fill += v;
   }

@@ -134,7 +134,8 @@ size_t facing(const RasterMesh& m, const LightSource& l) {
   size_t n = 0;
   for (size_t t = 0; t < m.indices.size(); t += 3) {
     glm::dvec3 p[3];
-    for (int k = 0; k < 3; ++k) p[k] = glm::dvec3(m.world_from_object * glm::vec4(m.positions[m.indices[t + size_t(k)]], 1));
+    for (int k = 0; k < 3; ++k)
+      p[k] = glm::dvec3(m.world_from_object * glm::vec4(m.positions[m.indices[t + size_t(k)]], 1));
     // A mirroring transform turns the winding: outward is then the other cross product.
     const double mirror = glm::determinant(glm::mat3(m.world_from_object)) < 0 ? -1.0 : 1.0;
     glm::dvec3 nrm = mirror * glm::cross(p[1] - p[0], p[2] - p[0]);
@@ -154,7 +155,8 @@ TEST(ShadowVolume, VolumesAreClosedAndFaceOutward) {
   s.objects.push_back(object_of(box_mesh({-1, -0.5f, -0.3f}, {1, 0.5f, 0.3f}), 0, spin));
   s.objects.push_back(object_of(two_spheres(), 0, glm::scale(glm::mat4(1), glm::vec3(-1, 1, 1))));  // mirrored
   RasterScene rs(s);
-  const LightSource lights[] = {to_light_source(point_light({2, 5, 3})), to_light_source(directional_light({-1, -2, -0.5f})),
+  const LightSource lights[] = {to_light_source(point_light({2, 5, 3})),
+                                to_light_source(directional_light({-1, -2, -0.5f})),
                                 to_light_source(spot_light({-3, 4, 2}, {0, 0, 0}, 30))};
   ASSERT_EQ(rs.meshes.size(), 4u);
   for (const RasterMesh& m : rs.meshes)
@@ -202,7 +204,8 @@ TEST(ShadowVolume, SphereSilhouetteIsItsEquator) {
       equator.insert({std::min(ta, tb), std::max(ta, tb)});
     }
   EXPECT_EQ(equator.size(), 4u << 4);
-  for (const LightSource& l : {to_light_source(directional_light({0, 0, -1})), to_light_source(point_light({0, 0, 100}))}) {
+  for (const LightSource& l :
+       {to_light_source(directional_light({0, 0, -1})), to_light_source(point_light({0, 0, 100}))}) {
     ShadowVolume v = shadow_volume(m, l);
     EXPECT_EQ(v.silhouette_edges, equator.size());
   }
@@ -353,7 +356,10 @@ struct Comparison {
 Comparison compare(const std::vector<uint32_t>& mask, uint32_t bit, const Truth& truth, const DepthImage& d) {
   Comparison c;
   const int W = d.width, H = d.height;
-  auto id = [&](int x, int y) { return d.depth[size_t(y) * size_t(W) + size_t(x)] < 1.0f ? d.object[size_t(y) * size_t(W) + size_t(x)] : 0u; };
+  auto id = [&](int x, int y) {
+    const size_t i = size_t(y) * size_t(W) + size_t(x);
+    return d.depth[i] < 1.0f ? d.object[i] : 0u;
+  };
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
       const size_t i = size_t(y) * size_t(W) + size_t(x);
@@ -376,7 +382,8 @@ Comparison compare(const std::vector<uint32_t>& mask, uint32_t bit, const Truth&
       }
       ++c.compared;
       if (v != (truth.shadowed[i] != 0)) {
-        if (c.mismatched < 5) ADD_FAILURE() << "pixel " << x << "," << y << " mask " << v << " truth " << int(truth.shadowed[i]);
+        if (c.mismatched < 5)
+          ADD_FAILURE() << "pixel " << x << "," << y << " mask " << v << " truth " << int(truth.shadowed[i]);
         ++c.mismatched;
       }
     }
@@ -400,8 +407,9 @@ void expect_masks_match_ray_casting(bool orthographic) {
   }
   s.objects.push_back(object_of(quad_mesh({-5, 0, 5}, {5, 0, 5}, {5, 0, -5}, {-5, 0, -5})));
   s.objects.push_back(object_of(translated(geodesic_sphere(3, 0.7f), {-0.6f, 1.1f, 0})));
-  s.objects.push_back(object_of(torus_mesh(32, 16, 0.6f, 0.2f), 0,
-                                glm::rotate(glm::translate(glm::mat4(1), glm::vec3(1.1f, 0.7f, 0.4f)), 1.0f, glm::vec3(1, 0, 0.3f))));
+  const glm::mat4 torus_frame =
+      glm::rotate(glm::translate(glm::mat4(1), glm::vec3(1.1f, 0.7f, 0.4f)), 1.0f, glm::vec3(1, 0, 0.3f));
+  s.objects.push_back(object_of(torus_mesh(32, 16, 0.6f, 0.2f), 0, torus_frame));
   // The box has two materials: two raster meshes, each open, closed together.
   s.materials.push_back(scene::Material{.name = "second"});
   mesh::IndexedMesh box = box_mesh({-2.0f, 0.0f, -1.6f}, {-1.4f, 0.9f, -1.0f});
