@@ -21,6 +21,7 @@
 #include "cgpipe/image/quantize.hpp"
 #include "cgpipe/raster/bsp.hpp"
 #include "cgpipe/raster/pipeline.hpp"
+#include "cgpipe/raytrace/pathtrace.hpp"
 #include "cgpipe/raytrace/whitted.hpp"
 #include "cgpipe/scene/scene_loader.hpp"
 #include "cli.hpp"
@@ -142,11 +143,8 @@ void add_render_command(CLI::App& app, Context& ctx) {
       sc.render.renderer = args->renderer == "raster" ? scene::Renderer::Raster
                            : args->renderer == "raytrace" ? scene::Renderer::Raytrace
                                                           : scene::Renderer::Pathtrace;
+    const bool pathtrace = sc.render.renderer == scene::Renderer::Pathtrace;
     const bool raytrace = sc.render.renderer == scene::Renderer::Raytrace;
-    if (sc.render.renderer == scene::Renderer::Pathtrace)
-      throw Error(fmt::format("renderer '{}' needs the ray tracer, which is not part of this build (use raster)",
-                              sc.render.renderer == scene::Renderer::Raytrace ? "raytrace" : "pathtrace"),
-                  where);
     if (!args->trace_pixel.empty() && !raytrace)
       throw Error("--trace-pixel needs a ray tracer (--renderer raytrace)", where);
 
@@ -172,7 +170,9 @@ void add_render_command(CLI::App& app, Context& ctx) {
     std::unique_ptr<raytrace::TraceScene> ts;  // the ray tracer's BVH, built once
     raytrace::WhittedOptions wopt = raytrace::WhittedOptions::from_settings(sc.render);
     wopt.tile_size = opt.tile_size;
-    if (raytrace) {
+    raytrace::PathtraceOptions popt = raytrace::PathtraceOptions::from_settings(sc.render);
+    popt.tile_size = opt.tile_size;
+    if (raytrace || pathtrace) {
       if (flags & (raster::kAovOverdraw | raster::kAovOrder | raster::kAovShadowMap))
         throw Error("the overdraw, order and shadowmap AOVs are raster only", where);
       ts = std::make_unique<raytrace::TraceScene>(sc);
@@ -189,20 +189,22 @@ void add_render_command(CLI::App& app, Context& ctx) {
     const int64_t tiles = int64_t((sc.image.width + opt.tile_size - 1) / opt.tile_size) *
                           int64_t((sc.image.height + opt.tile_size - 1) / opt.tile_size);
     int64_t passes = 1;
-    if (opt.aa.method == scene::AaMethod::Ssaa && opt.aa.samples > 1) {
+    if (opt.aa.method == scene::AaMethod::Ssaa && opt.aa.samples > 1 && !pathtrace) {
       glm::ivec2 g = raster::ssaa_grid(opt.aa.samples);
       passes = int64_t(g.x) * g.y;
     }
     Progress progress("render", tiles * passes * args->repeat, ctx.progress_enabled());
     opt.progress = &progress;
     wopt.progress = &progress;
+    popt.progress = &progress;
     raytrace::RayStats rays;
     std::vector<double> frame_ms;
     raster::RasterImage img;
     for (int i = 0; i < args->repeat; ++i) {
       double t = now_ms();
-      if (raytrace) {
-        raytrace::RenderResult r = raytrace::render_whitted(*ts, sc, wopt);
+      if (raytrace || pathtrace) {
+        raytrace::RenderResult r =
+            pathtrace ? raytrace::render_pathtrace(*ts, sc, popt) : raytrace::render_whitted(*ts, sc, wopt);
         img.color = std::move(r.color), img.depth = std::move(r.depth), img.normal = std::move(r.normal);
         img.albedo = std::move(r.albedo), rays = r.stats;
       } else {
@@ -213,12 +215,16 @@ void add_render_command(CLI::App& app, Context& ctx) {
     progress.finish();
 
     Image8 out8;
-    if (!args->output.empty() || !args->ref.empty()) {
+    // The path tracer's -o OUT.pfm is its linear HDR radiance; PNGs clamp with the scene's
+    // output encoding (as pbrt writes 8-bit images: no tone curve).
+    const bool pfm_out = pathtrace && ends_with(args->output, ".pfm");
+    if ((!args->output.empty() && !pfm_out) || !args->ref.empty()) {
       QuantizeOptions q;
       q.encoding = sc.output.encoding;
       out8 = to_8bit(img.color, q);
     }
-    if (!args->output.empty()) write_png(args->output, out8);
+    if (pfm_out) write_pfm(args->output, img.color);
+    else if (!args->output.empty()) write_png(args->output, out8);
     for (const auto& a : aovs) {
       const ImageF& f = a.flag == raster::kAovDepth      ? img.depth
                         : a.flag == raster::kAovNormal   ? img.normal
@@ -259,7 +265,7 @@ void add_render_command(CLI::App& app, Context& ctx) {
       s.set("setup", int64_t(img.stats.setup));
       s.set("bin_entries", int64_t(img.stats.bin_entries));
       s.set("fragments", int64_t(img.stats.fragments));
-      if (raytrace) {
+      if (raytrace || pathtrace) {
         json::Value r = json::Value::object();
         r.set("primary", int64_t(rays.primary)), r.set("shadow", int64_t(rays.shadow));
         r.set("reflected", int64_t(rays.reflected)), r.set("refracted", int64_t(rays.refracted));
