@@ -1,7 +1,8 @@
 // Quadric evaluation and minimization. The minimizer first tries a direct solve by the
-// adjugate (cheap, the common case); when det(A) is small against ||A||³ (so the smallest
-// eigenvalue may be small against the largest, because det/λmax³ bounds λmin/λmax from
-// below), it falls back to a Jacobi eigen-decomposition and the truncated pseudo-inverse.
+// adjugate (cheap, the common case); when det(A) / (m2(A) tr(A)) -- a lower bound of
+// λmin/λmax within a factor 9 of it, from the invariants of the characteristic polynomial --
+// is below the tolerance, it falls back to a Jacobi eigen-decomposition and the truncated
+// pseudo-inverse.
 #include "cgpipe/geometry/quadric.hpp"
 
 #include <algorithm>
@@ -91,8 +92,19 @@ QuadricMinimum minimize(const Quadric& q, const glm::dvec3& reference, double re
   double c12 = q.a01 * q.a02 - q.a00 * q.a12;
   double c22 = q.a00 * q.a11 - q.a01 * q.a01;
   double det = q.a00 * c00 + q.a01 * c01 + q.a02 * c02;
-  double norm3 = norm2 * std::sqrt(norm2);
-  if (std::abs(det) > relative_tolerance * norm3) {
+  // A is positive semi-definite with eigenvalues l1 >= l2 >= l3 >= 0. Its invariants bound the
+  // condition from below: tr = l1 + l2 + l3 >= l1 and m2 = l1 l2 + l1 l3 + l2 l3 >= l1 l2, so
+  // det / (m2 tr) <= l1 l2 l3 / (l1 l2 l1) = l3 / l1, and it is at least (l3 / l1) / 9. When it
+  // clears the tolerance every eigenvalue does, and the direct solve is the truncated
+  // pseudo-inverse itself; the eigen-decomposition is left for A within a factor 9 of the
+  // tolerance (nearly flat or straight neighbourhoods), not for every curved one. In floating
+  // point m2 and det carry absolute errors of a few ulps of tr² and tr³, so the bound is only
+  // trusted when m2 itself clears tolerance · tr² (as it does when l2 / l1 > 9 · tolerance):
+  // then both thresholds stand far above the rounding (rank-1 and rank-2 quadrics, whose m2 or
+  // det are pure rounding, go to the decomposition).
+  double tr = q.a00 + q.a11 + q.a22;
+  double m2 = c00 + c11 + c22;
+  if (m2 > relative_tolerance * tr * tr && det > relative_tolerance * m2 * tr) {
     double inv = 1 / det;
     glm::dvec3 dx((c00 * r0 + c01 * r1 + c02 * r2) * inv, (c01 * r0 + c11 * r1 + c12 * r2) * inv,
                   (c02 * r0 + c12 * r1 + c22 * r2) * inv);

@@ -1,12 +1,19 @@
-// Garland-Heckbert edge collapse. Flat per-vertex quadric array, one version stamp per edge,
-// a binary heap of (cost, edge, version) with lazy deletion; every popped candidate is
-// re-evaluated from the current mesh (so validity is never stale) and checked for the link
+// Garland-Heckbert edge collapse. Flat per-vertex quadric array and a 4-ary min-heap of packed
+// (cost, edge) keys with lazy deletion: each edge remembers the key of its live entry, so an
+// entry whose key no longer matches is stale and skipped when popped. Every popped candidate
+// is re-evaluated from the current mesh (so validity is never stale) and checked for the link
 // condition, the allowed direction (boundary / seam rules) and the normals of the faces that
-// move. Nothing is allocated per collapse (the heap grows amortized).
+// move. The initial quadrics and costs are computed in parallel, each written by its own index
+// in a fixed summation order, and the heap is built from them in edge order, so the output
+// is the same for any thread count. Nothing is allocated per collapse (the heap grows
+// amortized).
 #include <glm/geometric.hpp>
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
 
+#include "cgpipe/core/parallel.hpp"
 #include "cgpipe/geometry/quadric.hpp"
 #include "simplify_support.hpp"
 
@@ -15,6 +22,103 @@ namespace cgpipe::geometry::detail {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+
+// Addressable min-heap of the queued edges, one entry per edge, keyed by (cost, edge) packed
+// into 64 bits: a non-negative float orders as its bit pattern, so comparing keys compares
+// costs first, then edge indices (a strict, deterministic order). Re-queuing an edge moves its
+// entry instead of adding one, and deleted edges leave, so the heap only shrinks: the
+// millions of stale entries a lazy heap pops (four of five pops on a 1M-triangle mesh) never
+// exist. Four children per node halve the depth of a binary heap and keep siblings in one or
+// two cache lines.
+class EdgeQueue {
+ public:
+  static constexpr uint32_t kAbsent = 0xffffffffu;
+
+  static uint64_t key(double cost, uint32_t edge) {
+    float c = float(cost);
+    if (!(c > 0)) c = 0;  // +0, never -0 or NaN (costs are clamped sums of squares anyway)
+    return uint64_t(std::bit_cast<uint32_t>(c)) << 32 | edge;
+  }
+  void resize(uint32_t edges) { where_.assign(edges, kAbsent); }
+  // Bulk load: entries are appended (each edge once), then heapify() orders them in linear time.
+  void append(uint64_t k) {
+    where_[uint32_t(k)] = uint32_t(heap_.size());
+    heap_.push_back(k);
+  }
+  void heapify() {
+    if (heap_.size() < 2) return;
+    for (size_t i = (heap_.size() - 2) / 4 + 1; i-- > 0;) sift_down(uint32_t(i), heap_[i]);
+  }
+  bool empty() const { return heap_.empty(); }
+  // Queues the edge of key k with that key, or moves it there when it is queued already.
+  void set(uint64_t k) {
+    uint32_t e = uint32_t(k);
+    uint32_t i = where_[e];
+    if (i == kAbsent) {
+      i = uint32_t(heap_.size());
+      heap_.push_back(k);
+      sift_up(i, k);
+    } else if (k < heap_[i]) {
+      sift_up(i, k);
+    } else {
+      sift_down(i, k);
+    }
+  }
+  void erase(uint32_t edge) {
+    uint32_t i = where_[edge];
+    if (i == kAbsent) return;
+    where_[edge] = kAbsent;
+    uint64_t last = heap_.back();
+    heap_.pop_back();
+    if (i == heap_.size()) return;
+    if (last < heap_[i])
+      sift_up(i, last);
+    else
+      sift_down(i, last);
+  }
+  // Removes and returns the edge with the smallest key (requires !empty()).
+  uint32_t pop() {
+    uint32_t e = uint32_t(heap_[0]);
+    erase(e);
+    return e;
+  }
+
+ private:
+  void place(uint32_t i, uint64_t k) {
+    heap_[i] = k;
+    where_[uint32_t(k)] = i;
+  }
+  void sift_up(uint32_t i, uint64_t k) {
+    while (i > 0) {
+      uint32_t parent = (i - 1) / 4;
+      if (heap_[parent] <= k) break;
+      place(i, heap_[parent]);
+      i = parent;
+    }
+    place(i, k);
+  }
+  void sift_down(uint32_t i, uint64_t k) {
+    size_t n = heap_.size();
+    for (;;) {
+      size_t c = 4 * size_t(i) + 1;
+      if (c >= n) break;
+      size_t best = c;
+      uint64_t bk = heap_[c];
+      size_t end = std::min(c + 4, n);
+      for (size_t j = c + 1; j < end; ++j)
+        if (heap_[j] < bk) {
+          bk = heap_[j];
+          best = j;
+        }
+      if (k <= bk) break;
+      place(i, bk);
+      i = uint32_t(best);
+    }
+    place(i, k);
+  }
+  std::vector<uint64_t> heap_;
+  std::vector<uint32_t> where_;  // per edge: its slot in heap_, kAbsent when not queued
+};
 
 struct Candidate {
   HalfedgeHandle h;  // collapse from_vertex(h) into to_vertex(h)
@@ -48,8 +152,7 @@ class QemDecimator {
   const SimplifyOptions& opt_;
   double min_cos_;
   std::vector<Quadric> quadrics_;
-  std::vector<uint32_t> version_;
-  LazyHeap heap_;
+  EdgeQueue heap_;
 };
 
 void QemDecimator::add_constraint(HalfedgeHandle h, FaceHandle f) {
@@ -72,18 +175,31 @@ void QemDecimator::add_constraint(HalfedgeHandle h, FaceHandle f) {
 
 void QemDecimator::init_quadrics() {
   quadrics_.assign(m_.vertices_size(), Quadric{});
-  for (FaceHandle f : m_.faces()) {
+  // Each vertex sums the plane quadrics of its faces in its own fan order (a face's quadric is
+  // computed from the face alone, identically at each of its corners), so every sum is formed
+  // the same way whatever the thread count.
+  auto face_quadric = [&](FaceHandle f, Quadric& q) {
     HalfedgeHandle h = m_.halfedge(f);
-    VertexHandle a = m_.to_vertex(h), b = m_.to_vertex(m_.next(h)),
-                 c = m_.to_vertex(m_.next(m_.next(h)));
-    glm::dvec3 n = area_vector(pos(a), pos(b), pos(c));
+    glm::dvec3 a = pos(m_.to_vertex(h)), b = pos(m_.to_vertex(m_.next(h))),
+               c = pos(m_.to_vertex(m_.next(m_.next(h))));
+    glm::dvec3 n = area_vector(a, b, c);
     double len = glm::length(n);
-    if (!(len > 0)) continue;
-    Quadric q = Quadric::from_point_normal(pos(a), n / len, 0.5 * len);
-    quadrics_[a.idx] += q;
-    quadrics_[b.idx] += q;
-    quadrics_[c.idx] += q;
-  }
+    if (!(len > 0)) return false;
+    q = Quadric::from_point_normal(a, n / len, 0.5 * len);
+    return true;
+  };
+  parallel_for(m_.vertices_size(), 4096, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) {
+      VertexHandle v{uint32_t(i)};
+      if (m_.is_deleted(v) || m_.is_isolated(v)) continue;
+      Quadric sum, q;
+      for (HalfedgeHandle g : m_.outgoing_halfedges(v)) {
+        FaceHandle f = m_.face(g);
+        if (f.valid() && face_quadric(f, q)) sum += q;
+      }
+      quadrics_[v.idx] = sum;
+    }
+  });
   for (mesh::EdgeHandle e : m_.edges()) {
     HalfedgeHandle h0 = HalfEdgeMesh::halfedge(e, 0), h1 = HalfEdgeMesh::halfedge(e, 1);
     if (m_.is_boundary(h0))
@@ -198,21 +314,34 @@ void QemDecimator::carry_attributes(HalfedgeHandle h, const glm::dvec3& p) {
 }
 
 void QemDecimator::push(mesh::EdgeHandle e) {
-  uint32_t ver = ++version_[e.idx];
   Candidate c;
-  if (evaluate(e, c)) heap_.push(float(c.cost), e.idx, ver);
+  if (evaluate(e, c))
+    heap_.set(EdgeQueue::key(c.cost, e.idx));
+  else
+    heap_.erase(e.idx);
 }
 
 SimplifyResult QemDecimator::run(uint32_t target) {
   SimplifyResult result;
   init_quadrics();
-  version_.assign(m_.edges_size(), 0);
-  heap_.reserve(size_t(m_.edges_size()) * 2);
-  for (mesh::EdgeHandle e : m_.edges()) push(e);
-  while (!heap_.empty() && dm_.faces > target) {
-    HeapEntry top = heap_.pop();
-    mesh::EdgeHandle e(top.element);
-    if (m_.is_deleted(e) || version_[e.idx] != top.version) continue;
+  // Initial costs in parallel (evaluate only reads), queued in edge order.
+  uint32_t edges = m_.edges_size();
+  std::vector<uint64_t> keys(edges, ~uint64_t(0));
+  parallel_for(edges, 8192, [&](int64_t begin, int64_t end) {
+    Candidate c;
+    for (int64_t i = begin; i < end; ++i) {
+      mesh::EdgeHandle e{uint32_t(i)};
+      if (!m_.is_deleted(e) && evaluate(e, c)) keys[size_t(i)] = EdgeQueue::key(c.cost, e.idx);
+    }
+  });
+  heap_.resize(edges);
+  for (uint64_t k : keys)
+    if (k != ~uint64_t(0)) heap_.append(k);
+  std::vector<uint64_t>().swap(keys);
+  heap_.heapify();
+  while (dm_.faces > target && !heap_.empty()) {
+    mesh::EdgeHandle e(heap_.pop());
+    if (m_.is_deleted(e)) continue;
     Candidate c;
     if (!evaluate(e, c)) continue;
     double err = c.q.weight > 0 ? std::sqrt(c.cost / c.q.weight) : std::sqrt(c.cost);
@@ -223,7 +352,14 @@ SimplifyResult QemDecimator::run(uint32_t target) {
     if (!m_.is_collapse_ok(c.h) || !normals_ok(c.h, c.p)) continue;
     VertexHandle v1 = m_.to_vertex(c.h);
     carry_attributes(c.h, c.p);
+    // The collapse merges one side edge into the other in each triangle next to the edge; the
+    // merged-away ones leave the queue.
+    HalfedgeHandle o = HalfEdgeMesh::twin(c.h);
+    mesh::EdgeHandle sides[4] = {m_.edge(m_.next(c.h)), m_.edge(m_.prev(c.h)), m_.edge(m_.next(o)),
+                                 m_.edge(m_.prev(o))};
     m_.collapse(c.h);
+    for (mesh::EdgeHandle s : sides)
+      if (m_.is_deleted(s)) heap_.erase(s.idx);
     m_.position(v1) = glm::vec3(c.p);
     quadrics_[v1.idx] = c.q;
     dm_.faces -= removed;
