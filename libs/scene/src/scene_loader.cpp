@@ -418,7 +418,126 @@ void add_tessellated(Context& ctx, Object& o, int line) {
                                 "lower their 'tessellation'", kMaxTessellatedTriangles));
 }
 
-constexpr const char* kLaterObjects[] = {"csg", "voxels", "points"};
+constexpr const char* kLaterObjects[] = {"voxels", "points"};
+
+// ---- primitives (objects and CSG leaves) ----
+
+Sphere read_sphere(const Value& g) {
+  ObjectReader p(g, "sphere");
+  Sphere s;
+  s.center = vec3(p, "center", s.center);
+  s.radius = positive(p, "radius", s.radius);
+  p.finish();
+  return s;
+}
+
+Plane read_plane(const Value& g) {
+  ObjectReader p(g, "plane");
+  Plane s;
+  s.point = vec3(p, "point", s.point);
+  s.normal = unit_vec3(p, "normal", s.normal);
+  p.finish();
+  return s;
+}
+
+Box read_box(const Value& g) {
+  ObjectReader p(g, "box");
+  Box s;
+  s.min = vec3(p, "min", s.min);
+  s.max = vec3(p, "max", s.max);
+  p.finish();
+  if (!(s.min.x < s.max.x && s.min.y < s.max.y && s.min.z < s.max.z))
+    fail_line(g.line(), "box 'min' must be below 'max' on every axis");
+  return s;
+}
+
+Cylinder read_cylinder(const Value& g) {
+  ObjectReader p(g, "cylinder");
+  Cylinder s;
+  s.base = vec3(p, "base", s.base);
+  s.axis = unit_vec3(p, "axis", s.axis);
+  s.radius = positive(p, "radius", s.radius);
+  s.height = positive(p, "height", s.height);
+  p.finish();
+  return s;
+}
+
+Torus read_torus(const Value& g) {
+  ObjectReader p(g, "torus");
+  Torus s;
+  s.center = vec3(p, "center", s.center);
+  s.axis = unit_vec3(p, "axis", s.axis);
+  s.major = positive(p, "major", s.major);
+  s.minor = positive(p, "minor", s.minor);
+  p.finish();
+  if (!(s.minor < s.major)) fail_line(g.line(), "torus 'minor' must be smaller than 'major'");
+  return s;
+}
+
+// ---- CSG ----
+// An operand is {"<solid>": {...}} or {"csg": {...}}, with optional "transform" and "material"
+// beside the geometry key, as for objects. Nodes are appended parent first (Csg::nodes).
+
+int read_csg_operand(const Scene& scene, const Value& v, Csg& csg, int depth);
+
+// The body {"op": ..., "a": operand, "b": operand} into node `index` (already appended).
+void read_csg_body(const Scene& scene, const Value& body, Csg& csg, int index, int depth) {
+  if (depth > kMaxCsgDepth)
+    fail_line(body.line(), fmt::format("csg nesting deeper than {} operations", kMaxCsgDepth));
+  ObjectReader r(body, "csg");
+  if (!r.has("op")) fail_line(body.line(), "csg needs 'op' (union, intersection or difference)");
+  if (!r.has("a") || !r.has("b")) fail_line(body.line(), "csg needs both operands 'a' and 'b'");
+  const CsgOp op = choice(r, "op", CsgOp::Union,
+                          {{"union", CsgOp::Union}, {"intersection", CsgOp::Intersection},
+                           {"difference", CsgOp::Difference}});
+  csg.nodes[size_t(index)].leaf = false;
+  csg.nodes[size_t(index)].op = op;
+  const int a = read_csg_operand(scene, r.required("a"), csg, depth);
+  const int b = read_csg_operand(scene, r.required("b"), csg, depth);
+  csg.nodes[size_t(index)].a = a;
+  csg.nodes[size_t(index)].b = b;
+  r.finish();
+}
+
+int read_csg_operand(const Scene& scene, const Value& v, Csg& csg, int depth) {
+  ObjectReader r(v, "csg operand");
+  static constexpr const char* kSolids[] = {"sphere", "plane", "box", "cylinder", "torus", "csg"};
+  int kind = -1;
+  for (int k = 0; k < 6; ++k)
+    if (r.has(kSolids[k])) {
+      if (kind >= 0)
+        fail_line(v.line(), fmt::format("csg operand has two geometries ('{}' and '{}')", kSolids[kind], kSolids[k]));
+      kind = k;
+    }
+  if (kind < 0)
+    fail_line(v.line(), "csg operand has no solid (sphere, plane, box, cylinder, torus or csg; meshes cannot be "
+                        "operands)");
+  const int index = int(csg.nodes.size());
+  CsgNode node;
+  if (const Value* t = r.optional("transform")) node.parent_from_node = read_transform(*t);
+  if (const Value* mv = r.optional("material")) {
+    node.material = scene.find_material(mv->as_string());
+    if (node.material < 0) fail_line(mv->line(), fmt::format("unknown material '{}'", mv->as_string()));
+  }
+  const Value& g = r.required(kSolids[kind]);
+  switch (kind) {
+    case 0: node.shape = read_sphere(g); break;
+    case 1: node.shape = read_plane(g); break;
+    case 2: node.shape = read_box(g); break;
+    case 3: node.shape = read_cylinder(g); break;
+    case 4: node.shape = read_torus(g); break;
+    default: break;
+  }
+  if (kind < 5) {
+    int leaves = 1;
+    for (const CsgNode& n : csg.nodes) leaves += n.leaf;
+    if (leaves > kMaxCsgLeaves) fail_line(v.line(), fmt::format("csg tree has more than {} solids", kMaxCsgLeaves));
+  }
+  csg.nodes.push_back(node);
+  if (kind == 5) read_csg_body(scene, g, csg, index, depth + 1);
+  r.finish();
+  return index;
+}
 
 // Objects whose mesh the geometry module generates: Bezier patches (a .bpt file), sweeps
 // (SPEC.md section 3's `sweep` object) and subdivision surfaces ({"mesh", "scheme",
@@ -470,10 +589,11 @@ Object read_object(Context& ctx, Scene& scene, const Value& v, size_t index) {
       if (key == later)
         fail_line(val.line(), fmt::format("object type '{}' needs the geometry module, which a later issue "
                                           "adds; it cannot be rendered yet", key));
-  static constexpr const char* kKinds[] = {"mesh",   "sphere",         "plane", "box",        "cylinder",
-                                           "torus", "bezier_patches", "sweep", "subdivision"};
+  static constexpr const char* kKinds[] = {"mesh",   "sphere",         "plane", "box",         "cylinder",
+                                           "torus", "bezier_patches", "sweep", "subdivision", "csg"};
+  constexpr int kCsgKind = 9;
   int kind = -1;
-  for (int k = 0; k < 9; ++k)
+  for (int k = 0; k < 10; ++k)
     if (r.has(kKinds[k])) {
       if (kind >= 0)
         fail_line(v.line(), fmt::format("object {} has two geometries ('{}' and '{}')", index, kKinds[kind], kKinds[k]));
@@ -481,9 +601,9 @@ Object read_object(Context& ctx, Scene& scene, const Value& v, size_t index) {
     }
   if (kind < 0)
     fail_line(v.line(), fmt::format("object {} has no geometry (mesh, sphere, plane, box, cylinder, torus, "
-                                    "bezier_patches, sweep or subdivision)",
+                                    "bezier_patches, sweep, subdivision or csg)",
                                     index));
-  o.kind = kind < kBezierPatches ? ObjectKind(kind) : ObjectKind::Mesh;
+  o.kind = kind == kCsgKind ? ObjectKind::Csg : kind < kBezierPatches ? ObjectKind(kind) : ObjectKind::Mesh;
 
   if (const Value* t = r.optional("transform")) o.world_from_object = read_transform(*t);
   bool named_material = false;
@@ -494,6 +614,8 @@ Object read_object(Context& ctx, Scene& scene, const Value& v, size_t index) {
     named_material = true;
   }
   const Value* tess = r.optional("tessellation");
+  if (tess && o.kind == ObjectKind::Csg)
+    fail_line(tess->line(), "'tessellation' does not apply to csg objects (they are ray traced only)");
   if (tess && o.kind == ObjectKind::Mesh && kind != kBezierPatches)
     fail_line(tess->line(), "'tessellation' applies to primitives and Bezier patches, not to meshes");
   if (tess) {
@@ -505,6 +627,14 @@ Object read_object(Context& ctx, Scene& scene, const Value& v, size_t index) {
   }
 
   const Value& g = r.required(kKinds[kind]);
+  if (kind == kCsgKind) {  // the root node carries the object's transform and material
+    Csg csg;
+    csg.nodes.emplace_back();
+    read_csg_body(scene, g, csg, 0, 1);
+    o.shape = std::move(csg);
+    r.finish();
+    return o;
+  }
   if (kind >= kBezierPatches) {
     o.mesh = generate_mesh(ctx, kind, g, o, tess != nullptr);
     add_tessellated(ctx, o, v.line());
@@ -546,21 +676,13 @@ Object read_object(Context& ctx, Scene& scene, const Value& v, size_t index) {
       break;
     }
     case ObjectKind::Sphere: {
-      ObjectReader p(g, "sphere");
-      Sphere s;
-      s.center = vec3(p, "center", s.center);
-      s.radius = positive(p, "radius", s.radius);
-      p.finish();
+      Sphere s = read_sphere(g);
       o.shape = s;
       o.mesh = tessellate(s, o.tessellation);
       break;
     }
     case ObjectKind::Plane: {
-      ObjectReader p(g, "plane");
-      Plane s;
-      s.point = vec3(p, "point", s.point);
-      s.normal = unit_vec3(p, "normal", s.normal);
-      p.finish();
+      Plane s = read_plane(g);
       o.shape = s;
       glm::mat4 object_from_world;
       try {
@@ -574,42 +696,24 @@ Object read_object(Context& ctx, Scene& scene, const Value& v, size_t index) {
       break;
     }
     case ObjectKind::Box: {
-      ObjectReader p(g, "box");
-      Box s;
-      s.min = vec3(p, "min", s.min);
-      s.max = vec3(p, "max", s.max);
-      p.finish();
-      if (!(s.min.x < s.max.x && s.min.y < s.max.y && s.min.z < s.max.z))
-        fail_line(g.line(), "box 'min' must be below 'max' on every axis");
+      Box s = read_box(g);
       o.shape = s;
       o.mesh = tessellate(s, o.tessellation);
       break;
     }
     case ObjectKind::Cylinder: {
-      ObjectReader p(g, "cylinder");
-      Cylinder s;
-      s.base = vec3(p, "base", s.base);
-      s.axis = unit_vec3(p, "axis", s.axis);
-      s.radius = positive(p, "radius", s.radius);
-      s.height = positive(p, "height", s.height);
-      p.finish();
+      Cylinder s = read_cylinder(g);
       o.shape = s;
       o.mesh = tessellate(s, o.tessellation);
       break;
     }
     case ObjectKind::Torus: {
-      ObjectReader p(g, "torus");
-      Torus s;
-      s.center = vec3(p, "center", s.center);
-      s.axis = unit_vec3(p, "axis", s.axis);
-      s.major = positive(p, "major", s.major);
-      s.minor = positive(p, "minor", s.minor);
-      p.finish();
-      if (!(s.minor < s.major)) fail_line(g.line(), "torus 'minor' must be smaller than 'major'");
+      Torus s = read_torus(g);
       o.shape = s;
       o.mesh = tessellate(s, o.tessellation);
       break;
     }
+    case ObjectKind::Csg: break;  // read above
   }
   if (o.kind != ObjectKind::Mesh) add_tessellated(ctx, o, v.line());
   r.finish();

@@ -8,6 +8,9 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include <variant>
+#include <vector>
+
 #include "cgpipe/mesh/indexed_mesh.hpp"
 
 namespace cgpipe::scene {
@@ -41,6 +44,29 @@ struct Torus {
   glm::vec3 axis{0.0f, 1.0f, 0.0f};  // unit
   float major = 1.0f;
   float minor = 0.3f;
+};
+
+// A CSG tree of solids (SPEC.md section 3's `csg` object): boolean combinations of the closed
+// primitives above. A leaf is a solid: sphere, box, cylinder (with its caps), torus, or a plane
+// as the half-space behind it (the side its normal points away from). Nodes combine their two
+// children by union (a or b), intersection (a and b) or difference (a and not b). Every node
+// has its own transform (applied inside its parent's) and an optional material; a leaf takes
+// its own material, else that of the nearest node above it that has one, else the object's.
+enum class CsgOp { Union, Intersection, Difference };
+using CsgLeafShape = std::variant<Sphere, Plane, Box, Cylinder, Torus>;
+struct CsgNode {
+  bool leaf = true;
+  CsgOp op = CsgOp::Union;  // operation nodes
+  int a = -1, b = -1;       // operation nodes: indices of the children in Csg::nodes
+  CsgLeafShape shape;       // leaves
+  glm::mat4 parent_from_node{1.0f};
+  int material = -1;  // index into Scene::materials; -1: inherited
+};
+// Nesting and size limits: the ray tracer's per-ray interval buffers are sized by them.
+inline constexpr int kMaxCsgDepth = 64;    // operation nodes on the path from the root to a leaf
+inline constexpr int kMaxCsgLeaves = 128;  // leaves per tree
+struct Csg {
+  std::vector<CsgNode> nodes;  // nodes[0] is the root; children come after their parent
 };
 
 // The right-handed orthonormal frame (columns t, b, a) with a = normalize(axis), t x b = a:

@@ -74,11 +74,12 @@ struct RenderSettings {
   int spp = 64;               // path tracer samples per pixel, 1..65536
 };
 
-enum class ObjectKind { Mesh, Sphere, Plane, Box, Cylinder, Torus };
+enum class ObjectKind { Mesh, Sphere, Plane, Box, Cylinder, Torus, Csg };
 const char* object_kind_name(ObjectKind k);  // "mesh", "sphere", ...
 
 // The exact description of an analytic primitive, in object space (monostate for meshes).
-using PrimitiveShape = std::variant<std::monostate, Sphere, Plane, Box, Cylinder, Torus>;
+// Csg objects are ray traced only: their `mesh` is empty (the rasterizer refuses them).
+using PrimitiveShape = std::variant<std::monostate, Sphere, Plane, Box, Cylinder, Torus, Csg>;
 
 struct Object {
   ObjectKind kind = ObjectKind::Mesh;
