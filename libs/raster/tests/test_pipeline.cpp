@@ -397,3 +397,59 @@ TEST(Pipeline, MultisamplingResolvesCoverageFractions) {
 
 }  // namespace
 }  // namespace cgpipe::raster
+
+namespace cgpipe::raster {
+namespace {
+
+// Clipped and unclipped drawing of what lies inside the frustum are the same: a triangle with
+// one corner on screen and two far off it, once with the far corners inside the guard band
+// (not clipped) and once 8x farther along the same edge lines (clipped against the guard-band
+// planes), covers the same pixels at the same depths.
+TEST(Pipeline, GuardBandClippedAndUnclippedTrianglesCoverTheSamePixels) {
+  const int W = 96, H = 64;
+  auto render = [&](float far_px, RasterStats* stats) {
+    scene::Scene s = base_scene(W, H);
+    s.camera.projection = scene::Projection::Orthographic;
+    s.camera.ortho_height = 2.0f;  // 1/32 world unit per pixel
+    s.camera.eye = {0, 0, 4};
+    s.camera.target = {0, 0, 0};
+    s.camera.far = 10;
+    s.materials[0].ka = s.materials[0].kd = glm::vec3(0);
+    s.materials[0].emission = glm::vec3(1, 0.5f, 0.25f);
+    const float u = far_px / 32.0f;  // world units
+    const glm::vec3 a(0.3f, 0.2f, 0.5f);
+    // Far corners along fixed directions from a, tilted in depth (z changes along them).
+    const glm::vec3 d1 = glm::normalize(glm::vec3(-1.0f, -0.37f, -0.00001f)), d2 = glm::normalize(glm::vec3(-0.8f, 1.0f, 0.00002f));
+    mesh::IndexedMesh m;
+    m.positions = {a, a + u * d2, a + u * d1};
+    m.add_face({0, 1, 2});
+    s.objects.push_back(object_of(m));
+    RasterScene rs(s);
+    RasterOptions o = RasterOptions::from_settings(s.render);
+    o.cull_backfaces = false;
+    o.aovs = kAovDepth;
+    RasterImage img = render_raster(rs, o, W, H);
+    *stats = img.stats;
+    return img;
+  };
+  RasterStats near_stats, far_stats;
+  RasterImage inside = render(float(1 << 19), &near_stats);  // guard band: 2^20 pixels
+  RasterImage beyond = render(float(1 << 22), &far_stats);
+  EXPECT_EQ(near_stats.clipped, 0u);
+  EXPECT_EQ(far_stats.clipped, 1u);
+  int covered = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const float da = inside.depth.pixel(x, y)[0], db = beyond.depth.pixel(x, y)[0];
+      ASSERT_EQ(std::isfinite(da), std::isfinite(db)) << x << "," << y;
+      if (!std::isfinite(da)) continue;
+      ++covered;
+      EXPECT_NEAR(da, db, 1e-4f) << x << "," << y;
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(inside.color.pixel(x, y)[c], beyond.color.pixel(x, y)[c], 1e-6f);
+    }
+  EXPECT_GT(covered, W * H / 10);
+  EXPECT_LT(covered, W * H * 9 / 10);
+}
+
+}  // namespace
+}  // namespace cgpipe::raster
