@@ -55,18 +55,31 @@ bool hit_analytic(const AnalyticObject& a, const Ray& ray, float t_max, Hit& hit
   const glm::dvec3 d = glm::dvec3(a.object_from_world * glm::dvec4(glm::dvec3(ray.direction), 0.0));
   SurfaceHit sh;
   const double tm = std::isinf(t_max) ? std::numeric_limits<double>::infinity() : double(t_max);
-  bool ok = std::visit(
-      [&](const auto& s) -> bool {
-        if constexpr (std::is_same_v<std::decay_t<decltype(s)>, std::monostate>) return false;
-        else return intersect(s, o, d, 0.0, tm, sh);
-      },
-      a.shape);
+  int material = a.material;
+  bool ok;
+  if (a.csg) {
+    CsgHit ch;
+    ok = a.csg->intersect(o, d, 0.0, tm, ch);
+    sh.t = ch.t;
+    sh.point = ch.point;
+    sh.normal = ch.normal;
+    sh.uv = ch.uv;
+    if (ch.material >= 0) material = ch.material;
+  } else {
+    ok = std::visit(
+        [&](const auto& s) -> bool {
+          using S = std::decay_t<decltype(s)>;
+          if constexpr (std::is_same_v<S, std::monostate> || std::is_same_v<S, scene::Csg>) return false;
+          else return intersect(s, o, d, 0.0, tm, sh);
+        },
+        a.shape);
+  }
   if (!ok) return false;
   const glm::dvec3 pw = glm::dvec3(a.world_from_object * glm::dvec4(sh.point, 1.0));
   hit.t = float(sh.t);
   if (!(hit.t > 0 && hit.t < t_max)) return false;
   hit.object = a.object;
-  hit.material = a.material;
+  hit.material = material;
   hit.point = glm::vec3(pw);
   // The surface point is exact to ~1e-15 relative in double; the error is the rounding to
   // float of the world point plus the transform's rounding, bounded by gamma(4)|M||p|.
@@ -94,7 +107,17 @@ TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene
       if (!std::all_of(&a.object_from_world[0][0], &a.object_from_world[0][0] + 16,
                        [](double v) { return std::isfinite(v); }))
         throw Error("object transform is singular", s.path, ob.line);
-      (ob.kind == scene::ObjectKind::Plane ? planes_ : analytic_).push_back(std::move(a));
+      bool unbounded = ob.kind == scene::ObjectKind::Plane;
+      if (const auto* csg = std::get_if<scene::Csg>(&ob.shape)) {
+        try {
+          a.csg = std::make_shared<const CsgSolid>(*csg);
+        } catch (Error& e) {
+          e.with_file(s.path).with_line(ob.line);
+          throw;
+        }
+        unbounded = !a.csg->bounded();
+      }
+      (unbounded ? planes_ : analytic_).push_back(std::move(a));
       continue;
     }
     const mesh::IndexedMesh& m = ob.mesh;
@@ -125,7 +148,8 @@ TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene
     b.expand(t.v[2]);
     boxes.push_back(b);
   }
-  for (const AnalyticObject& a : analytic_) boxes.push_back(transform_box(local_bounds(a.shape), a.world_from_object));
+  for (const AnalyticObject& a : analytic_)
+    boxes.push_back(transform_box(a.csg ? a.csg->bounds() : local_bounds(a.shape), a.world_from_object));
   bvh_ = build_bvh(boxes, bvh_opt);
 }
 

@@ -1,6 +1,6 @@
 // A scene prepared for ray tracing: every mesh triangle in world space (watertight test)
-// and every analytic primitive (exact, in its object frame) under one BVH (bvh.hpp); infinite
-// planes are tested apart. Nearest-hit and shadow (all-crossings, early-out) queries, and the
+// and every analytic primitive and CSG tree (exact, in its object frame; csg.hpp) under one
+// BVH (bvh.hpp); infinite planes and unbounded CSG trees are tested apart. Nearest-hit and shadow (all-crossings, early-out) queries, and the
 // camera rays of SPEC.md sections 1 and 3 (pixel centers; orthographic rays from the eye plane).
 #pragma once
 
@@ -10,9 +10,11 @@
 #include <glm/vec3.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "cgpipe/raytrace/bvh.hpp"
+#include "cgpipe/raytrace/csg.hpp"
 #include "cgpipe/scene/scene.hpp"
 
 namespace cgpipe::raytrace {
@@ -48,6 +50,7 @@ struct AnalyticObject {
   glm::dmat3 normal_from_object;
   int object;
   int material;
+  std::shared_ptr<const CsgSolid> csg;  // CSG objects (shape holds the scene::Csg)
 };
 
 class TraceScene {
@@ -73,7 +76,7 @@ class TraceScene {
   const scene::Scene* scene_;
   std::vector<WorldTriangle> triangles_;
   std::vector<AnalyticObject> analytic_;  // bounded: under the BVH after the triangles
-  std::vector<AnalyticObject> planes_;    // infinite planes
+  std::vector<AnalyticObject> planes_;    // infinite planes and unbounded CSG trees
   Bvh bvh_;
 };
 
