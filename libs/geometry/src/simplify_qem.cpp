@@ -366,7 +366,13 @@ SimplifyResult QemDecimator::run(uint32_t target) {
     ++result.steps;
     result.error = std::max(result.error, err);
     dm_.classify(v1);
-    for (VertexHandle w : m_.vertices(v1)) dm_.classify(w);
+    for (VertexHandle w : m_.vertices(v1)) {
+      // The pushes below read each neighbour's quadric (88 bytes, scattered): start the loads.
+      const char* qw = reinterpret_cast<const char*>(&quadrics_[w.idx]);
+      __builtin_prefetch(qw);
+      __builtin_prefetch(qw + 64);
+      dm_.classify(w);
+    }
     for (HalfedgeHandle g : m_.outgoing_halfedges(v1)) push(m_.edge(g));
   }
   return result;
