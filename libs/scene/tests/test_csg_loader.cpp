@@ -80,6 +80,17 @@ TEST(CsgLoader, ReadsTheTreeAsWritten) {
   EXPECT_TRUE(std::holds_alternative<Plane>(c2.nodes[2].shape));
 }
 
+// SPEC.md section 3's line, verbatim: the default unit box minus the default unit sphere.
+TEST(CsgLoader, SpecExampleLoads) {
+  Scene s = from_text(R"({"objects": [{"csg": {"op": "difference", "a": {"box": {}}, "b": {"sphere": {}}}}]})");
+  const Csg& c = std::get<Csg>(s.objects[0].shape);
+  ASSERT_EQ(c.nodes.size(), 3u);
+  EXPECT_EQ(c.nodes[0].op, CsgOp::Difference);
+  EXPECT_EQ(std::get<Box>(c.nodes[1].shape).min, glm::vec3(-1));
+  EXPECT_EQ(std::get<Sphere>(c.nodes[2].shape).radius, 1.0f);
+  EXPECT_EQ(s.objects[0].material, 0);
+}
+
 TEST(CsgLoader, ErrorsNameTheLine) {
   struct Case {
     const char* body;  // the object, on line 3 of the file
