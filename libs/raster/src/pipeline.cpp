@@ -702,9 +702,6 @@ struct TileRaster {
   }
 
   void prepare(const Chunk& ch, const TriRecord& r) {
-    bool ok = setup_edges(r.x, r.y, f.width, f.height, e);
-    CGPIPE_CHECK(ok);
-    inv_area = float(1.0 / double(e.area2));
     const RasterMesh& mesh = f.scene->meshes[r.mesh];
     const VertexStream& vs = f.streams[r.mesh];
     const uint32_t* idx = &mesh.indices[3 * size_t(r.triangle)];
@@ -1119,9 +1116,6 @@ struct TileRaster {
 
   // Depth passes: coverage, depth test (strict less) and the object id; nothing else.
   void run_depth_only(const TriRecord& r) {
-    bool ok = setup_edges(r.x, r.y, f.width, f.height, e);
-    CGPIPE_CHECK(ok);
-    inv_area = float(1.0 / double(e.area2));
     const float z0 = r.z[0], z1 = r.z[1], z2 = r.z[2];
     const uint32_t id = f.scene->meshes[r.mesh].object + 1;
     const int x0 = std::max(e.xmin, tx0), x1 = std::min(e.xmax, tx1 - 1);
@@ -1184,23 +1178,68 @@ struct TileRaster {
     }
   }
 
+  // Hierarchical z (one level: the tile). hiz bounds every depth (and sample depth) of the
+  // tile from above; a triangle whose depth plane stays at or above it over the whole tile
+  // rectangle fails every depth test there and is skipped. hiz only falls when a triangle
+  // covers the whole tile: every depth is then at most that triangle's plane maximum. The
+  // margin covers the rounding of the per-fragment depth (|error| < 1e-6 for z in [0, 1]).
+  bool use_hiz = false;
+  float hiz = 1.0f;
+  static constexpr float kHizMargin = 1e-5f;
+
+  // -1: occluded over the tile (skip); 0: draw; 1: draw, and it covers the whole tile with
+  // depths at most *zmax.
+  int hiz_test(const TriRecord& r, float* zmax) const {
+    const int64_t xs[2] = {int64_t(tx0) * kSubpixelOne, int64_t(tx1) * kSubpixelOne};
+    const int64_t ys[2] = {int64_t(ty0) * kSubpixelOne, int64_t(ty1) * kSubpixelOne};
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    bool full = true;
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 2; ++i) {
+        double zc = 0;
+        for (int k = 0; k < 3; ++k) {
+          const int64_t ev = e.a[k] * xs[i] + e.b[k] * ys[j] + e.c[k];
+          full = full && ev - e.bias[k] >= 0;
+          zc += double(ev) / double(e.area2) * double(r.z[k]);
+        }
+        lo = std::min(lo, float(zc));
+        hi = std::max(hi, float(zc));
+      }
+    if (std::clamp(lo, 0.0f, 1.0f) - kHizMargin >= hiz) return -1;
+    *zmax = std::min(1.0f, std::clamp(hi, 0.0f, 1.0f) + kHizMargin);
+    return full ? 1 : 0;
+  }
+
   void run(const Chunk& ch, const TriRecord& r) {
+    bool ok = setup_edges(r.x, r.y, f.width, f.height, e);
+    CGPIPE_CHECK(ok);
+    inv_area = float(1.0 / double(e.area2));
+    float zmax = 1.0f;
+    int h = 0;
+    if (use_hiz) {
+      h = hiz_test(r, &zmax);
+      if (h < 0) return;
+    }
     if (f.depth_only) {
       run_depth_only(r);
-      return;
+    } else {
+      prepare(ch, r);
+      const bool textured = material->kd_map && !material->kd_map->empty();
+      if (f.samples > 1)
+        dispatch_shading<true>(textured);
+      else
+        dispatch_shading<false>(textured);
     }
-    prepare(ch, r);
-    const bool textured = material->kd_map && !material->kd_map->empty();
-    if (f.samples > 1)
-      dispatch_shading<true>(textured);
-    else
-      dispatch_shading<false>(textured);
+    if (h > 0) hiz = std::min(hiz, zmax);
   }
 };
 
 void back_end_tile(Frame& f, int tile_index, uint64_t& fragments) {
   const int tx = tile_index % f.tiles_x, ty = tile_index / f.tiles_x;
   TileRaster tr{f, tx * f.tile, ty * f.tile, std::min(f.width, (tx + 1) * f.tile), std::min(f.height, (ty + 1) * f.tile)};
+  // Skipping occluded triangles changes nothing but the overdraw count (fragments before the
+  // depth test), so hierarchical z is off when that is asked, and without a depth test.
+  tr.use_hiz = f.opt.visibility == scene::Visibility::ZBuffer && !(f.aovs & kAovOverdraw);
   const uint64_t key_lo = uint64_t(tile_index) << 32, key_hi = uint64_t(tile_index + 1) << 32;
   for (const Chunk& ch : f.chunks) {
     auto it = std::lower_bound(ch.bins.begin(), ch.bins.end(), key_lo);
