@@ -54,10 +54,20 @@ scene::Scene enclosure(const std::string& objects) {
     "objects": [)" + objects + "]}");
 }
 
+void expect_furnace(const scene::Scene& s, int max_depth, int spp, LightSampling ls);
+
 void expect_furnace(const scene::Scene& s, int max_depth, int spp) {
+  // Each strategy alone is unbiased: NEE-only shows an error in the light-sampling density,
+  // BSDF-only one in the BSDF's, MIS one in the weights.
+  for (LightSampling ls : {LightSampling::Mis, LightSampling::NeeOnly, LightSampling::BsdfOnly})
+    expect_furnace(s, max_depth, spp, ls);
+}
+
+void expect_furnace(const scene::Scene& s, int max_depth, int spp, LightSampling ls) {
   PathtraceOptions opt;
   opt.spp = spp;
   opt.max_depth = max_depth;
+  opt.light_sampling = ls;
   const RenderResult r = render_pathtrace(s, opt);
   const glm::vec3 a(0.5f, 0.3f, 0.7f), le(0.3f, 0.2f, 0.1f);
   for (int c = 0; c < 3; ++c) {
@@ -65,9 +75,11 @@ void expect_furnace(const scene::Scene& s, int max_depth, int spp) {
     double expected = 0, ak = 1;
     for (int k = 0; k <= max_depth + 1; ++k, ak *= a[c]) expected += le[c] * ak;
     const Stats st = stats_of(channel(r.color, c));
-    EXPECT_NEAR(st.mean, expected, 4 * st.se + 1e-4) << "channel " << c << " depth " << max_depth;
+    EXPECT_NEAR(st.mean, expected, 4 * st.se + 1e-4)
+        << "channel " << c << " depth " << max_depth << " strategy " << int(ls);
     EXPECT_GT(st.se, 0.0);
-    EXPECT_LT(st.se, 0.02 * expected);  // and the estimate is not hopelessly noisy
+    // And the estimate is not hopelessly noisy (NEE alone is, near the box's edges).
+    EXPECT_LT(st.se, (ls == LightSampling::Mis ? 0.02 : 0.06) * expected);
   }
 }
 
@@ -117,33 +129,86 @@ TEST(Pathtrace, LosslessMirrorAndGlassReturnTheEnvironment) {
   (void)refracted_pixels;
 }
 
-// A glossy + diffuse floor lit by an emissive sphere and an emissive mesh box.
-scene::Scene direct_light_scene() {
+TEST(Pathtrace, DiffuseAndGlossyLobesReflectTheirAlbedoUnderAUniformSky) {
+  // Seen head-on (orthographic, straight down) under a sky of radiance 1, a Lambertian lobe
+  // reflects kd and the normalized Phong lobe ks: ks (s+2)/2π ∫ cos^s θ cos θ dω = ks when the
+  // lobe is centred on the normal (none of it below the horizon).
+  for (const char* mat : {R"({"kd": [0.6, 0.6, 0.6]})", R"({"kd": [0, 0, 0], "ks": [0.7, 0.7, 0.7], "shininess": 10})",
+                          R"({"kd": [0.2, 0.2, 0.2], "ks": [0.5, 0.5, 0.5], "shininess": 40})"}) {
+    const scene::Scene s = testing::scene_from_json(std::string(R"({
+      "image": {"width": 8, "height": 8, "background": [1, 1, 1]},
+      "camera": {"projection": "orthographic", "ortho_height": 0.5, "eye": [0, 2, 0], "target": [0, 0, 0],
+                 "up": [0, 0, -1]},
+      "materials": {"m": )") + mat + R"(},
+      "objects": [{"plane": {"point": [0, 0, 0], "normal": [0, 1, 0]}, "material": "m"}]})");
+    PathtraceOptions opt;
+    opt.spp = 64;
+    const RenderResult r = render_pathtrace(s, opt);
+    const Stats st = stats_of(channel(r.color, 0));
+    const scene::Material& m = s.materials[size_t(s.find_material("m"))];
+    EXPECT_NEAR(st.mean, m.kd.r + m.ks.r, 4 * st.se + 1e-5) << mat;
+  }
+}
+
+TEST(Pathtrace, DielectricReflectsTheFresnelFraction) {
+  // An orthographic camera looks at a glass half-space under a white sky; what refracts in is
+  // absorbed by a black body inside. The mean is the unpolarized Fresnel reflectance, computed
+  // here from Snell's law and the s/p amplitude coefficients (Hecht, Optics, 4.4).
+  for (double deg : {0.0, 45.0, 75.0}) {
+    const double th = deg * 3.14159265358979323846 / 180, n2 = 1.5;
+    const double ci = std::cos(th), st = std::sin(th) / n2, ct = std::sqrt(1 - st * st);
+    const double rs = (ci - n2 * ct) / (ci + n2 * ct), rp = (n2 * ci - ct) / (n2 * ci + ct);
+    const double F = 0.5 * (rs * rs + rp * rp);
+    scene::Scene s = testing::scene_from_json(R"({
+      "image": {"width": 4, "height": 4, "background": [1, 1, 1]},
+      "camera": {"projection": "orthographic", "ortho_height": 0.1, "eye": [0, 3, 0], "target": [0, 0, 0],
+                 "up": [0, 0, -1]},
+      "materials": {"glass": {"kd": [0, 0, 0], "transmit": 1, "ior": 1.5}, "black": {"kd": [0, 0, 0]}},
+      "objects": [{"box": {"min": [-10, -10, -10], "max": [10, 0, 10]}, "material": "glass"},
+                  {"box": {"min": [-9, -9, -9], "max": [9, -1, 9]}, "material": "black"}]})");
+    s.camera.eye = glm::vec3(0, 3 * std::cos(th), 3 * std::sin(th));
+    s.camera.up = glm::vec3(0, std::sin(th), -std::cos(th));
+    PathtraceOptions opt;
+    opt.spp = 1024;
+    opt.max_depth = 4;
+    const RenderResult r = render_pathtrace(s, opt);
+    double mean = 0;
+    for (int y = 0; y < 4; ++y)
+      for (int x = 0; x < 4; ++x) mean += r.color.at(x, y, 1) / 16.0;
+    const double se = std::sqrt(F * (1 - F) / (16.0 * 1024));  // a Bernoulli(F) choice per sample
+    EXPECT_NEAR(mean, F, 4 * se + 1e-6) << deg << " degrees";
+  }
+}
+
+// A floor (`floor_json`: a diffuse, glossy or partly mirror material) lit by the emitters
+// `lamps_json` and, when `mesh_lamp`, an emissive mesh box (triangles); the camera sees
+// only the floor.
+scene::Scene direct_light_scene(const std::string& floor_json, const std::string& lamps_json, bool mesh_lamp) {
   scene::Scene s = testing::scene_from_json(R"({
     "image": {"width": 8, "height": 8, "background": [0, 0, 0]},
-    "camera": {"eye": [0, 2.5, 2.5], "target": [0, 0, 0], "fov_y": 50},
-    "materials": {"floor": {"kd": [0.6, 0.5, 0.4], "ks": [0.3, 0.3, 0.3], "shininess": 12},
+    "camera": {"eye": [0, 0.3, 1.5], "target": [0, 0, 0.8], "fov_y": 40},
+    "materials": {"floor": )" + floor_json + R"(,
                   "lamp": {"kd": [0, 0, 0], "emission": [4, 3.5, 3]}},
-    "objects": [{"plane": {"point": [0, 0, 0], "normal": [0, 1, 0]}, "material": "floor"},
-                {"sphere": {"center": [-0.4, 0.8, 0], "radius": 0.25}, "material": "lamp"}]})");
+    "objects": [{"plane": {"point": [0, 0, 0], "normal": [0, 1, 0]}, "material": "floor"})" + lamps_json + "]}");
+  if (!mesh_lamp) return s;
   scene::Object box;
   box.kind = scene::ObjectKind::Mesh;
-  box.mesh = scene::tessellate(scene::Box{glm::vec3(0.3f, 0.6f, -0.3f), glm::vec3(0.8f, 0.7f, 0.2f)}, 8);
+  box.mesh = scene::tessellate(scene::Box{glm::vec3(0.3f, 0.4f, -0.8f), glm::vec3(0.8f, 0.5f, -0.3f)}, 8);
   box.material = s.find_material("lamp");
   s.objects.push_back(box);
   return s;
 }
 
-TEST(Pathtrace, NeeBsdfAndMisAgree) {
-  const scene::Scene s = direct_light_scene();
+void expect_strategies_agree(const std::string& floor_json, const std::string& lamps_json, bool mesh_lamp) {
+  const scene::Scene s = direct_light_scene(floor_json, lamps_json, mesh_lamp);
   const TraceScene ts(s);
-  // Per strategy: the image mean of 8 independent renders (different seeds).
+  // Per strategy: the image mean of 12 independent renders (different seeds) of direct light.
   auto run = [&](LightSampling ls) {
     std::vector<double> means;
-    for (uint64_t seed = 1; seed <= 8; ++seed) {
+    for (uint64_t seed = 1; seed <= 12; ++seed) {
       PathtraceOptions opt;
-      opt.spp = 32;
-      opt.max_depth = 1;
+      opt.spp = 128;
+      opt.max_depth = 0;
       opt.light_sampling = ls;
       opt.seed = seed * 7919 + uint64_t(ls);
       const RenderResult r = render_pathtrace(ts, s, opt);
@@ -154,13 +219,27 @@ TEST(Pathtrace, NeeBsdfAndMisAgree) {
     return stats_of(means);
   };
   const Stats mis = run(LightSampling::Mis), nee = run(LightSampling::NeeOnly), bsdf = run(LightSampling::BsdfOnly);
+  SCOPED_TRACE(floor_json);
   EXPECT_GT(mis.mean, 0.01);
+  EXPECT_LT(mis.se, 0.02 * mis.mean);
   EXPECT_NEAR(nee.mean, mis.mean, 4 * std::hypot(nee.se, mis.se));
   EXPECT_NEAR(bsdf.mean, mis.mean, 4 * std::hypot(bsdf.se, mis.se));
   EXPECT_NEAR(bsdf.mean, nee.mean, 4 * std::hypot(bsdf.se, nee.se));
-  // MIS is never much worse than the better of the two, and BSDF-only is the noisiest here.
+  // MIS is never much worse than the better of the two.
   EXPECT_LT(mis.se, 1.5 * std::min(nee.se, bsdf.se));
-  EXPECT_GT(bsdf.se, mis.se);
+}
+
+TEST(Pathtrace, NeeBsdfAndMisAgree) {
+  // An ellipsoid (a rotated, non-uniformly scaled sphere) and a rotated analytic box.
+  const std::string ellipsoid = R"(, {"sphere": {"center": [0, 0, 0], "radius": 0.25}, "material": "lamp",
+      "transform": [{"translate": [-0.5, 0.5, -0.6]}, {"rotate": {"axis": [0, 0, 1], "angle": 40}},
+                    {"scale": [2, 0.6, 1]}]})";
+  const std::string box = R"(, {"box": {"min": [-0.3, -0.05, -0.2], "max": [0.3, 0.05, 0.2]}, "material": "lamp",
+      "transform": [{"translate": [0.2, 0.6, -0.5]}, {"rotate": {"axis": [1, 0, 1], "angle": 30}}]})";
+  expect_strategies_agree(R"({"kd": [0.6, 0.5, 0.4]})", "", true);
+  expect_strategies_agree(R"({"kd": [0.05, 0.05, 0.05], "ks": [0.8, 0.8, 0.8], "shininess": 6})", ellipsoid, false);
+  expect_strategies_agree(R"({"kd": [0.3, 0.3, 0.3], "ks": [0.3, 0.3, 0.3], "shininess": 20, "reflect": 0.3})",
+                          box, true);
 }
 
 // examples/41-cornell-box/scene.json at a small size.
