@@ -51,7 +51,7 @@ void basis(glm::vec3 n, glm::vec3& t, glm::vec3& b) {
 
 // Direction with cos^k(θ) density about axis: pdf = (k+1)/(2π) cos^k θ (k = 1: Lambert's cos/π).
 glm::vec3 sample_cos_power(glm::vec3 axis, float k, float u1, float u2) {
-  const float cos_t = std::pow(1.0f - u1, 1.0f / (k + 1.0f));  // 1 - u1 in (0, 1]
+  const float cos_t = k == 1.0f ? std::sqrt(1.0f - u1) : std::pow(1.0f - u1, 1.0f / (k + 1.0f));  // 1 - u1 in (0, 1]
   const float sin_t = std::sqrt(std::max(0.0f, 1.0f - cos_t * cos_t));
   const float phi = 2.0f * kPi * u2;
   glm::vec3 t, b;
@@ -251,8 +251,10 @@ struct Surface {
     glm::vec3 f = kd * (1.0f / kPi);
     pdf = pd * cos_i / kPi;
     if (w_g > 0) {
-      const float c = std::max(0.0f, glm::dot(mirror(), wi));
-      const float lobe = std::pow(c, shininess);
+      // Zero outside the lobe's hemisphere (also for shininess 0, where 0^0 would give 1):
+      // exactly the directions sample_cos_power generates.
+      const float c = glm::dot(mirror(), wi);
+      const float lobe = c > 0 ? std::pow(c, shininess) : 0.0f;
       f += ks * ((shininess + 2.0f) / (2.0f * kPi) * lobe);
       pdf += pg * (shininess + 1.0f) / (2.0f * kPi) * lobe;
     }

@@ -134,7 +134,8 @@ TEST(Pathtrace, DiffuseAndGlossyLobesReflectTheirAlbedoUnderAUniformSky) {
   // reflects kd and the normalized Phong lobe ks: ks (s+2)/2π ∫ cos^s θ cos θ dω = ks when the
   // lobe is centred on the normal (none of it below the horizon).
   for (const char* mat : {R"({"kd": [0.6, 0.6, 0.6]})", R"({"kd": [0, 0, 0], "ks": [0.7, 0.7, 0.7], "shininess": 10})",
-                          R"({"kd": [0.2, 0.2, 0.2], "ks": [0.5, 0.5, 0.5], "shininess": 40})"}) {
+                          R"({"kd": [0.2, 0.2, 0.2], "ks": [0.5, 0.5, 0.5], "shininess": 40})",
+                          R"({"kd": [0, 0, 0], "ks": [0.5, 0.5, 0.5], "shininess": 0})"}) {
     const scene::Scene s = testing::scene_from_json(std::string(R"({
       "image": {"width": 8, "height": 8, "background": [1, 1, 1]},
       "camera": {"projection": "orthographic", "ortho_height": 0.5, "eye": [0, 2, 0], "target": [0, 0, 0],
