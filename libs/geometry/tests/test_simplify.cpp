@@ -10,6 +10,7 @@
 #include <set>
 
 #include "cgpipe/core/error.hpp"
+#include "cgpipe/core/parallel.hpp"
 #include "cgpipe/geometry/mesh_distance.hpp"
 #include "cgpipe/geometry/simplify.hpp"
 #include "cgpipe/mesh/half_edge.hpp"
@@ -119,6 +120,27 @@ TEST(Simplify, BunnyTenAndOnePercent) {
       EXPECT_LE(r.faces_out, target + 1) << what;
       EXPECT_GE(r.faces_out, target) << what;
     }
+}
+
+TEST(Simplify, SameOutputForAnyThreadCount) {
+  // The initial quadrics and costs are computed in parallel: the result may not depend on it.
+  IndexedMesh shapes[] = {test::noisy_sphere(5, 0.02f, 9),
+                          mesh::read_mesh(std::string(CGPIPE_DATA_DIR) + "/bunny.obj")};
+  for (const IndexedMesh& s : shapes) {
+    SimplifyResult ref;
+    for (int threads : {1, 2, 3}) {
+      ThreadLimit limit(threads);
+      SimplifyResult r = simplify(s, {.ratio = 0.1});
+      if (threads == 1) {
+        ref = std::move(r);
+        continue;
+      }
+      EXPECT_EQ(r.steps, ref.steps);
+      EXPECT_EQ(r.error, ref.error);
+      EXPECT_EQ(r.mesh.face_vertices, ref.mesh.face_vertices) << threads << " threads";
+      EXPECT_EQ(r.mesh.positions, ref.mesh.positions) << threads << " threads";
+    }
+  }
 }
 
 TEST(Simplify, OpenSurfacesKeepBoundaryLoopsAndOddTargets) {

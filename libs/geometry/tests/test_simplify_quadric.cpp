@@ -1,8 +1,12 @@
 // The quadric against its definition (sum of weighted squared plane distances) and its
-// minimizer against brute-force minimization; degenerate (rank 1, 2) cases.
+// minimizer against brute-force minimization; degenerate (rank 1, 2) cases; and against the
+// truncated pseudo-inverse written out from a known eigen-decomposition, across conditions on
+// both sides of the tolerance (the direct solve and the decomposition must agree with it).
 #include <gtest/gtest.h>
 
 #include <glm/geometric.hpp>
+
+#include <cmath>
 
 #include "cgpipe/core/rng.hpp"
 #include "cgpipe/geometry/quadric.hpp"
@@ -111,6 +115,61 @@ TEST(Quadric, RankDeficientStaysNearestToReference) {
   QuadricMinimum z = minimize(Quadric{}, glm::dvec3(1, 2, 3));
   EXPECT_EQ(z.rank, 0);
   EXPECT_EQ(z.point, glm::dvec3(1, 2, 3));
+}
+
+TEST(Quadric, MinimizerIsTheTruncatedPseudoInverseOfAKnownSpectrum) {
+  Pcg32 rng(23);
+  const double tol = 1e-6;
+  int direct_region = 0, truncated = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    // A = R diag(l) Rᵀ with a random orthonormal R and eigenvalue ratios from 1 down to 1e-10.
+    glm::dvec3 u0 = random_unit(rng), t = random_unit(rng);
+    glm::dvec3 u1 = glm::cross(u0, t);
+    if (glm::length(u1) < 0.1) continue;
+    u1 = glm::normalize(u1);
+    glm::dvec3 u[3] = {u0, u1, glm::cross(u0, u1)};
+    double scale = std::pow(10.0, 6 * rng.uniform_double() - 3);
+    double l[3] = {scale, scale * std::pow(10.0, -10 * rng.uniform_double()),
+                   scale * std::pow(10.0, -10 * rng.uniform_double())};
+    if (trial % 4 == 0) l[2] = 0;  // exactly singular
+    // Eigenvalues within a factor 2 of the cut-off may fall either way: not an expectation.
+    bool ambiguous = false;
+    for (double li : l) ambiguous |= li > 0.5 * tol * scale && li < 2 * tol * scale;
+    if (ambiguous) continue;
+    double a[3][3] = {};
+    for (int k = 0; k < 3; ++k)
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) a[i][j] += l[k] * u[k][i] * u[k][j];
+    Quadric q;
+    q.a00 = a[0][0], q.a01 = a[0][1], q.a02 = a[0][2], q.a11 = a[1][1], q.a12 = a[1][2],
+    q.a22 = a[2][2];
+    glm::dvec3 b = random_point(rng, scale), ref = random_point(rng, 2);
+    q.b0 = b.x, q.b1 = b.y, q.b2 = b.z;
+    // Expected: ref + sum over kept eigenpairs of (u_k · r / l_k) u_k, r = -b - A ref.
+    glm::dvec3 ar(a[0][0] * ref.x + a[0][1] * ref.y + a[0][2] * ref.z,
+                  a[1][0] * ref.x + a[1][1] * ref.y + a[1][2] * ref.z,
+                  a[2][0] * ref.x + a[2][1] * ref.y + a[2][2] * ref.z);
+    glm::dvec3 r = -b - ar, expect = ref;
+    int rank = 0;
+    double smallest_kept = scale;
+    for (int k = 0; k < 3; ++k)
+      if (l[k] > tol * scale) {
+        expect += glm::dot(u[k], r) / l[k] * u[k];
+        ++rank;
+        smallest_kept = std::min(smallest_kept, l[k]);
+      }
+    (rank == 3 ? direct_region : truncated)++;
+    QuadricMinimum m = minimize(q, ref, tol);
+    EXPECT_EQ(m.rank, rank) << trial;
+    // Rounding in A (entries ~ scale) is amplified by the condition of the kept part, and the
+    // dropped eigenvalues' rounding leaks in at ~ eps · scale / smallest kept.
+    double cond = scale / smallest_kept;
+    double bound = 1e-12 * cond * (glm::length(expect) + glm::length(r) / smallest_kept + 1);
+    ASSERT_LT(glm::length(m.point - expect), bound)
+        << trial << " eigenvalues " << l[0] << " " << l[1] << " " << l[2];
+  }
+  EXPECT_GT(direct_region, 500);
+  EXPECT_GT(truncated, 500);
 }
 
 }  // namespace
