@@ -544,7 +544,16 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
         }
     }
   }
-  std::sort(ch.bins.begin(), ch.bins.end());
+  // Sort by tile: a stable counting sort (the entries of a tile are already in triangle order).
+  {
+    const size_t tiles = size_t(f.tiles_x) * size_t(f.tiles_y);
+    std::vector<uint32_t> start(tiles + 1, 0);
+    for (uint64_t b : ch.bins) ++start[size_t(b >> 32) + 1];
+    for (size_t t = 0; t < tiles; ++t) start[t + 1] += start[t];
+    std::vector<uint64_t> sorted(ch.bins.size());
+    for (uint64_t b : ch.bins) sorted[start[size_t(b >> 32)]++] = b;
+    ch.bins.swap(sorted);
+  }
   ch.stats.bin_entries = ch.bins.size();
 }
 

@@ -8,20 +8,6 @@
 
 namespace cgpipe::raster {
 
-int32_t to_fixed(float v) {
-  if (!(v > -kMaxWindowCoord)) v = -kMaxWindowCoord;  // NaN goes here too
-  if (v > kMaxWindowCoord) v = kMaxWindowCoord;
-  // Round to nearest even as lrint does, inline: |v·256| <= 2^29, so adding 1.5·2^52 leaves
-  // the rounded integer in the low mantissa bits (needs strict IEEE: no -ffast-math here).
-  constexpr double kRound = 6755399441055744.0;
-  const double shifted = double(v) * kSubpixelOne + kRound;
-  return int32_t(shifted - kRound);
-}
-
-int64_t signed_area2(const int32_t x[3], const int32_t y[3]) {
-  return int64_t(x[1] - x[0]) * int64_t(y[2] - y[0]) - int64_t(y[1] - y[0]) * int64_t(x[2] - x[0]);
-}
-
 bool setup_edges(const int32_t x[3], const int32_t y[3], int screen_w, int screen_h, EdgeSetup& e) {
   e.area2 = signed_area2(x, y);
   if (e.area2 <= 0) return false;

@@ -22,7 +22,16 @@ inline constexpr int32_t kSubpixelOne = 1 << kSubpixelBits;
 inline constexpr float kMaxWindowCoord = float(1 << 21);
 
 // Window coordinate to fixed point (round to nearest 1/256 pixel, clamped to the range).
-int32_t to_fixed(float window_coord);
+// Inline: the front end calls it twice per vertex.
+inline int32_t to_fixed(float v) {
+  if (!(v > -kMaxWindowCoord)) v = -kMaxWindowCoord;  // NaN goes here too
+  if (v > kMaxWindowCoord) v = kMaxWindowCoord;
+  // Round to nearest even as lrint does: |v·256| <= 2^29, so adding 1.5·2^52 leaves the
+  // rounded integer in the low mantissa bits (needs strict IEEE: no -ffast-math here).
+  constexpr double kRound = 6755399441055744.0;
+  const double shifted = double(v) * kSubpixelOne + kRound;
+  return int32_t(shifted - kRound);
+}
 
 // A triangle's edge functions E_i(p) = A_i·p.x + B_i·p.y + C_i over fixed-point p, where
 // edge i runs from vertex i+1 to vertex i+2, positive inside; bias_i = 0 for top or left
@@ -41,7 +50,9 @@ struct EdgeSetup {
 bool setup_edges(const int32_t x[3], const int32_t y[3], int screen_w, int screen_h, EdgeSetup& e);
 
 // Twice the signed area (fixed point) of (x, y): > 0 counter-clockwise.
-int64_t signed_area2(const int32_t x[3], const int32_t y[3]);
+inline int64_t signed_area2(const int32_t x[3], const int32_t y[3]) {
+  return int64_t(x[1] - x[0]) * int64_t(y[2] - y[0]) - int64_t(y[1] - y[0]) * int64_t(x[2] - x[0]);
+}
 
 // Edge-function coverage of n <= 64 consecutive samples in one row: bit k of the result is
 // sample (x0 + k, y) at fixed-point offset (ox, oy) inside the pixel (ox = oy = 128 is the
