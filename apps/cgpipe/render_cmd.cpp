@@ -92,7 +92,7 @@ bool check_pixel(int x, int y, const scene::Scene& sc) { return x >= 0 && y >= 0
 void add_render_command(CLI::App& app, Context& ctx) {
   struct Args {
     std::string input, output, renderer, trace_pixel, ref;
-    int width = 0, height = 0, repeat = 1;
+    int width = 0, height = 0, repeat = 1, passes = 1;
     double max_diff = 0;
     std::vector<std::string> sets, aovs;
   };
@@ -118,6 +118,8 @@ void add_render_command(CLI::App& app, Context& ctx) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--trace-pixel", args->trace_pixel, "X,Y: write that pixel's ray tree as JSON (ray tracers)");
   cmd->add_option("--repeat", args->repeat, "render the frame N times (timing)")->check(CLI::Range(1, 100000));
+  cmd->add_option("--passes", args->passes, "path tracer: spp in N passes, -o rewritten after each (progressive)")
+      ->check(CLI::Range(1, 65536));
 
   ctx.on_run(cmd, [args, &ctx] {
     const double t_start = now_ms();
@@ -147,6 +149,9 @@ void add_render_command(CLI::App& app, Context& ctx) {
     const bool raytrace = sc.render.renderer == scene::Renderer::Raytrace;
     if (!args->trace_pixel.empty() && !raytrace)
       throw Error("--trace-pixel needs a ray tracer (--renderer raytrace)", where);
+    if (args->passes > 1 && !pathtrace) throw Error("--passes needs the path tracer (--renderer pathtrace)", where);
+    if (pathtrace && args->passes > sc.render.spp)
+      throw Error(fmt::format("--passes {} is more than render.spp = {}", args->passes, sc.render.spp), where);
 
     std::vector<AovRequest> aovs;
     unsigned flags = 0;
@@ -193,6 +198,7 @@ void add_render_command(CLI::App& app, Context& ctx) {
       glm::ivec2 g = raster::ssaa_grid(opt.aa.samples);
       passes = int64_t(g.x) * g.y;
     }
+    if (pathtrace) passes = args->passes;
     Progress progress("render", tiles * passes * args->repeat, ctx.progress_enabled());
     opt.progress = &progress;
     wopt.progress = &progress;
@@ -200,11 +206,21 @@ void add_render_command(CLI::App& app, Context& ctx) {
     raytrace::RayStats rays;
     std::vector<double> frame_ms;
     raster::RasterImage img;
+    // The path tracer's -o OUT.pfm is its linear HDR radiance; PNGs clamp with the scene's
+    // output encoding (as pbrt writes 8-bit images: no tone curve).
+    const bool pfm_out = pathtrace && ends_with(args->output, ".pfm");
+    auto write_pass = [&](const ImageF& color, int) {  // progressive output: each pass's running mean
+      if (args->output.empty()) return;
+      if (pfm_out) write_pfm(args->output, color);
+      else write_png(args->output, to_8bit(color, QuantizeOptions{.encoding = sc.output.encoding}));
+    };
     for (int i = 0; i < args->repeat; ++i) {
       double t = now_ms();
       if (raytrace || pathtrace) {
         raytrace::RenderResult r =
-            pathtrace ? raytrace::render_pathtrace(*ts, sc, popt) : raytrace::render_whitted(*ts, sc, wopt);
+            !pathtrace       ? raytrace::render_whitted(*ts, sc, wopt)
+            : passes > 1 ? raytrace::render_pathtrace_progressive(*ts, sc, popt, int(passes), write_pass)
+                         : raytrace::render_pathtrace(*ts, sc, popt);
         img.color = std::move(r.color), img.depth = std::move(r.depth), img.normal = std::move(r.normal);
         img.albedo = std::move(r.albedo), rays = r.stats;
       } else {
@@ -215,9 +231,6 @@ void add_render_command(CLI::App& app, Context& ctx) {
     progress.finish();
 
     Image8 out8;
-    // The path tracer's -o OUT.pfm is its linear HDR radiance; PNGs clamp with the scene's
-    // output encoding (as pbrt writes 8-bit images: no tone curve).
-    const bool pfm_out = pathtrace && ends_with(args->output, ".pfm");
     if ((!args->output.empty() && !pfm_out) || !args->ref.empty()) {
       QuantizeOptions q;
       q.encoding = sc.output.encoding;

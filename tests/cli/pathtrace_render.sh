@@ -38,6 +38,17 @@ vals = struct.unpack(end + 'f' * (w * h * 3), parts[3][:w * h * 12])
 sys.exit(0 if max(vals) > 1.5 else 1)
 PY
 
+# --passes 4 (progressive, -o rewritten after each pass): 4 + 4 + 4 + 4 samples; --passes 1 is the plain render.
+"$CGPIPE" render "$SCENE" --width 32 --height 32 --set render.spp=16 --passes 4 -o "$OUT/p.png" --stats \
+  > "$OUT/p.json" 2> "$OUT/p.err" || fail "passes: $(cat "$OUT/p.err")"
+grep -q '"primary":16384' "$OUT/p.json" || fail "passes camera rays: $(cat "$OUT/p.json")"
+"$CGPIPE" render "$SCENE" --width 32 --height 32 --set render.spp=4 --passes 1 -o "$OUT/p1.png" \
+  --ref "$OUT/a.png" --max-diff 0 2> "$OUT/p1.err" || fail "--passes 1 differs: $(cat "$OUT/p1.err")"
+"$CGPIPE" render "$SCENE" --width 8 --height 8 --set render.spp=2 --passes 3 -o "$OUT/p3.png" 2> "$OUT/p3.err"; rc=$?
+[ $rc -eq 1 ] && grep -q '^cgpipe: error: .*passes' "$OUT/p3.err" || fail "passes > spp: exit $rc $(cat "$OUT/p3.err")"
+"$CGPIPE" render examples/40-raytrace/scene.json --width 8 --height 8 --passes 2 -o "$OUT/p4.png" 2> "$OUT/p4.err"; rc=$?
+[ $rc -eq 1 ] && grep -q '^cgpipe: error: .*passes' "$OUT/p4.err" || fail "passes with raytrace: exit $rc $(cat "$OUT/p4.err")"
+
 # --renderer pathtrace on the Whitted example (planes, tori, cylinders, glass, point and spot lights).
 "$CGPIPE" render examples/40-raytrace/scene.json --renderer pathtrace --width 24 --height 18 --set render.spp=2 \
   -o "$OUT/w.png" --stats > "$OUT/w.json" 2> "$OUT/w.err" || fail "Whitted scene: $(cat "$OUT/w.err")"

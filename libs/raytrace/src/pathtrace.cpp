@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <variant>
@@ -510,6 +511,36 @@ RenderResult render_pathtrace(const TraceScene& ts, const scene::Scene& s, const
     }
   });
   for (const RayStats& st : tile_stats) out.stats.add(st);
+  return out;
+}
+
+RenderResult render_pathtrace_progressive(const TraceScene& ts, const scene::Scene& s, const PathtraceOptions& opt,
+                                          int passes, const std::function<void(const ImageF&, int)>& on_pass) {
+  if (passes < 1 || passes > opt.spp) fail("pathtrace: passes must be in [1, spp = {}] (got {})", opt.spp, passes);
+  RenderResult out;
+  std::vector<double> sum;
+  int done = 0;
+  for (int p = 0; p < passes; ++p) {
+    PathtraceOptions po = opt;
+    po.spp = opt.spp / passes + (p < opt.spp % passes ? 1 : 0);
+    // Pass 0 is render_pathtrace's own stream; later passes get unrelated ones.
+    po.seed = p == 0 ? opt.seed : Pcg32(opt.seed).split(uint64_t(p)).next_u64();
+    RenderResult r = render_pathtrace(ts, s, po);
+    if (p == 0) {
+      sum.assign(r.color.values().size(), 0.0);
+      out = std::move(r);
+    } else {
+      out.stats.add(r.stats);
+      std::swap(out.color, r.color);  // out.color holds this pass; r.color the old mean (overwritten below)
+    }
+    done += po.spp;
+    float* c = out.color.values().data();
+    for (size_t i = 0; i < sum.size(); ++i) {
+      sum[i] += double(c[i]) * po.spp;
+      c[i] = float(sum[i] / done);
+    }
+    if (on_pass) on_pass(out.color, done);
+  }
   return out;
 }
 

@@ -361,6 +361,30 @@ TEST(Pathtrace, SameImageForOneAndTwoThreads) {
   for (size_t i = 0; i < a.values().size(); ++i) ASSERT_EQ(a.values()[i], b.values()[i]) << i;
 }
 
+TEST(Pathtrace, ProgressivePassesAverageToTheSameEstimate) {
+  // One pass is render_pathtrace exactly; three passes of 4 + 3 + 3 samples report 4, 7, 10
+  // samples so far and end at the running mean, which estimates the furnace's Le / (1 - a).
+  scene::Scene s = enclosure(R"({"sphere": {"radius": 1.5}, "material": "wall"})");
+  const TraceScene ts(s);
+  PathtraceOptions opt;
+  opt.spp = 10;
+  opt.max_depth = 64;
+  const ImageF one = render_pathtrace(ts, s, opt).color;
+  const ImageF one_pass = render_pathtrace_progressive(ts, s, opt, 1, nullptr).color;
+  for (size_t i = 0; i < one.values().size(); ++i) ASSERT_EQ(one.values()[i], one_pass.values()[i]);
+  std::vector<int> counts;
+  ImageF last;
+  const RenderResult r = render_pathtrace_progressive(ts, s, opt, 3, [&](const ImageF& img, int n) {
+    counts.push_back(n);
+    last = img;
+  });
+  EXPECT_EQ(counts, (std::vector<int>{4, 7, 10}));
+  for (size_t i = 0; i < last.values().size(); ++i) ASSERT_EQ(last.values()[i], r.color.values()[i]);
+  const Stats st = stats_of(channel(r.color, 0));
+  EXPECT_NEAR(st.mean, 0.3 / (1 - 0.5), 4 * st.se + 1e-4);
+  EXPECT_THROW(render_pathtrace_progressive(ts, s, opt, 11, nullptr), Error);
+}
+
 TEST(Pathtrace, RejectsBadOptions) {
   const scene::Scene s = cornell(4);
   PathtraceOptions opt;

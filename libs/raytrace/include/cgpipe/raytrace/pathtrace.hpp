@@ -23,6 +23,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 
 #include "cgpipe/raytrace/trace_scene.hpp"
 #include "cgpipe/raytrace/whitted.hpp"  // RenderResult, RayStats
@@ -59,5 +60,13 @@ struct PathtraceOptions {
 // bounce rays, max_depth_reached = deepest bounce.
 RenderResult render_pathtrace(const TraceScene& ts, const scene::Scene& s, const PathtraceOptions& opt);
 RenderResult render_pathtrace(const scene::Scene& s, const PathtraceOptions& opt);
+
+// Progressive output: opt.spp samples in `passes` rounds (1 <= passes <= spp) of spp/passes
+// (the first spp % passes rounds one more), each with its own pixel stratification and
+// Pcg32 streams (pass 0's are render_pathtrace's, so passes = 1 is exactly it). After each
+// round on_pass(running mean of all samples so far, samples per pixel so far). AOVs and
+// opt.progress: per round (the progress bar advances tiles x passes times).
+RenderResult render_pathtrace_progressive(const TraceScene& ts, const scene::Scene& s, const PathtraceOptions& opt,
+                                          int passes, const std::function<void(const ImageF&, int)>& on_pass);
 
 }  // namespace cgpipe::raytrace
