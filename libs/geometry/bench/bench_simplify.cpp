@@ -2,18 +2,24 @@
 // subdivision + Laplacian smoothing, standing in for Loop) and an irregular noisy closed
 // sphere, at 10% and 1%: ours (qem, vertex-removal), meshoptimizer's meshopt_simplify and
 // OpenMesh's Decimater with ModQuadric (pass --openmesh: it takes ~30 s per case). One line per
-// method per case: time (simplification only), Hausdorff and RMS from mesh_distance (relative
-// to the input's bounding-box diagonal), manifold flag, and ratios against ours (qem).
+// method per case: time (simplification only), Hausdorff, mean and RMS from mesh_distance
+// (relative to the input's bounding-box diagonal), manifold flag, flipped faces (output faces
+// facing away from the input surface at their centroid's closest input point), and ratios
+// against ours (qem). Filters: --case bunny|noisy, --ratio R, --methods qem,vr,meshopt,openmesh,
+// --samples N (mesh_distance samples per side), --repeat N (best of N timings).
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <map>
 #include <string>
 
 #include "cgpipe/core/rng.hpp"
+#include "cgpipe/geometry/aabb_tree.hpp"
 #include "cgpipe/geometry/mesh_distance.hpp"
 #include "cgpipe/geometry/simplify.hpp"
 #include "cgpipe/mesh/mesh_io.hpp"
@@ -101,44 +107,100 @@ IndexedMesh noisy_sphere(int levels, uint64_t seed) {
 struct Row {
   std::string method;
   uint32_t faces = 0;
-  double ms = 0, hausdorff = 0, rms = 0;
+  double ms = 0, hausdorff = 0, mean = 0, rms = 0;
   bool manifold = false;
+  uint32_t flipped = 0;
 };
 
-Row measure(const std::string& method, const IndexedMesh& in, const IndexedMesh& out, double ms) {
-  geometry::MeshDistance d = geometry::mesh_distance(in, out, {.samples = 1000000});
-  mesh::MeshInfo info = mesh::mesh_info(out);
-  return {method, out.num_faces(), ms, d.hausdorff_relative(), d.rms_relative(),
-          info.manifold && info.degenerate_faces == 0};
+struct Config {
+  std::string only_case, methods = "qem,vr,meshopt";
+  double only_ratio = 0;
+  uint32_t samples = 1000000;
+  int repeat = 1;
+  bool wants(const char* m) const {
+    return ("," + methods + ",").find(std::string(",") + m + ",") != std::string::npos;
+  }
+};
+
+// Output faces facing away from the input surface around them: the input's unit normals at
+// the closest points of the face's centroid and of three points toward its corners are
+// summed (a local average, so the noisy sphere's input triangles, tilted by noise comparable to
+// their size, do not count as flips on their own), and the face is flipped when its normal
+// has a negative dot product with that sum. Folds the simplifier let through.
+uint32_t count_flipped(const geometry::AabbTree& tree, const IndexedMesh& in,
+                       const IndexedMesh& out) {
+  auto unit_normal = [&](uint32_t t) {
+    auto w = in.face(mesh::FaceHandle(t));
+    glm::dvec3 p(in.positions[w[0]]), q(in.positions[w[1]]), r(in.positions[w[2]]);
+    glm::dvec3 n = glm::cross(q - p, r - p);
+    double len = glm::length(n);
+    return len > 0 ? n / len : n;
+  };
+  uint32_t flipped = 0;
+  for (uint32_t f = 0; f < out.num_faces(); ++f) {
+    auto v = out.face(mesh::FaceHandle(f));
+    glm::dvec3 a(out.positions[v[0]]), b(out.positions[v[1]]), c(out.positions[v[2]]);
+    glm::dvec3 n = glm::cross(b - a, c - a), g = (a + b + c) / 3.0, ref(0.0);
+    for (glm::dvec3 x : {g, 0.5 * (g + a), 0.5 * (g + b), 0.5 * (g + c)})
+      ref += unit_normal(tree.closest_point(x).triangle);
+    if (glm::dot(n, ref) < 0) ++flipped;
+  }
+  return flipped;
 }
 
-void run_case(const char* name, const IndexedMesh& in, double ratio, bool openmesh) {
+Row measure(const std::string& method, const IndexedMesh& in, const geometry::AabbTree& tree,
+            const IndexedMesh& out, double ms, const Config& cfg) {
+  geometry::MeshDistance d = geometry::mesh_distance(in, out, {.samples = cfg.samples});
+  mesh::MeshInfo info = mesh::mesh_info(out);
+  double n = double(d.a_to_b.samples + d.b_to_a.samples);
+  double mean = n > 0 ? (d.a_to_b.mean * double(d.a_to_b.samples) + d.b_to_a.mean * double(d.b_to_a.samples)) / n : 0;
+  return {method, out.num_faces(), ms, d.hausdorff_relative(), d.diagonal > 0 ? mean / d.diagonal : 0,
+          d.rms_relative(), info.manifold && info.degenerate_faces == 0, count_flipped(tree, in, out)};
+}
+
+// Best of cfg.repeat runs of `run` (which returns its own time in ms).
+template <class F>
+double best_of(const Config& cfg, F&& run) {
+  double best = 1e300;
+  for (int i = 0; i < std::max(1, cfg.repeat); ++i) best = std::min(best, run());
+  return best;
+}
+
+void run_case(const char* name, const IndexedMesh& in, double ratio, bool openmesh, const Config& cfg) {
   uint32_t target = uint32_t(std::lround(ratio * in.num_faces()));
+  geometry::AabbTree tree = geometry::build_aabb_tree(in);
   std::vector<Row> rows;
   for (auto method : {geometry::SimplifyMethod::Qem, geometry::SimplifyMethod::VertexRemoval}) {
-    double t0 = now_ms();
-    geometry::SimplifyResult r = geometry::simplify(in, {.target_faces = target, .method = method});
-    double t1 = now_ms();
-    rows.push_back(measure(method == geometry::SimplifyMethod::Qem ? "qem" : "vertex-removal",
-                           in, r.mesh, t1 - t0));
+    bool qem = method == geometry::SimplifyMethod::Qem;
+    if (!cfg.wants(qem ? "qem" : "vr")) continue;
+    geometry::SimplifyResult r;
+    double ms = best_of(cfg, [&] {
+      double t0 = now_ms();
+      r = geometry::simplify(in, {.target_faces = target, .method = method});
+      return now_ms() - t0;
+    });
+    rows.push_back(measure(qem ? "qem" : "vertex-removal", in, tree, r.mesh, ms, cfg));
   }
 #ifdef CGPIPE_HAVE_MESHOPTIMIZER
-  {
+  if (cfg.wants("meshopt")) {
     std::vector<unsigned> idx(in.face_vertices.begin(), in.face_vertices.end()), dst(idx.size());
-    double t0 = now_ms();
-    size_t n = meshopt_simplify(dst.data(), idx.data(), idx.size(), &in.positions[0].x,
-                                in.positions.size(), sizeof(glm::vec3), size_t(target) * 3, 1e9f,
-                                0, nullptr);
-    double t1 = now_ms();
+    size_t n = 0;
+    double ms = best_of(cfg, [&] {
+      double t0 = now_ms();
+      n = meshopt_simplify(dst.data(), idx.data(), idx.size(), &in.positions[0].x,
+                           in.positions.size(), sizeof(glm::vec3), size_t(target) * 3, 1e9f, 0,
+                           nullptr);
+      return now_ms() - t0;
+    });
     IndexedMesh out;
     out.positions = in.positions;
     for (size_t i = 0; i < n; i += 3) out.add_face({dst[i], dst[i + 1], dst[i + 2]});
     mesh::remove_unreferenced_vertices(out);
-    rows.push_back(measure("meshoptimizer", in, out, t1 - t0));
+    rows.push_back(measure("meshoptimizer", in, tree, out, ms, cfg));
   }
 #endif
 #ifdef CGPIPE_HAVE_OPENMESH
-  if (openmesh) {
+  if (openmesh && cfg.wants("openmesh")) {
     using Om = OpenMesh::TriMesh_ArrayKernelT<>;
     Om om;
     std::vector<Om::VertexHandle> vh;
@@ -166,17 +228,18 @@ void run_case(const char* name, const IndexedMesh& in, double ratio, bool openme
       for (auto v : om.fv_range(f)) fv.push_back(uint32_t(v.idx()));
       out.add_face(fv);
     }
-    rows.push_back(measure("openmesh", in, out, t1 - t0));
+    rows.push_back(measure("openmesh", in, tree, out, t1 - t0, cfg));
   }
 #endif
   (void)openmesh;
+  if (rows.empty()) return;
   const Row& ours = rows[0];
   for (const Row& r : rows)
-    std::printf("%s %.0f%%: %-15s %u -> %u tris, %8.1f ms, Hausdorff %.4f%%, RMS %.5f%% of "
-                "diagonal, %s (vs qem: %.2fx the time, %.2fx the Hausdorff, %.2fx the RMS)\n",
+    std::printf("%s %.0f%%: %-15s %u -> %u tris, %8.1f ms, Hausdorff %.4f%%, mean %.5f%%, RMS %.5f%% "
+                "of diagonal, %s, %u flipped (vs %s: %.2fx the time, %.2fx the Hausdorff, %.2fx the RMS)\n",
                 name, 100 * ratio, r.method.c_str(), in.num_faces(), r.faces, r.ms,
-                100 * r.hausdorff, 100 * r.rms, r.manifold ? "manifold" : "NOT manifold",
-                r.ms / ours.ms, r.hausdorff / ours.hausdorff, r.rms / ours.rms);
+                100 * r.hausdorff, 100 * r.mean, 100 * r.rms, r.manifold ? "manifold" : "NOT manifold",
+                r.flipped, ours.method.c_str(), r.ms / ours.ms, r.hausdorff / ours.hausdorff, r.rms / ours.rms);
   std::fflush(stdout);
 }
 
@@ -184,8 +247,21 @@ void run_case(const char* name, const IndexedMesh& in, double ratio, bool openme
 
 int main(int argc, char** argv) {
   bool openmesh = false;
-  for (int i = 1; i < argc; ++i)
+  Config cfg;
+  for (int i = 1; i < argc; ++i) {
+    auto arg = [&](const char* flag) { return std::strcmp(argv[i], flag) == 0 && i + 1 < argc; };
     if (std::strcmp(argv[i], "--openmesh") == 0) openmesh = true;
+    else if (arg("--case")) cfg.only_case = argv[++i];
+    else if (arg("--ratio")) cfg.only_ratio = std::atof(argv[++i]);
+    else if (arg("--methods")) cfg.methods = argv[++i];
+    else if (arg("--samples")) cfg.samples = uint32_t(std::atol(argv[++i]));
+    else if (arg("--repeat")) cfg.repeat = std::atoi(argv[++i]);
+    else {
+      std::fprintf(stderr, "unknown argument %s\n", argv[i]);
+      return 2;
+    }
+  }
+  if (openmesh) cfg.methods += ",openmesh";
   IndexedMesh bunny = mesh::read_mesh(std::string(CGPIPE_DATA_DIR) + "/bunny.obj");
   for (int l = 0; l < 4; ++l) {
     bunny = midpoint_subdivide(bunny);
@@ -195,8 +271,9 @@ int main(int argc, char** argv) {
   std::printf("refined bunny: %u triangles; noisy sphere: %u triangles\n", bunny.num_faces(),
               noisy.num_faces());
   for (double ratio : {0.1, 0.01}) {
-    run_case("bunny", bunny, ratio, openmesh);
-    run_case("noisy", noisy, ratio, openmesh);
+    if (cfg.only_ratio > 0 && std::abs(ratio - cfg.only_ratio) > 1e-9) continue;
+    if (cfg.only_case.empty() || cfg.only_case == "bunny") run_case("bunny", bunny, ratio, openmesh, cfg);
+    if (cfg.only_case.empty() || cfg.only_case == "noisy") run_case("noisy", noisy, ratio, openmesh, cfg);
   }
   return 0;
 }

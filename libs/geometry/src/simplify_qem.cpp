@@ -8,6 +8,7 @@
 // for any thread count. Nothing is allocated per collapse.
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include "cgpipe/core/parallel.hpp"
@@ -20,6 +21,15 @@ namespace cgpipe::geometry::detail {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+
+// The direction half of triangle_ok (simplify.cpp): n (|n|² = n2) is within acos(min_cos) of
+// reference, or reference is zero.
+inline bool turns_at_most(const glm::dvec3& n, double n2, const glm::dvec3& reference, double min_cos) {
+  double r2 = glm::dot(reference, reference);
+  if (r2 == 0) return true;
+  double d = glm::dot(n, reference);
+  return d > 0 && d * d >= min_cos * min_cos * n2 * r2;
+}
 
 struct Candidate {
   HalfedgeHandle h;  // collapse from_vertex(h) into to_vertex(h)
@@ -164,8 +174,14 @@ bool QemDecimator::normals_ok_around(VertexHandle v, FaceHandle skip0, FaceHandl
     if (!f.valid() || f == skip0 || f == skip1) continue;
     glm::dvec3 b = pos(m_.to_vertex(g)), c = pos(m_.to_vertex(m_.next(g)));
     glm::dvec3 n_old = area_vector(pos(v), b, c);
-    if (!triangle_ok(p, b, c, n_old, min_cos_)) return false;
-    if (!triangle_ok(p, b, c, glm::dvec3(dm_.original_normal[f.idx]), 1e-3)) return false;
+    // triangle_ok(p, b, c, n_old, min_cos_) && triangle_ok(p, b, c, original, 1e-3), with the
+    // new triangle's normal and area test shared (same arithmetic, done once).
+    glm::dvec3 n = area_vector(p, b, c);
+    double n2 = glm::dot(n, n);
+    double longest = std::max({glm::dot(b - p, b - p), glm::dot(c - b, c - b), glm::dot(p - c, p - c)});
+    if (!(n2 > 1e-10 * longest * longest)) return false;
+    if (!turns_at_most(n, n2, n_old, min_cos_)) return false;
+    if (!turns_at_most(n, n2, glm::dvec3(dm_.original_normal[f.idx]), 1e-3)) return false;
   }
   return true;
 }
