@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <unordered_map>
 
@@ -600,10 +601,17 @@ void shade_span(const SpanInput& in) {
     zf = 1.0f < zf ? F4{1, 1, 1, 1} : zf;
     F4 d;
     M4 live;
-    for (int j = 0; j < 4; ++j) {
-      const bool covered = k + j <= in.last && ((in.covered >> (k + j)) & 1);
-      live[j] = covered ? -1 : 0;
-      d[j] = covered ? in.depth[k + j] : 0.0f;
+    // Four covered pixels (the inside of a span): one vector load of their depths.
+    const bool full = k + 3 <= in.last && ((in.covered >> k) & 0xF) == 0xF;
+    if (full) {
+      std::memcpy(&d, in.depth + k, sizeof(d));
+      live = M4{-1, -1, -1, -1};
+    } else {
+      for (int j = 0; j < 4; ++j) {
+        const bool covered = k + j <= in.last && ((in.covered >> (k + j)) & 1);
+        live[j] = covered ? -1 : 0;
+        d[j] = covered ? in.depth[k + j] : 0.0f;
+      }
     }
     const M4 pass = (zf < d) & live;
     if (!(pass[0] | pass[1] | pass[2] | pass[3])) continue;
@@ -619,6 +627,16 @@ void shade_span(const SpanInput& in) {
       }
     } else {
       for (int ch = 0; ch < 3; ++ch) c[ch] = F4{in.flat[ch], in.flat[ch], in.flat[ch], in.flat[ch]};
+    }
+    if (full && (pass[0] & pass[1] & pass[2] & pass[3])) {  // all four written: no per-lane tests
+      std::memcpy(in.depth + k, &zf, sizeof(zf));
+      float* dst = in.color + 3 * size_t(k);
+      for (int j = 0; j < 4; ++j) {
+        dst[3 * j] = c[0][j];
+        dst[3 * j + 1] = c[1][j];
+        dst[3 * j + 2] = c[2][j];
+      }
+      continue;
     }
     for (int j = 0; j < 4; ++j) {
       if (!pass[j]) continue;
@@ -919,7 +937,9 @@ struct TileRaster {
 
   // Coverage of n pixels from x0 in row y at sample offset (ox, oy).
   inline uint64_t row_mask(int x0, int y, int n, int32_t ox, int32_t oy) const {
-    if (f.opt.rasterizer == scene::RasterizerKind::Scanline) {
+    // Wide boxes take the scanline walk (three divisions) rather than n edge evaluations:
+    // the two give the same coverage (tested), so this is a speed choice only.
+    if (f.opt.rasterizer == scene::RasterizerKind::Scanline || n > 32) {
       int xb, xe;
       scanline_span(e, y, &xb, &xe, ox, oy);
       xb = std::max(xb, x0);
