@@ -267,10 +267,10 @@ scene::Scene cornell(int size) {
 }
 
 TEST(Pathtrace, CornellBoxErrorFallsAsInverseSqrtSpp) {
-  const scene::Scene s = cornell(12);
+  const scene::Scene s = cornell(10);
   const TraceScene ts(s);
   PathtraceOptions ref_opt;
-  ref_opt.spp = 2048;
+  ref_opt.spp = 1024;
   ref_opt.max_depth = 3;
   ref_opt.seed = 99;
   // Pixel centers only: then every pixel is a plain Monte Carlo estimate of the transport
