@@ -16,10 +16,13 @@
 //
 // Lights: emissive mesh triangles (sampled by area), analytic spheres and boxes (uniform by
 // area in object space, the density carried to the world by Nanson's formula) are sampled in
-// NEE; emissive planes, cylinders and tori are found by BSDF sampling only (still unbiased).
+// NEE; emissive planes, cylinders, tori and CSG objects are found by BSDF sampling only
+// (still unbiased: their MIS weight is 1).
 // Point, spot and directional lights are delta lights in NEE with radiant intensity π·Ld,
 // times SPEC's att and spot factors: then a Lambertian surface gets kd·Ld·cosθ·att·spot,
-// exactly Whitted's diffuse term. Escaped rays see scene.environment, else image.background.
+// exactly Whitted's diffuse term. Escaped rays see scene.environment, else image.background
+// (not importance-sampled). Refraction carries radiance without the 1/η² factor (it cancels
+// for closed dielectrics, the only kind the SPEC's non-nested media allow).
 #pragma once
 
 #include <cstdint>
