@@ -39,6 +39,13 @@ class EdgeQueue {
   bool empty() const { return heap_.empty(); }
   size_t size() const { return heap_.size(); }
   bool contains(uint32_t edge) const { return where_[edge] != kAbsent; }
+  // Hints that an edge's set() or erase() is coming: start loading its slot index, then (once
+  // that has arrived) its heap entry.
+  void prefetch_slot(uint32_t edge) const { __builtin_prefetch(&where_[edge]); }
+  void prefetch_entry(uint32_t edge) const {
+    uint32_t i = where_[edge];
+    if (i != kAbsent) __builtin_prefetch(&heap_[i]);
+  }
   // Queues the edge of key k with that key, or moves it there when it is queued already.
   void set(uint64_t k) {
     uint32_t e = uint32_t(k);

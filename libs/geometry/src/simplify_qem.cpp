@@ -56,7 +56,6 @@ class QemDecimator {
   bool normals_ok_around(VertexHandle v, FaceHandle skip0, FaceHandle skip1,
                          const glm::dvec3& p) const;
   void carry_attributes(HalfedgeHandle h, const glm::dvec3& p);
-  void push(mesh::EdgeHandle e);
 
   DecimationMesh& dm_;
   HalfEdgeMesh& m_;
@@ -64,6 +63,10 @@ class QemDecimator {
   double min_cos_;
   std::vector<Quadric> quadrics_;
   EdgeQueue heap_;
+  // Keys of the edges re-queued after a collapse; kDrop | edge: the edge leaves the queue (no
+  // real key has the cost bits all set: that pattern is a NaN).
+  static constexpr uint64_t kDrop = 0xffffffff00000000ull;
+  std::vector<uint64_t> requeue_;
 };
 
 void QemDecimator::add_constraint(HalfedgeHandle h, FaceHandle f) {
@@ -230,14 +233,6 @@ void QemDecimator::carry_attributes(HalfedgeHandle h, const glm::dvec3& p) {
   update(v0, x);
 }
 
-void QemDecimator::push(mesh::EdgeHandle e) {
-  Candidate c;
-  if (evaluate(e, c))
-    heap_.set(EdgeQueue::key(c.cost, e.idx));
-  else
-    heap_.erase(e.idx);
-}
-
 SimplifyResult QemDecimator::run(uint32_t target) {
   SimplifyResult result;
   init_quadrics();
@@ -256,6 +251,7 @@ SimplifyResult QemDecimator::run(uint32_t target) {
     if (k != ~uint64_t(0)) heap_.append(k);
   std::vector<uint64_t>().swap(keys);
   heap_.heapify();
+  requeue_.reserve(64);
   while (dm_.faces > target && !heap_.empty()) {
     mesh::EdgeHandle e(heap_.pop());
     if (m_.is_deleted(e)) continue;
@@ -274,6 +270,7 @@ SimplifyResult QemDecimator::run(uint32_t target) {
     HalfedgeHandle o = HalfEdgeMesh::twin(c.h);
     mesh::EdgeHandle sides[4] = {m_.edge(m_.next(c.h)), m_.edge(m_.prev(c.h)), m_.edge(m_.next(o)),
                                  m_.edge(m_.prev(o))};
+    for (mesh::EdgeHandle s : sides) heap_.prefetch_slot(s.idx);
     m_.collapse(c.h);
     for (mesh::EdgeHandle s : sides)
       if (m_.is_deleted(s)) heap_.erase(s.idx);
@@ -290,7 +287,23 @@ SimplifyResult QemDecimator::run(uint32_t target) {
       __builtin_prefetch(qw + 64);
       dm_.classify(w);
     }
-    for (HalfedgeHandle g : m_.outgoing_halfedges(v1)) push(m_.edge(g));
+    // Re-queue the edges around v1 in three passes, so that the scattered heap slots they
+    // occupy are loaded side by side instead of one dependent miss after another: costs (while
+    // their slot indices load), then the slots' prefetch, then the heap updates.
+    requeue_.clear();
+    for (HalfedgeHandle g : m_.outgoing_halfedges(v1)) {
+      mesh::EdgeHandle ge = m_.edge(g);
+      heap_.prefetch_slot(ge.idx);
+      Candidate gc;
+      requeue_.push_back(evaluate(ge, gc) ? EdgeQueue::key(gc.cost, ge.idx) : kDrop | ge.idx);
+    }
+    for (uint64_t k : requeue_) heap_.prefetch_entry(uint32_t(k));
+    for (uint64_t k : requeue_) {
+      if ((k & kDrop) == kDrop)
+        heap_.erase(uint32_t(k));
+      else
+        heap_.set(k);
+    }
   }
   return result;
 }
