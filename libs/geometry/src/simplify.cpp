@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "cgpipe/core/error.hpp"
+#include "cgpipe/core/parallel.hpp"
 #include "simplify_support.hpp"
 
 namespace cgpipe::geometry {
@@ -20,14 +21,22 @@ DecimationMesh::DecimationMesh(const mesh::IndexedMesh& input, const SimplifyOpt
   vnormal_ = mesh.get_vertex_property<glm::vec3>(mesh::kVertexNormalProperty);
   vcolor_ = mesh.get_vertex_property<glm::vec3>(mesh::kVertexColorProperty);
   faces = mesh.n_faces();
+  // Both loops write only their own element (the same values for any thread count).
   kind.assign(mesh.vertices_size(), VertexKind::Locked);
-  for (VertexHandle v : mesh.vertices()) classify(v);
+  parallel_for(mesh.vertices_size(), 8192, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i)
+      if (VertexHandle v{uint32_t(i)}; !mesh.is_deleted(v)) classify(v);
+  });
   original_normal.assign(mesh.faces_size(), glm::vec3(0.0f));
-  for (FaceHandle f : mesh.faces()) {
-    glm::dvec3 n = face_area_vector(f);
-    double len = glm::length(n);
-    if (len > 0) original_normal[f.idx] = glm::vec3(n / len);
-  }
+  parallel_for(mesh.faces_size(), 8192, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) {
+      FaceHandle f{uint32_t(i)};
+      if (mesh.is_deleted(f)) continue;
+      glm::dvec3 n = face_area_vector(f);
+      double len = glm::length(n);
+      if (len > 0) original_normal[f.idx] = glm::vec3(n / len);
+    }
+  });
 }
 
 glm::dvec3 DecimationMesh::face_area_vector(FaceHandle f) const {
