@@ -41,10 +41,11 @@ if [ -n "${CGPIPE_DATA_DIR:-}" ] && ls "$CGPIPE_DATA_DIR"/*.obj > /dev/null 2>&1
   "$CGPIPE" render "$m" -o "$OUT/mesh.png" --width 64 --height 48 || fail "mesh scene $m"
 fi
 
-# errors: path tracer absent (1), unknown AOV (2), nothing to write (2), bad scene key (1)
+# errors: a missing mesh (1, nothing written), unknown AOV (2), nothing to write (2), bad scene key (1)
 rm -f "$OUT/x.png"
-"$CGPIPE" render -o "$OUT/x.png" --renderer pathtrace 2> "$OUT/e1"; [ $? -eq 1 ] || fail "pathtrace exit"
-grep -q "not part of this build" "$OUT/e1" || fail "pathtrace message"
+printf '{"objects": [\n{"mesh": "no-such-mesh.obj"}]}\n' > "$OUT/missing.json"
+"$CGPIPE" render "$OUT/missing.json" -o "$OUT/x.png" 2> "$OUT/e1"; [ $? -eq 1 ] || fail "missing mesh exit"
+grep -q "no-such-mesh.obj" "$OUT/e1" || fail "missing mesh message: $(cat "$OUT/e1")"
 [ ! -e "$OUT/x.png" ] || fail "failed render wrote a file"
 "$CGPIPE" render -o "$OUT/x.png" --aov bogus=x.pfm 2> /dev/null; [ $? -eq 2 ] || fail "unknown aov exit"
 "$CGPIPE" render 2> /dev/null; [ $? -eq 2 ] || fail "no output exit"

@@ -343,7 +343,8 @@ TEST(SceneLoader, UnknownKeysAndWrongTypesNameKeyAndLine) {
       {"{\"environment\": {\"cube\":\n[\"cube/px.png\"]}}", 2, "6 faces"},
       {"{\"materials\": {\"a\": {}, \n\"a\": {}}}", 2, "duplicate"},
       {"[1, 2]", 1, "object"},
-      {"{\"objects\": [\n{\"sphere\": {}}, \n{\"csg\": {\"op\": \"difference\"}}]}", 3, "geometry module"},
+      {"{\"objects\": [\n{\"sphere\": {}}, \n{\"csg\": {\"op\": \"difference\"}}]}", 3, "both operands"},
+      {"{\"objects\": [\n{\"sphere\": {}}, \n{\"voxels\": {}}]}", 3, "geometry module"},
   };
   for (const Case& c : cases) {
     Error e = error_of(c.text);
@@ -354,7 +355,7 @@ TEST(SceneLoader, UnknownKeysAndWrongTypesNameKeyAndLine) {
 }
 
 TEST(SceneLoader, LaterIssueObjectsNameTheirType) {
-  for (const char* type : {"csg", "voxels", "points"}) {
+  for (const char* type : {"voxels", "points"}) {
     std::string text = std::string("{\"objects\": [\n\n{\"") + type + "\": {}}]}";
     Error e = error_of(text);
     EXPECT_EQ(e.line(), 3) << type;
