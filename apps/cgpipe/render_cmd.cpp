@@ -149,6 +149,10 @@ void add_render_command(CLI::App& app, Context& ctx) {
     const bool raytrace = sc.render.renderer == scene::Renderer::Raytrace;
     if (!args->trace_pixel.empty() && !raytrace)
       throw Error("--trace-pixel needs a ray tracer (--renderer raytrace)", where);
+    if (sc.render.renderer == scene::Renderer::Raster)  // CSG meshes for the rasterizer: a later issue
+      for (const scene::Object& o : sc.objects)
+        if (o.kind == scene::ObjectKind::Csg)
+          throw Error("csg objects are ray traced only (render.renderer = raytrace or pathtrace)", where, o.line);
     if (args->passes > 1 && !pathtrace) throw Error("--passes needs the path tracer (--renderer pathtrace)", where);
     if (pathtrace && args->passes > sc.render.spp)
       throw Error(fmt::format("--passes {} is more than render.spp = {}", args->passes, sc.render.spp), where);

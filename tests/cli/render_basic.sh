@@ -51,4 +51,17 @@ grep -q "no-such-mesh.obj" "$OUT/e1" || fail "missing mesh message: $(cat "$OUT/
 "$CGPIPE" render 2> /dev/null; [ $? -eq 2 ] || fail "no output exit"
 "$CGPIPE" render "$OUT/tri.json" -o "$OUT/x.png" --set render.nonsense=1 2> "$OUT/e3"; [ $? -eq 1 ] || fail "bad key exit"
 grep -q "^cgpipe: error: " "$OUT/e3" || fail "bad key message"
+
+# csg objects are ray traced only: the raster renderer says so at the object's line
+rm -f "$OUT/x.png"
+"$CGPIPE" render examples/42-csg/scene.json -o "$OUT/x.png" --renderer raster 2> "$OUT/e4"; [ $? -eq 1 ] || fail "csg raster exit"
+grep -q "scene.json:[0-9]*: csg objects are ray traced only" "$OUT/e4" || fail "csg raster message: $(cat "$OUT/e4")"
+[ ! -e "$OUT/x.png" ] || fail "failed csg render wrote a file"
+
+# the shadow map AOV: the first light's depth map (a point light: six faces side by side)
+"$CGPIPE" render examples/50-shadows/scene.json --width 64 --height 48 --set render.shadow_map.size=32 \
+  --set render.aa.method=none -o "$OUT/sh.png" --aov shadowmap="$OUT/sm.pfm" || fail "shadowmap aov"
+head -c 20 "$OUT/sm.pfm" | tr '\n' ' ' | grep -q "^Pf 192 32 " || fail "shadowmap aov size: $(head -c 20 "$OUT/sm.pfm")"
+"$CGPIPE" render examples/50-shadows/scene.json --renderer raytrace -o "$OUT/x.png" --aov shadowmap="$OUT/x.pfm" \
+  2> /dev/null; [ $? -eq 1 ] || fail "shadowmap aov with the ray tracer"
 echo OK

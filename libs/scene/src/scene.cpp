@@ -11,6 +11,7 @@ const char* object_kind_name(ObjectKind k) {
     case ObjectKind::Box: return "box";
     case ObjectKind::Cylinder: return "cylinder";
     case ObjectKind::Torus: return "torus";
+    case ObjectKind::Csg: return "csg";
   }
   return "?";
 }
