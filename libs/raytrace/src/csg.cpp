@@ -20,20 +20,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-double wrap01(double a) {  // angle in radians -> [0, 1)
-  double u = a / (2 * kPi);
-  u -= std::floor(u);
-  return u >= 1.0 ? 0.0 : u;
-}
 
-// primitives.hpp's frame re-orthonormalized in double (as intersect.cpp's), so that its
-// transpose is its inverse to rounding.
-glm::dmat3 frame(glm::vec3 axis) {
-  const glm::dmat3 f(scene::frame_from_axis(axis));
-  const glm::dvec3 a = glm::normalize(glm::dvec3(axis));
-  const glm::dvec3 t = glm::normalize(f[0] - glm::dot(f[0], a) * a);
-  return glm::dmat3(t, glm::cross(a, t), a);
-}
 
 CsgEnd end(double t, int16_t leaf, int face) { return CsgEnd{t, leaf, uint8_t(face), 0}; }
 
@@ -100,7 +87,7 @@ int spans_of(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, int16_t leaf, CsgS
 // The infinite cylinder x^2 + y^2 <= r^2 (face 0) cut by the slab 0 <= z <= h (faces 1: base,
 // 2: top), in the frame of the axis.
 int spans_of(const scene::Cylinder& c, glm::dvec3 o, glm::dvec3 d, int16_t leaf, CsgSpan* out) {
-  const glm::dmat3 to_local = glm::transpose(frame(c.axis));
+  const glm::dmat3 to_local = glm::transpose(primitive_frame(c.axis));
   const glm::dvec3 lo = to_local * (o - glm::dvec3(c.base)), ld = to_local * d;
   const double r = c.radius, h = c.height;
   double t0 = -kInf, t1 = kInf;
@@ -135,7 +122,7 @@ bool torus_inside_local(glm::dvec3 p, double R, double r) {
 // The quartic of intersect.cpp's torus over the whole chord of the bounding sphere; spans
 // between consecutive roots whose midpoint is inside (so tangent double roots split nothing).
 int spans_of(const scene::Torus& tor, glm::dvec3 o, glm::dvec3 d, int16_t leaf, CsgSpan* out) {
-  const glm::dmat3 to_local = glm::transpose(frame(tor.axis));
+  const glm::dmat3 to_local = glm::transpose(primitive_frame(tor.axis));
   const glm::dvec3 lo = to_local * (o - glm::dvec3(tor.center));
   glm::dvec3 ld = to_local * d;
   const double R = tor.major, r = tor.minor;
@@ -186,11 +173,11 @@ bool leaf_inside(const scene::CsgLeafShape& shape, glm::dvec3 p) {
     return true;
   }
   if (auto* c = std::get_if<scene::Cylinder>(&shape)) {
-    const glm::dvec3 q = glm::transpose(frame(c->axis)) * (p - glm::dvec3(c->base));
+    const glm::dvec3 q = glm::transpose(primitive_frame(c->axis)) * (p - glm::dvec3(c->base));
     return q.z >= 0 && q.z <= c->height && q.x * q.x + q.y * q.y <= double(c->radius) * c->radius;
   }
   const auto& t = std::get<scene::Torus>(shape);
-  return torus_inside_local(glm::transpose(frame(t.axis)) * (p - glm::dvec3(t.center)), t.major, t.minor);
+  return torus_inside_local(glm::transpose(primitive_frame(t.axis)) * (p - glm::dvec3(t.center)), t.major, t.minor);
 }
 
 // Point, outward normal and UV of the leaf's surface where o + t d crosses its `face` (the
@@ -204,7 +191,7 @@ void leaf_surface(const scene::CsgLeafShape& shape, int face, glm::dvec3 p, CsgH
   } else if (auto* pl = std::get_if<scene::Plane>(&shape)) {
     const glm::dvec3 n = glm::normalize(glm::dvec3(pl->normal)), q(pl->point);
     p -= glm::dot(p - q, n) * n;
-    const glm::dmat3 f = frame(pl->normal);
+    const glm::dmat3 f = primitive_frame(pl->normal);
     h.normal = n;
     h.point = p;
     h.uv = {glm::dot(p - q, f[0]), glm::dot(p - q, f[1])};
@@ -223,7 +210,7 @@ void leaf_surface(const scene::CsgLeafShape& shape, int face, glm::dvec3 p, CsgH
     h.normal = n;
     h.point = p;
   } else if (auto* c = std::get_if<scene::Cylinder>(&shape)) {
-    const glm::dmat3 f = frame(c->axis);
+    const glm::dmat3 f = primitive_frame(c->axis);
     glm::dvec3 q = glm::transpose(f) * (p - glm::dvec3(c->base)), n;
     const double r = c->radius, hgt = c->height;
     if (face == 0) {
@@ -240,7 +227,7 @@ void leaf_surface(const scene::CsgLeafShape& shape, int face, glm::dvec3 p, CsgH
     h.normal = f * n;
   } else {
     const auto& t = std::get<scene::Torus>(shape);
-    const glm::dmat3 f = frame(t.axis);
+    const glm::dmat3 f = primitive_frame(t.axis);
     const glm::dvec3 q = glm::transpose(f) * (p - glm::dvec3(t.center));
     const double rho = std::sqrt(q.x * q.x + q.y * q.y), R = t.major;
     const glm::dvec3 ring = rho > 0 ? glm::dvec3(R * q.x / rho, R * q.y / rho, 0.0) : glm::dvec3(R, 0, 0);

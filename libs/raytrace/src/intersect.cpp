@@ -81,20 +81,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-double wrap01(double a) {  // angle in radians -> [0, 1)
-  double u = a / (2 * kPi);
-  u -= std::floor(u);
-  return u >= 1.0 ? 0.0 : u;
-}
 
-// primitives.hpp's frame, re-orthonormalized in double so that its transpose inverts it to
-// rounding (the float frame is orthonormal only to ~1e-7).
-glm::dmat3 frame(glm::vec3 axis) {
-  const glm::dmat3 f(scene::frame_from_axis(axis));
-  const glm::dvec3 a = glm::normalize(glm::dvec3(axis));
-  const glm::dvec3 t = glm::normalize(f[0] - glm::dot(f[0], a) * a);
-  return glm::dmat3(t, glm::cross(a, t), a);
-}
 
 // Roots of a x^2 + b x + c in ascending order (stable form); returns the count.
 int solve_quadratic(double a, double b, double c, double* r) {
@@ -147,7 +134,7 @@ bool intersect(const scene::Plane& p, glm::dvec3 o, glm::dvec3 d, double t_min, 
   if (!(t > t_min && t < t_max)) return false;
   glm::dvec3 x = o + t * d;
   x -= glm::dot(x - q, n) * n;  // back onto the plane
-  const glm::dmat3 f = frame(p.normal);
+  const glm::dmat3 f = primitive_frame(p.normal);
   hit.t = t;
   hit.point = x;
   hit.normal = n;
@@ -196,7 +183,7 @@ bool intersect(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, double t_min, do
 }
 
 bool intersect(const scene::Cylinder& c, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
-  const glm::dmat3 f = frame(c.axis);
+  const glm::dmat3 f = primitive_frame(c.axis);
   const glm::dmat3 to_local = glm::transpose(f);
   const glm::dvec3 lo = to_local * (o - glm::dvec3(c.base)), ld = to_local * d;
   const double r = c.radius, h = c.height;
@@ -332,7 +319,7 @@ int solve_polynomial(const double* c, int n, double lo, double hi, double* roots
 }
 
 bool intersect(const scene::Torus& tor, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
-  const glm::dmat3 f = frame(tor.axis);
+  const glm::dmat3 f = primitive_frame(tor.axis);
   const glm::dmat3 to_local = glm::transpose(f);
   glm::dvec3 lo = to_local * (o - glm::dvec3(tor.center)), ld = to_local * d;
   const double R = tor.major, r = tor.minor;
@@ -388,6 +375,19 @@ glm::vec3 offset_ray_origin(glm::vec3 p, glm::vec3 p_error, glm::vec3 n, glm::ve
     else if (offset[i] < 0) po[i] = std::nextafter(po[i], -std::numeric_limits<float>::infinity());
   }
   return po;
+}
+
+glm::dmat3 primitive_frame(glm::vec3 axis) {
+  const glm::dmat3 f(scene::frame_from_axis(axis));
+  const glm::dvec3 a = glm::normalize(glm::dvec3(axis));
+  const glm::dvec3 t = glm::normalize(f[0] - glm::dot(f[0], a) * a);
+  return glm::dmat3(t, glm::cross(a, t), a);
+}
+
+double wrap01(double a) {
+  double u = a / (2 * kPi);
+  u -= std::floor(u);
+  return u >= 1.0 ? 0.0 : u;
 }
 
 }  // namespace cgpipe::raytrace

@@ -5,6 +5,7 @@
 // quartic by recursive isolation of the roots between the critical points, Newton-bisection).
 #pragma once
 
+#include <glm/mat3x3.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
@@ -63,5 +64,12 @@ inline constexpr float gamma_bound(int n) {
 // pbrt-v4's OffsetRayOrigin: moves p (with absolute error bound p_error per axis) along the
 // geometric normal n just past its error box, to the side of w, rounding away from p.
 glm::vec3 offset_ray_origin(glm::vec3 p, glm::vec3 p_error, glm::vec3 n, glm::vec3 w);
+
+// Shared by the exact primitives and CSG leaves:
+// primitives.hpp's frame for an axis, re-orthonormalized in double so that its transpose
+// inverts it to rounding (the float frame is orthonormal only to ~1e-7).
+glm::dmat3 primitive_frame(glm::vec3 axis);
+// An angle in radians as a fraction of the turn in [0, 1) (texture u of round primitives).
+double wrap01(double angle);
 
 }  // namespace cgpipe::raytrace
