@@ -578,6 +578,21 @@ typedef double D4 __attribute__((vector_size(32)));
 typedef float F4 __attribute__((vector_size(16)));
 typedef int32_t M4 __attribute__((vector_size(16)));
 
+// The clamped depths of four consecutive pixels from their edge values (in doubles, exact),
+// which are then stepped four pixels on: the scalar loop's float operations lane by lane.
+__attribute__((always_inline)) inline F4 next_depths4(D4 ed[3], const D4 sd[3], float ia, const float z[3]) {
+  F4 l0 = __builtin_convertvector(ed[0], F4) * ia;
+  F4 l1 = __builtin_convertvector(ed[1], F4) * ia;
+  F4 l2 = __builtin_convertvector(ed[2], F4) * ia;
+  ed[0] += sd[0];
+  ed[1] += sd[1];
+  ed[2] += sd[2];
+  F4 zf = l0 * z[0] + l1 * z[1] + l2 * z[2];
+  zf = zf < 0.0f ? F4{0, 0, 0, 0} : zf;
+  zf = 1.0f < zf ? F4{1, 1, 1, 1} : zf;
+  return zf;
+}
+
 __attribute__((target_clones("avx2", "default")))
 void shade_span(const SpanInput& in) {
   const double step = 4.0;
@@ -590,15 +605,11 @@ void shade_span(const SpanInput& in) {
   }
   const float ia = in.inv_area;
   for (int k = in.first; k <= in.last; k += 4) {
+    // l_i are needed below (Gouraud); recomputed from the same edge values before stepping.
     F4 l0 = __builtin_convertvector(ed[0], F4) * ia;
     F4 l1 = __builtin_convertvector(ed[1], F4) * ia;
     F4 l2 = __builtin_convertvector(ed[2], F4) * ia;
-    ed[0] += sd[0];
-    ed[1] += sd[1];
-    ed[2] += sd[2];
-    F4 zf = l0 * in.z[0] + l1 * in.z[1] + l2 * in.z[2];
-    zf = zf < 0.0f ? F4{0, 0, 0, 0} : zf;
-    zf = 1.0f < zf ? F4{1, 1, 1, 1} : zf;
+    const F4 zf = next_depths4(ed, sd, ia, in.z);
     F4 d;
     M4 live;
     // Four covered pixels (the inside of a span): one vector load of their depths.
@@ -661,15 +672,7 @@ void depth_span(const int64_t e[3], const int64_t step[3], float ia, const float
     sd[i] = D4{s0, s0, s0, s0} * 4.0;
   }
   for (int k = 0; k < n; k += 4) {
-    F4 l0 = __builtin_convertvector(ed[0], F4) * ia;
-    F4 l1 = __builtin_convertvector(ed[1], F4) * ia;
-    F4 l2 = __builtin_convertvector(ed[2], F4) * ia;
-    ed[0] += sd[0];
-    ed[1] += sd[1];
-    ed[2] += sd[2];
-    F4 zf = l0 * z[0] + l1 * z[1] + l2 * z[2];
-    zf = zf < 0.0f ? F4{0, 0, 0, 0} : zf;
-    zf = 1.0f < zf ? F4{1, 1, 1, 1} : zf;
+    const F4 zf = next_depths4(ed, sd, ia, z);
     const int m = std::min(4, n - k);
     for (int j = 0; j < m; ++j) {
       if (!(zf[j] < depth[k + j])) continue;
