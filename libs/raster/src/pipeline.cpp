@@ -50,6 +50,23 @@ struct CornerKeyHash {
 // distinct (position, normal, uv) corner; polygons are fanned (SPEC section 3).
 void add_object(const scene::Object& obj, uint32_t object_index, int num_materials, std::vector<RasterMesh>& out) {
   const mesh::IndexedMesh& im = obj.mesh;
+  // Meshes built in code too: indices in range, attributes sized as their binding says (the
+  // file readers guarantee it; face_materials index the scene's materials, checked below).
+  for (uint32_t v : im.face_vertices)
+    if (v >= im.positions.size()) fail("mesh object {}: vertex index {} out of range", object_index, v);
+  auto check_attribute = [&](const auto& a, const char* what) {
+    if (a.binding == mesh::Binding::PerVertex && a.values.size() != im.positions.size())
+      fail("mesh object {}: {} {} for {} vertices", object_index, a.values.size(), what, im.positions.size());
+    if (a.binding == mesh::Binding::PerCorner) {
+      if (a.indices.size() != im.face_vertices.size())
+        fail("mesh object {}: {} {} indices for {} corners", object_index, a.indices.size(), what,
+             im.face_vertices.size());
+      for (uint32_t i : a.indices)
+        if (i >= a.values.size()) fail("mesh object {}: {} index {} out of range", object_index, what, i);
+    }
+  };
+  check_attribute(im.normals, "normals");
+  check_attribute(im.uvs, "uvs");
   const bool per_corner = im.normals.binding == mesh::Binding::PerCorner || im.uvs.binding == mesh::Binding::PerCorner;
   std::vector<uint32_t> corner_vertex(im.num_corners());
   std::vector<uint32_t> vertex_source_corner;  // a corner of each new vertex

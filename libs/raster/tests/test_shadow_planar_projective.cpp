@@ -45,6 +45,9 @@ mesh::IndexedMesh box_mesh(glm::vec3 lo, glm::vec3 hi) {
 mesh::IndexedMesh merged(mesh::IndexedMesh a, const mesh::IndexedMesh& b) {
   const uint32_t base = uint32_t(a.positions.size());
   for (auto& p : b.positions) a.positions.push_back(p);
+  // Per-vertex attributes follow their vertices (quad_mesh gives both meshes normals and uvs).
+  for (auto& n : b.normals.values) a.normals.values.push_back(n);
+  for (auto& t : b.uvs.values) a.uvs.values.push_back(t);
   for (uint32_t f = 0; f < b.num_faces(); ++f) {
     auto face = b.face(mesh::FaceHandle(f));
     std::vector<uint32_t> v;
