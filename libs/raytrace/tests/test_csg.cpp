@@ -209,14 +209,14 @@ TEST(Csg, SpansAreInsideAndGapsOutside) {
       const int n = solid.spans(o, d, spans);
       for (int i = 0; i < n; ++i) {
         ASSERT_LT(spans[i].in.t, spans[i].out.t);
-        if (i > 0) ASSERT_LT(spans[i - 1].out.t, spans[i].in.t);
+        if (i > 0) { ASSERT_LT(spans[i - 1].out.t, spans[i].in.t); }
         const double lo = std::max(spans[i].in.t, -10.0), hi = std::min(spans[i].out.t, 10.0);
         for (double f : {0.1, 0.5, 0.9}) EXPECT_TRUE(solid.inside(o + (lo + f * (hi - lo)) * d));
         const double gap_end = i + 1 < n ? spans[i + 1].in.t : hi + 1.0;
-        if (hi < 10.0) EXPECT_FALSE(solid.inside(o + 0.5 * (hi + gap_end) * d));
+        if (hi < 10.0) { EXPECT_FALSE(solid.inside(o + 0.5 * (hi + gap_end) * d)); }
       }
-      if (n > 0 && spans[0].in.t > -10.0) EXPECT_FALSE(solid.inside(o + (spans[0].in.t - 0.5) * d));
-      if (n == 0) EXPECT_FALSE(solid.inside(o + 4.0 * d));
+      if (n > 0 && spans[0].in.t > -10.0) { EXPECT_FALSE(solid.inside(o + (spans[0].in.t - 0.5) * d)); }
+      if (n == 0) { EXPECT_FALSE(solid.inside(o + 4.0 * d)); }
     }
   }
 }
