@@ -197,8 +197,15 @@ RasterScene::RasterScene(const scene::Scene& s)
       environment(s.environment),
       materials(s.materials),
       lights(to_light_sources(s.lights)) {
-  for (size_t i = 0; i < s.objects.size(); ++i) add_object(s.objects[i], uint32_t(i), int(materials.size()), meshes);
-  for (RasterMesh& m : meshes) {
+  for (size_t i = 0; i < s.objects.size(); ++i)
+    for (RasterMesh& m : prepare_object_meshes(s.objects[i], uint32_t(i), materials)) meshes.push_back(std::move(m));
+}
+
+std::vector<RasterMesh> prepare_object_meshes(const scene::Object& obj, uint32_t object_index,
+                                              std::span<const scene::Material> materials) {
+  std::vector<RasterMesh> out;
+  add_object(obj, object_index, int(materials.size()), out);
+  for (RasterMesh& m : out) {
     const scene::Material& mat = materials[size_t(m.material)];
     // Displacement moves the surface before visibility (so silhouettes and shadows change);
     // bump and normal maps need tangent frames, computed after it.
@@ -208,6 +215,7 @@ RasterScene::RasterScene(const scene::Scene& s)
     if ((mat.bump_map && !mat.bump_map->empty()) || (mat.normal_map && !mat.normal_map->empty()))
       m.tangents = compute_tangents(m.positions, m.normals, m.uvs, m.indices);
   }
+  return out;
 }
 RasterScene::~RasterScene() = default;
 RasterScene::RasterScene(RasterScene&&) noexcept = default;

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <variant>
 
 #include "cgpipe/core/error.hpp"
 #include "cgpipe/raytrace/intersect.hpp"
@@ -452,6 +453,11 @@ bool CsgSolid::intersect(glm::dvec3 o, glm::dvec3 d, double t_min, double t_max,
     glm::dvec3 nrm = glm::normalize(l.normal_to_object * h.normal);
     hit.normal = e.flip ? -nrm : nrm;
     hit.uv = h.uv;
+    const SurfaceDerivatives sd =
+        std::visit([&](const auto& shape) { return surface_derivatives(shape, h.point, h.normal); }, l.shape);
+    const glm::dmat3 object_from_leaf(l.object_from_leaf);
+    hit.dpdu = object_from_leaf * sd.dpdu;
+    hit.dpdv = object_from_leaf * sd.dpdv;
     hit.material = l.material;
     hit.entering = entering;
     return true;

@@ -365,6 +365,73 @@ bool intersect(const scene::Torus& tor, glm::dvec3 o, glm::dvec3 d, double t_min
   return false;
 }
 
+// ---- parametrization derivatives (the uv formulas of the hits above, differentiated) -----
+
+SurfaceDerivatives surface_derivatives(const scene::Sphere& s, glm::dvec3 p, glm::dvec3 n) {
+  // u = atan2(-n.z, n.x) / 2pi, v = 0.5 + asin(n.y) / pi.
+  const double r = s.radius, c = std::sqrt(n.x * n.x + n.z * n.z);
+  SurfaceDerivatives d;
+  (void)p;
+  d.dpdu = 2 * kPi * r * glm::dvec3(n.z, 0, -n.x);
+  if (c > 0) d.dpdv = kPi * r * glm::dvec3(-n.x * n.y / c, c, -n.z * n.y / c);
+  return d;
+}
+
+SurfaceDerivatives surface_derivatives(const scene::Plane& s, glm::dvec3, glm::dvec3) {
+  const glm::dmat3 f = primitive_frame(s.normal);
+  return {f[0], f[1]};
+}
+
+SurfaceDerivatives surface_derivatives(const scene::Box& b, glm::dvec3, glm::dvec3 n) {
+  int axis = 0;
+  for (int i = 1; i < 3; ++i)
+    if (std::abs(n[i]) > std::abs(n[axis])) axis = i;
+  const bool at_max = n[axis] > 0;
+  const glm::dvec3 sz = glm::dvec3(b.max) - glm::dvec3(b.min);
+  SurfaceDerivatives d;
+  if (axis == 0) {
+    d.dpdu.z = at_max ? -sz.z : sz.z;
+    d.dpdv.y = sz.y;
+  } else if (axis == 2) {
+    d.dpdu.x = at_max ? sz.x : -sz.x;
+    d.dpdv.y = sz.y;
+  } else {
+    d.dpdu.x = sz.x;
+    d.dpdv.z = at_max ? -sz.z : sz.z;
+  }
+  return d;
+}
+
+SurfaceDerivatives surface_derivatives(const scene::Cylinder& c, glm::dvec3 p, glm::dvec3 n) {
+  const glm::dmat3 f = primitive_frame(c.axis);
+  const glm::dvec3 q = glm::transpose(f) * (p - glm::dvec3(c.base)), nl = glm::transpose(f) * n;
+  const double r = c.radius;
+  SurfaceDerivatives d;
+  if (std::abs(nl.z) < 0.5) {  // side: u = atan2(y, x) / 2pi, v = z / h
+    d.dpdu = f * (2 * kPi * glm::dvec3(-q.y, q.x, 0));
+    d.dpdv = f * glm::dvec3(0, 0, c.height);
+  } else {  // caps: u = 0.5 + 0.5 x / r, v = 0.5 +- 0.5 y / r
+    d.dpdu = f * glm::dvec3(2 * r, 0, 0);
+    d.dpdv = f * glm::dvec3(0, nl.z > 0 ? 2 * r : -2 * r, 0);
+  }
+  return d;
+}
+
+SurfaceDerivatives surface_derivatives(const scene::Torus& t, glm::dvec3 p, glm::dvec3 n) {
+  // u = atan2(y, x) / 2pi around the axis, v = atan2(z, rho - R) / 2pi around the tube.
+  const glm::dmat3 f = primitive_frame(t.axis);
+  const glm::dvec3 q = glm::transpose(f) * (p - glm::dvec3(t.center)), nl = glm::transpose(f) * n;
+  const double rho = std::sqrt(q.x * q.x + q.y * q.y);
+  SurfaceDerivatives d;
+  d.dpdu = f * (2 * kPi * glm::dvec3(-q.y, q.x, 0));
+  if (rho > 0) {
+    const glm::dvec3 radial(q.x / rho, q.y / rho, 0);
+    const double cos_v = glm::dot(nl, radial), sin_v = nl.z;
+    d.dpdv = f * (2 * kPi * double(t.minor) * (cos_v * glm::dvec3(0, 0, 1) - sin_v * radial));
+  }
+  return d;
+}
+
 glm::vec3 offset_ray_origin(glm::vec3 p, glm::vec3 p_error, glm::vec3 n, glm::vec3 w) {
   float dist = glm::dot(glm::abs(n), p_error);
   glm::vec3 offset = dist * n;

@@ -21,6 +21,7 @@
 #include "cgpipe/core/parallel.hpp"
 #include "cgpipe/core/progress.hpp"
 #include "cgpipe/core/rng.hpp"
+#include "cgpipe/raytrace/fresnel.hpp"
 #include "cgpipe/raytrace/intersect.hpp"
 
 namespace cgpipe::raytrace {
@@ -60,20 +61,6 @@ glm::vec3 sample_cos_power(glm::vec3 axis, float k, float u1, float u2) {
   return glm::normalize(sin_t * std::cos(phi) * t + sin_t * std::sin(phi) * b + cos_t * axis);
 }
 
-// Exact Fresnel reflectance of an unpolarized wave at a dielectric boundary; cos_i > 0 on
-// the incident side, eta = n_incident / n_transmitted. 1 at total internal reflection.
-float fresnel_dielectric(float cos_i, float eta, float& cos_t) {
-  const float sin2_t = eta * eta * std::max(0.0f, 1.0f - cos_i * cos_i);
-  if (sin2_t >= 1.0f) {
-    cos_t = 0;
-    return 1.0f;
-  }
-  cos_t = std::sqrt(1.0f - sin2_t);
-  const float rs = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
-  const float rp = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
-  return 0.5f * (rs * rs + rp * rp);
-}
-
 // Area in the world per unit area in object space at a point with world unit normal n_w,
 // for x_w = M x_o: Nanson's formula dA_w = det(M) |M^-T n_o| dA_o = det(M) / |M^T n_w| dA_o.
 double area_scale(const glm::dmat3& m, glm::dvec3 n_w) {
@@ -100,31 +87,32 @@ struct LightSample {
 
 class Lights {
  public:
-  explicit Lights(const scene::Scene& s) : s_(s), analytic_of_object_(s.objects.size(), -1) {
+  explicit Lights(const scene::Scene& s)
+      : s_(s), analytic_of_object_(s.objects.size(), -1), triangles_of_object_(s.objects.size(), 0) {
     for (size_t oi = 0; oi < s.objects.size(); ++oi) {
       const scene::Object& ob = s.objects[oi];
-      if (ob.kind == scene::ObjectKind::Mesh) {
-        const mesh::IndexedMesh& m = ob.mesh;
-        for (uint32_t f = 0; f < m.num_faces(); ++f) {
-          const int mat = m.face_materials.empty() || m.face_materials[f] < 0 ? ob.material : m.face_materials[f];
-          const glm::vec3 le = s.materials[size_t(mat)].emission;
+      if (traced_as_triangles(s, ob)) {
+        triangles_of_object_[oi] = 1;
+        // The triangles TraceScene traces (displaced ones too), when any of them emits.
+        bool emits = mean3(s.materials[size_t(ob.material)].emission) > 0;
+        for (int f : ob.mesh.face_materials) emits = emits || (f >= 0 && mean3(s.materials[size_t(f)].emission) > 0);
+        if (!emits) continue;
+        std::vector<WorldTriangle> tris;
+        std::vector<glm::vec4> tangents;
+        append_world_triangles(s, int(oi), tris, tangents);
+        for (const WorldTriangle& t : tris) {
+          const glm::vec3 le = s.materials[size_t(t.material)].emission;
           if (!(mean3(le) > 0)) continue;
-          const uint32_t first = m.face_offsets[f], size = m.face_offsets[f + 1] - first;
-          auto world = [&](uint32_t c) {
-            return glm::vec3(ob.world_from_object * glm::vec4(m.positions[m.face_vertices[c]], 1.0f));
-          };
-          for (uint32_t k = 1; k + 1 < size; ++k) {  // the fan TraceScene builds
-            Emitter e{};
-            e.kind = Emitter::Triangle;
-            e.v0 = world(first);
-            e.e1 = world(first + k) - e.v0;
-            e.e2 = world(first + k + 1) - e.v0;
-            e.emission = le;
-            e.object = int(oi);
-            const double area = 0.5 * glm::length(glm::cross(glm::dvec3(e.e1), glm::dvec3(e.e2)));
-            if (!(area > 0) || !std::isfinite(area)) continue;
-            add(e, area * mean3(le));
-          }
+          Emitter e{};
+          e.kind = Emitter::Triangle;
+          e.v0 = t.v[0];
+          e.e1 = t.v[1] - t.v[0];
+          e.e2 = t.v[2] - t.v[0];
+          e.emission = le;
+          e.object = int(oi);
+          const double area = 0.5 * glm::length(glm::cross(glm::dvec3(e.e1), glm::dvec3(e.e2)));
+          if (!(area > 0) || !std::isfinite(area)) continue;
+          add(e, area * mean3(le));
         }
         continue;
       }
@@ -206,8 +194,7 @@ class Lights {
 
   // The area density sample() would give the surface point of `hit` (0: not sampled).
   float pdf_area(const Hit& hit) const {
-    const scene::Object& ob = s_.objects[size_t(hit.object)];
-    if (ob.kind == scene::ObjectKind::Mesh) return float(mean3(s_.materials[size_t(hit.material)].emission) / total_);
+    if (triangles_of_object_[size_t(hit.object)]) return float(mean3(s_.materials[size_t(hit.material)].emission) / total_);
     const int i = analytic_of_object_[size_t(hit.object)];
     if (i < 0) return 0;
     const Emitter& e = emitters_[size_t(i)];
@@ -228,6 +215,7 @@ class Lights {
   std::vector<double> weight_, cdf_;
   double total_ = 0;
   std::vector<int> analytic_of_object_;
+  std::vector<char> triangles_of_object_;  // traced as triangles (TraceScene's)
 };
 
 // The material at a hit, with its lobe weights.
@@ -399,7 +387,8 @@ class PathTracer {
     sf.wo = -d;
     sf.entering = glm::dot(d, hit.geometric_normal) < 0;
     sf.ng = sf.entering ? hit.geometric_normal : -hit.geometric_normal;
-    sf.n = sf.entering ? hit.shading_normal : -hit.shading_normal;
+    const glm::vec3 n = mapped_normal(m, hit);  // after the bump or normal map
+    sf.n = sf.entering ? n : -n;
     glm::vec3 tex(1.0f);
     if (m.kd_map) tex = scene::sample(*m.kd_map, m.sampler, hit.uv);
     sf.kd = glm::max(m.kd * tex, glm::vec3(0));
@@ -500,8 +489,9 @@ RenderResult render_pathtrace(const TraceScene& ts, const scene::Scene& s, const
             glm::vec3 tex(1.0f);
             if (m.kd_map) tex = scene::sample(*m.kd_map, m.sampler, hit.uv);
             out.depth.at(x, y) = glm::dot(hit.point - s.camera.eye, forward);
+            const glm::vec3 n = mapped_normal(m, hit);
             for (int c = 0; c < 3; ++c) {
-              out.normal.at(x, y, c) = hit.shading_normal[c];
+              out.normal.at(x, y, c) = n[c];
               out.albedo.at(x, y, c) = (m.kd * tex)[c];
             }
           }

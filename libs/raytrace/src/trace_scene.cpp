@@ -11,10 +11,37 @@
 #include <limits>
 
 #include "cgpipe/core/error.hpp"
+#include "cgpipe/raster/mapping.hpp"
+#include "cgpipe/raster/pipeline.hpp"
 #include "cgpipe/raytrace/intersect.hpp"
 
 namespace cgpipe::raytrace {
 namespace {
+
+bool has_map(const std::shared_ptr<const scene::Texture>& t) { return t && !t->empty(); }
+bool bumps(const scene::Material& m) { return has_map(m.bump_map) || has_map(m.normal_map); }
+bool maps(const scene::Material& m) { return bumps(m) || has_map(m.displacement_map); }
+
+// Does any material of the object (its own, or a face's) satisfy pred?
+template <class Pred>
+bool object_uses(const scene::Scene& s, const scene::Object& ob, Pred pred) {
+  if (pred(s.materials[size_t(ob.material)])) return true;
+  for (int f : ob.mesh.face_materials)
+    if (f >= 0 && size_t(f) < s.materials.size() && pred(s.materials[size_t(f)])) return true;
+  return false;
+}
+
+// The world tangent frame from the parametrization's derivatives at a point with world unit
+// normal n: dp/du made perpendicular to n; handedness from dp/dv.
+glm::vec4 tangent_frame(const glm::dmat3& world_from_object, const SurfaceDerivatives& sd, glm::vec3 n) {
+  const glm::dvec3 nd(n);
+  glm::dvec3 tu = world_from_object * sd.dpdu;
+  const glm::dvec3 tv = world_from_object * sd.dpdv;
+  tu -= nd * glm::dot(nd, tu);
+  const double len = glm::length(tu);
+  if (!(len > 0) || !std::isfinite(len)) return glm::vec4(0);
+  return glm::vec4(glm::vec3(tu / len), glm::dot(glm::cross(nd, tu), tv) < 0 ? -1.0f : 1.0f);
+}
 
 
 Bbox3f local_bounds(const scene::PrimitiveShape& shape) {
@@ -54,6 +81,7 @@ bool hit_analytic(const AnalyticObject& a, const Ray& ray, float t_max, Hit& hit
   const glm::dvec3 o = glm::dvec3(a.object_from_world * glm::dvec4(glm::dvec3(ray.origin), 1.0));
   const glm::dvec3 d = glm::dvec3(a.object_from_world * glm::dvec4(glm::dvec3(ray.direction), 0.0));
   SurfaceHit sh;
+  SurfaceDerivatives sd;
   const double tm = std::isinf(t_max) ? std::numeric_limits<double>::infinity() : double(t_max);
   int material = a.material;
   bool ok;
@@ -64,6 +92,7 @@ bool hit_analytic(const AnalyticObject& a, const Ray& ray, float t_max, Hit& hit
     sh.point = ch.point;
     sh.normal = ch.normal;
     sh.uv = ch.uv;
+    sd = {ch.dpdu, ch.dpdv};
     if (ch.material >= 0) material = ch.material;
   } else {
     ok = std::visit(
@@ -92,18 +121,113 @@ bool hit_analytic(const AnalyticObject& a, const Ray& ray, float t_max, Hit& hit
   hit.geometric_normal = n;
   hit.shading_normal = n;
   hit.uv = glm::vec2(sh.uv);
+  hit.tangent = glm::vec4(0);
+  if (a.mapped) {
+    if (!a.csg)
+      std::visit(
+          [&](const auto& s) {
+            using S = std::decay_t<decltype(s)>;
+            if constexpr (!std::is_same_v<S, std::monostate> && !std::is_same_v<S, scene::Csg>)
+              sd = surface_derivatives(s, sh.point, sh.normal);
+          },
+          a.shape);
+    hit.tangent = tangent_frame(glm::dmat3(a.world_from_object), sd, n);
+  }
   return true;
 }
 
 }  // namespace
+
+bool traced_as_triangles(const scene::Scene& s, const scene::Object& ob) {
+  if (ob.kind == scene::ObjectKind::Mesh) return true;
+  if (std::holds_alternative<scene::Csg>(ob.shape) || ob.mesh.num_faces() == 0) return false;
+  return has_map(s.materials[size_t(ob.material)].displacement_map);
+}
+
+void append_world_triangles(const scene::Scene& s, int object, std::vector<WorldTriangle>& out,
+                            std::vector<glm::vec4>& tangents) {
+  const scene::Object& ob = s.objects[size_t(object)];
+  if (object_uses(s, ob, maps)) {
+    // As the rasterizer prepares it (raster/pipeline.cpp's vertex stage for the frames).
+    for (const raster::RasterMesh& rm : raster::prepare_object_meshes(ob, uint32_t(object), s.materials)) {
+      const glm::mat3 linear(rm.world_from_object);
+      const float handedness = glm::determinant(linear) < 0 ? -1.0f : 1.0f;
+      for (size_t k = 0; k + 2 < rm.indices.size(); k += 3) {
+        WorldTriangle t;
+        t.object = object;
+        t.material = rm.material;
+        if (!rm.tangents.empty()) {
+          if (tangents.size() > size_t(std::numeric_limits<int32_t>::max() - 3))
+            throw Error("too many bump-mapped triangles", s.path, ob.line);
+          t.tangents = int32_t(tangents.size());
+        }
+        for (int i = 0; i < 3; ++i) {
+          const uint32_t v = rm.indices[k + size_t(i)];
+          const glm::vec4 w = rm.world_from_object * glm::vec4(rm.positions[v], 1.0f);
+          t.v[i] = glm::vec3(w) / w.w;
+          const glm::vec3 n = rm.normal_from_object * rm.normals[v];
+          const float len = glm::length(n);
+          t.n[i] = len > 0 && std::isfinite(len) ? n / len : glm::vec3(0);
+          t.uv[i] = rm.uvs[v];
+          if (!rm.tangents.empty()) {
+            const glm::vec3 tw = linear * glm::vec3(rm.tangents[v]);
+            const float tl = glm::length(tw);
+            tangents.push_back(glm::vec4(tl > 0 ? tw / tl : glm::vec3(0), rm.tangents[v].w * handedness));
+          }
+        }
+        out.push_back(t);
+      }
+    }
+    return;
+  }
+  const mesh::IndexedMesh& m = ob.mesh;
+  const glm::mat3 nm = glm::inverseTranspose(glm::mat3(ob.world_from_object));
+  for (uint32_t f = 0; f < m.num_faces(); ++f) {
+    const uint32_t first = m.face_offsets[f], size = m.face_offsets[f + 1] - first;
+    for (uint32_t k = 1; k + 1 < size; ++k) {  // fan
+      WorldTriangle t;
+      const uint32_t corners[3] = {first, first + k, first + k + 1};
+      for (int i = 0; i < 3; ++i) {
+        const uint32_t c = corners[i], v = m.face_vertices[c];
+        t.v[i] = glm::vec3(ob.world_from_object * glm::vec4(m.positions[v], 1.0f));
+        glm::vec3 n = m.normals.present() ? nm * m.normals.at(c, v) : glm::vec3(0);
+        float len = glm::length(n);
+        t.n[i] = len > 0 && std::isfinite(len) ? n / len : glm::vec3(0);
+        t.uv[i] = m.uvs.present() ? m.uvs.at(c, v) : glm::vec2(0);
+      }
+      t.object = object;
+      t.material = m.face_materials.empty() || m.face_materials[f] < 0 ? ob.material : m.face_materials[f];
+      out.push_back(t);
+    }
+  }
+}
+
+glm::vec3 mapped_normal(const scene::Material& m, const Hit& hit) {
+  const bool normal_map = has_map(m.normal_map);
+  const scene::Texture* tex = normal_map ? m.normal_map.get() : has_map(m.bump_map) ? m.bump_map.get() : nullptr;
+  const glm::vec3 n = hit.shading_normal;
+  if (!tex) return n;
+  const glm::vec3 tg(hit.tangent);
+  glm::vec3 t = tg - n * glm::dot(n, tg);
+  const float tl = glm::length(t);
+  if (!(tl > 1e-12f)) return n;
+  t /= tl;
+  const glm::vec3 b = (hit.tangent.w < 0 ? -1.0f : 1.0f) * glm::cross(n, t);
+  return normal_map ? raster::normal_map_normal(*tex, m.sampler, hit.uv, 0.0f, n, t, b)
+                    : raster::bump_normal(*tex, m.sampler, hit.uv, 0.0f, m.bump_scale, n, t, b);
+}
 
 TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene_(&s) {
   for (size_t oi = 0; oi < s.objects.size(); ++oi) {
     const scene::Object& ob = s.objects[oi];
     const glm::dmat4 w(ob.world_from_object);
     const int object = int(oi);
-    if (ob.kind != scene::ObjectKind::Mesh) {
+    if (!traced_as_triangles(s, ob)) {
       AnalyticObject a{ob.shape, w, glm::inverse(w), glm::inverseTranspose(glm::dmat3(w)), object, ob.material};
+      // CSG leaves may name their own materials: tangents whenever any material bumps.
+      a.mapped = std::holds_alternative<scene::Csg>(ob.shape)
+                     ? std::any_of(s.materials.begin(), s.materials.end(), bumps)
+                     : bumps(s.materials[size_t(ob.material)]);
       if (!std::all_of(&a.object_from_world[0][0], &a.object_from_world[0][0] + 16,
                        [](double v) { return std::isfinite(v); }))
         throw Error("object transform is singular", s.path, ob.line);
@@ -120,25 +244,11 @@ TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene
       (unbounded ? planes_ : analytic_).push_back(std::move(a));
       continue;
     }
-    const mesh::IndexedMesh& m = ob.mesh;
-    const glm::mat3 nm = glm::inverseTranspose(glm::mat3(ob.world_from_object));
-    for (uint32_t f = 0; f < m.num_faces(); ++f) {
-      const uint32_t first = m.face_offsets[f], size = m.face_offsets[f + 1] - first;
-      for (uint32_t k = 1; k + 1 < size; ++k) {  // fan
-        WorldTriangle t;
-        const uint32_t corners[3] = {first, first + k, first + k + 1};
-        for (int i = 0; i < 3; ++i) {
-          const uint32_t c = corners[i], v = m.face_vertices[c];
-          t.v[i] = glm::vec3(ob.world_from_object * glm::vec4(m.positions[v], 1.0f));
-          glm::vec3 n = m.normals.present() ? nm * m.normals.at(c, v) : glm::vec3(0);
-          float len = glm::length(n);
-          t.n[i] = len > 0 && std::isfinite(len) ? n / len : glm::vec3(0);
-          t.uv[i] = m.uvs.present() ? m.uvs.at(c, v) : glm::vec2(0);
-        }
-        t.object = object;
-        t.material = m.face_materials.empty() || m.face_materials[f] < 0 ? ob.material : m.face_materials[f];
-        triangles_.push_back(t);
-      }
+    try {
+      append_world_triangles(s, object, triangles_, tangents_);
+    } catch (Error& e) {
+      if (e.file().empty()) e.with_file(s.path).with_line(ob.line);
+      throw;
     }
   }
   std::vector<Bbox3f> boxes;
@@ -167,6 +277,12 @@ void TraceScene::fill_triangle_hit(const WorldTriangle& tri, float t, float b0, 
   float ls = glm::length(ns);
   hit.shading_normal = ls > 0 && std::isfinite(ls) ? ns / ls : ng;
   hit.uv = b0 * tri.uv[0] + b1 * tri.uv[1] + b2 * tri.uv[2];
+  if (tri.tangents >= 0) {
+    const glm::vec4* tg = &tangents_[size_t(tri.tangents)];
+    hit.tangent = b0 * tg[0] + b1 * tg[1] + b2 * tg[2];
+  } else {
+    hit.tangent = glm::vec4(0);
+  }
 }
 
 bool TraceScene::hit_primitive(uint32_t prim, const Ray& ray, const void* wray, float t_max, Hit& hit) const {

@@ -14,6 +14,7 @@
 #include "cgpipe/core/rng.hpp"
 #include "cgpipe/raster/lighting.hpp"
 #include "cgpipe/raster/pipeline.hpp"
+#include "cgpipe/raytrace/fresnel.hpp"
 #include "cgpipe/raytrace/intersect.hpp"
 
 namespace cgpipe::raytrace {
@@ -92,15 +93,16 @@ class Tracer {
     const scene::Material& m = s_.materials[size_t(hit.material)];
     const glm::vec3 d = ray.direction;
     const bool entering = glm::dot(d, hit.geometric_normal) < 0;
-    // Two-sided lighting: the normal facing the incoming ray.
-    glm::vec3 n = hit.shading_normal;
-    if (!entering) n = -n;
+    // Two-sided lighting: the normal facing the incoming ray (after the bump or normal map,
+    // which tilts the outward normal).
+    const glm::vec3 n_mapped = mapped_normal(m, hit);
+    glm::vec3 n = entering ? n_mapped : -n_mapped;
     glm::vec3 tex(1.0f);
     if (m.kd_map) tex = scene::sample(*m.kd_map, m.sampler, hit.uv);
     if (first) {
       first->hit = true;
       first->depth = glm::dot(hit.point - s_.camera.eye, forward_);
-      first->normal = hit.shading_normal;
+      first->normal = n_mapped;
       first->albedo = m.kd * tex;
     }
     // Shadow rays: s_i per light, from the point offset toward the light.
@@ -130,8 +132,15 @@ class Tracer {
     glm::vec3 color = local;
     json::Value::Array children;
     if (depth < opt_.max_depth) {
-      const float cos_i = -glm::dot(d, n);
-      const glm::vec3 r_dir = glm::normalize(d + 2 * cos_i * n);
+      // Child rays leave by the mapped normal while it faces the ray; where a bump tilts it
+      // away, by the interpolated one.
+      glm::vec3 nc = n;
+      float cos_i = -glm::dot(d, nc);
+      if (!(cos_i > 0) && n_mapped != hit.shading_normal) {
+        nc = entering ? hit.shading_normal : -hit.shading_normal;
+        cos_i = -glm::dot(d, nc);
+      }
+      const glm::vec3 r_dir = glm::normalize(d + 2 * cos_i * nc);
       auto child = [&](RayKind k, glm::vec3 dir, float factor) {
         const float w = weight * factor;
         if (!(factor > 0) || !(w >= opt_.min_weight)) return;
@@ -140,17 +149,39 @@ class Tracer {
         color += factor * trace(cr, k, depth + 1, w, rec ? &sub : nullptr, nullptr);
         if (rec) children.push_back(std::move(sub));
       };
-      child(RayKind::Reflected, r_dir, m.reflect);
-      if (m.transmit > 0) {
+      // An environment-mapped material mirrors as the rasterizer's environment map does:
+      // weight `reflect`, or 1 when that is 0 (the reflected ray sees the environment where
+      // it escapes).
+      const float reflect = m.environment && s_.environment && !(m.reflect > 0) ? 1.0f : m.reflect;
+      if (m.transmit > 0 && m.fresnel) {
+        // Fresnel: transmit splits into transmit·F reflected (one ray with the mirror part)
+        // and transmit·(1 - F) refracted; F = 1 at total internal reflection.
         const float eta = entering ? 1.0f / m.ior : m.ior;
-        const float sin2_t = eta * eta * std::max(0.0f, 1 - cos_i * cos_i);
-        if (sin2_t >= 1) {
-          child(RayKind::Reflected, r_dir, m.transmit);  // total internal reflection
-          if (rec && !children.empty()) children.back().set("tir", true);
+        const FresnelReflectance fr = fresnel_reflectance(std::clamp(cos_i, 0.0f, 1.0f), eta);
+        const bool tir = fr.total;
+        const float F = tir ? 1.0f : fr.unpolarized();
+        if (rec) rec->set("fresnel", double(F));
+        const size_t before = children.size();
+        child(RayKind::Reflected, r_dir, reflect + m.transmit * F);
+        if (tir) {
+          if (rec && children.size() > before) children.back().set("tir", true);
         } else {
-          const float cos_t = std::sqrt(1 - sin2_t);
-          glm::vec3 t_dir = glm::normalize(eta * d + (eta * cos_i - cos_t) * n);
-          child(RayKind::Refracted, t_dir, m.transmit);
+          glm::vec3 t_dir = glm::normalize(eta * d + (eta * cos_i - fr.cos_t) * nc);
+          child(RayKind::Refracted, t_dir, m.transmit * (1 - F));
+        }
+      } else {
+        child(RayKind::Reflected, r_dir, reflect);
+        if (m.transmit > 0) {
+          const float eta = entering ? 1.0f / m.ior : m.ior;
+          const float sin2_t = eta * eta * std::max(0.0f, 1 - cos_i * cos_i);
+          if (sin2_t >= 1) {
+            child(RayKind::Reflected, r_dir, m.transmit);  // total internal reflection
+            if (rec && !children.empty()) children.back().set("tir", true);
+          } else {
+            const float cos_t = std::sqrt(1 - sin2_t);
+            glm::vec3 t_dir = glm::normalize(eta * d + (eta * cos_i - cos_t) * nc);
+            child(RayKind::Refracted, t_dir, m.transmit);
+          }
         }
       }
     }

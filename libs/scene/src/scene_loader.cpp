@@ -277,6 +277,7 @@ Material read_material(Context& ctx, const std::string& name, const Value& v) {
   m.transmit = number_in(r, "transmit", m.transmit, 0.0, 1.0);
   m.ior = positive(r, "ior", m.ior);
   m.environment = r.boolean("environment", m.environment);
+  m.fresnel = r.boolean("fresnel", m.fresnel);
   r.finish();
   return m;
 }

@@ -101,6 +101,7 @@ TEST(SceneLoader, DefaultsOfAnEmptyScene) {
   EXPECT_EQ(m.transmit, 0.0f);
   EXPECT_FLOAT_EQ(m.ior, 1.5f);
   EXPECT_FALSE(m.environment);
+  EXPECT_FALSE(m.fresnel);
   EXPECT_FALSE(s.environment);
   EXPECT_TRUE(s.objects.empty());
 }
@@ -232,6 +233,7 @@ TEST(SceneLoader, EveryKeyParsed) {
   EXPECT_EQ(m.transmit, 0.5f);
   EXPECT_FLOAT_EQ(m.ior, 1.33f);
   EXPECT_TRUE(m.environment);
+  EXPECT_TRUE(m.fresnel);
   EXPECT_EQ(s.find_material("plain"), 2);
   EXPECT_EQ(s.find_material("textured"), 3);
   EXPECT_EQ(s.find_material("plain") , 2);

@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "cgpipe/image/image.hpp"
@@ -62,6 +63,14 @@ struct DrawPrimitive {
 using Piece = std::array<glm::vec3, 3>;
 
 class BspTree;
+
+// One scene object as RasterScene holds it: RasterMeshes of one material each (one vertex per
+// distinct corner, polygons fanned), displaced (mapping.hpp, displace_mesh with the default
+// edge length) where the material has a displacement_map, and with tangent frames where it
+// has a bump or normal map. object_index is the object's index in the scene. The ray tracers
+// build their triangles of mapped objects from it, so both renderers see the same surface.
+std::vector<RasterMesh> prepare_object_meshes(const scene::Object& obj, uint32_t object_index,
+                                              std::span<const scene::Material> materials);
 
 // A scene prepared for rasterizing: meshes split by material, lights converted. Built once
 // per scene; frames are rendered from it (the BSP tree is built on first use).

@@ -36,6 +36,7 @@ struct CsgHit {
   glm::dvec3 point{0};   // in the tree's (object) space, on the leaf's surface
   glm::dvec3 normal{0};  // unit, object space, pointing out of the CSG solid
   glm::dvec2 uv{0};      // the leaf primitive's parametrization
+  glm::dvec3 dpdu{0}, dpdv{0};  // its derivatives (object space; intersect.hpp's surface_derivatives)
   int material = -1;     // the leaf's material (-1: the object's)
   bool entering = false; // the ray enters the solid here
 };

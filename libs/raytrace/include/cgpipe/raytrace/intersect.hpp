@@ -48,6 +48,20 @@ bool intersect(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, double t_min, do
 bool intersect(const scene::Cylinder& c, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit);
 bool intersect(const scene::Torus& t, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit);
 
+// The derivatives dp/du and dp/dv (object space, not normalized) of the uv parametrization
+// that intersect() reports, at surface point p with outward unit normal n of the primitive;
+// zero where it is singular (sphere poles, cylinder cap and torus centers). Bump and normal
+// maps take their tangent frame from them. Every parametrization is upright as seen from
+// outside: cross(n, dp/du) points along +dp/dv.
+struct SurfaceDerivatives {
+  glm::dvec3 dpdu{0}, dpdv{0};
+};
+SurfaceDerivatives surface_derivatives(const scene::Sphere& s, glm::dvec3 p, glm::dvec3 n);
+SurfaceDerivatives surface_derivatives(const scene::Plane& s, glm::dvec3 p, glm::dvec3 n);
+SurfaceDerivatives surface_derivatives(const scene::Box& s, glm::dvec3 p, glm::dvec3 n);
+SurfaceDerivatives surface_derivatives(const scene::Cylinder& s, glm::dvec3 p, glm::dvec3 n);
+SurfaceDerivatives surface_derivatives(const scene::Torus& s, glm::dvec3 p, glm::dvec3 n);
+
 // Real roots of sum c[i] x^i (degree n <= 4, c[n] != 0) in [lo, hi], ascending; returns the
 // count. Roots are isolated between the critical points (roots of the derivative, found the
 // same way) and refined by safeguarded Newton; a critical point where the polynomial is zero

@@ -2,6 +2,8 @@
 // and every analytic primitive and CSG tree (exact, in its object frame; csg.hpp) under one
 // BVH (bvh.hpp); infinite planes and unbounded CSG trees are tested apart. Nearest-hit and shadow (all-crossings, early-out) queries, and the
 // camera rays of SPEC.md sections 1 and 3 (pixel centers; orthographic rays from the eye plane).
+// Objects with displacement, bump or normal maps are prepared as the rasterizer prepares them
+// (raster/mapping.hpp): the same displaced triangles and the same tangent frames.
 #pragma once
 
 #include <glm/mat3x3.hpp>
@@ -33,6 +35,10 @@ struct Hit {
   glm::vec3 geometric_normal{0};  // unit, outward (triangle winding; analytic: exact)
   glm::vec3 shading_normal{0};    // unit (interpolated for meshes)
   glm::vec2 uv{0};
+  // World-space tangent frame for bump and normal maps: xyz unit along dp/du, w = ±1 the
+  // handedness (bitangent = w · cross(shading_normal, xyz)), as raster/mapping.hpp's
+  // compute_tangents. Zero where the surface has none (unmapped meshes, singular points).
+  glm::vec4 tangent{0};
 };
 
 struct WorldTriangle {
@@ -41,6 +47,7 @@ struct WorldTriangle {
   glm::vec2 uv[3];
   int object;
   int material;
+  int32_t tangents = -1;  // first of its 3 vertex tangents in TraceScene's table; -1: none
 };
 
 struct AnalyticObject {
@@ -51,6 +58,7 @@ struct AnalyticObject {
   int object;
   int material;
   std::shared_ptr<const CsgSolid> csg;  // CSG objects (shape holds the scene::Csg)
+  bool mapped = false;                  // a bump- or normal-mapped material: hits get tangents
 };
 
 class TraceScene {
@@ -75,10 +83,27 @@ class TraceScene {
 
   const scene::Scene* scene_;
   std::vector<WorldTriangle> triangles_;
+  std::vector<glm::vec4> tangents_;  // world vertex tangents of mapped triangles (3 each)
   std::vector<AnalyticObject> analytic_;  // bounded: under the BVH after the triangles
   std::vector<AnalyticObject> planes_;    // infinite planes and unbounded CSG trees
   Bvh bvh_;
 };
+
+// True when TraceScene builds object `ob` of s from triangles: meshes, and primitives whose
+// material has a displacement map (the rasterizer's displaced tessellation; CSG objects are
+// never displaced).
+bool traced_as_triangles(const scene::Scene& s, const scene::Object& ob);
+
+// Appends the world-space triangles of mesh object s.objects[object] as TraceScene traces
+// them (fanned faces; objects with a displacement, bump or normal map through
+// raster::prepare_object_meshes, with their vertex tangents appended to `tangents`).
+void append_world_triangles(const scene::Scene& s, int object, std::vector<WorldTriangle>& out,
+                            std::vector<glm::vec4>& tangents);
+
+// The shading normal of `hit` on material m: hit.shading_normal tilted by m's normal map, else
+// its height map (raster/mapping.hpp's normal_map_normal and bump_normal at level 0, in the
+// hit's tangent frame); hit.shading_normal unchanged without maps or tangent.
+glm::vec3 mapped_normal(const scene::Material& m, const Hit& hit);
 
 // Camera ray through window point (x, y) (pixel (i, j) has its center at (i + 0.5, j + 0.5),
 // row 0 at the bottom) of a width x height image. Perspective rays start at the eye;

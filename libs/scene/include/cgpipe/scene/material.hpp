@@ -43,6 +43,10 @@ struct Material {
   float reflect = 0.0f;   // Whitted weights in [0, 1]
   float transmit = 0.0f;
   float ior = 1.5f;       // > 0
+  // Whitted only: split `transmit` by the exact dielectric Fresnel reflectance F of `ior`
+  // (reflected ray transmit·F more, refracted ray transmit·(1 − F)); false: SPEC's fixed
+  // weights. The path tracer's glass always uses Fresnel.
+  bool fresnel = false;
   bool environment = false;  // reflect the scene's environment cube map (issue 5)
 };
 
