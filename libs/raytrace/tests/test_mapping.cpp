@@ -283,5 +283,61 @@ TEST(RayMapping, DisplacedDepthAovMatchesRaster) {
   EXPECT_GT(moved, 500) << "the displacement must show";
 }
 
+TEST(RayMapping, EnvironmentMappedMirrorShowsTheEnvironmentAsTheRasterizer) {
+  // A smooth equirect environment (periodic in longitude, no seam), a tessellated sphere as a
+  // mesh (both renderers see the same triangles), no lights: raster colour = w · env(r),
+  // Whitted = w · trace(r), the reflected ray escaping the convex sphere; w = reflect, or 1
+  // when it is 0.
+  scene::Environment env;
+  env.kind = scene::EnvironmentKind::Equirect;
+  ImageF img(64, 32, 3);
+  for (int j = 0; j < 32; ++j)
+    for (int i = 0; i < 64; ++i) {
+      const double a = 2 * M_PI * (i + 0.5) / 64;
+      img.at(i, j, 0) = float(0.5 + 0.4 * std::cos(a));
+      img.at(i, j, 1) = float(0.5 + 0.4 * std::sin(a));
+      img.at(i, j, 2) = float((j + 0.5) / 32);
+    }
+  env.map = scene::Texture(img);
+  for (float reflect : {0.0f, 0.6f}) {
+    scene::Scene s = scene_from_json(R"({
+      "image": {"width": 64, "height": 48},
+      "camera": {"eye": [0.3, 0.8, 3.5], "target": [0, 0, 0], "fov_y": 45},
+      "render": {"shading": "phong", "max_depth": 1},
+      "materials": {"chrome": {"ka": [0, 0, 0], "kd": [0, 0, 0], "environment": true}},
+      "objects": [{"sphere": {"radius": 1}, "material": "chrome", "tessellation": 48}]})");
+    s.environment = env;
+    s.materials[size_t(s.find_material("chrome"))].reflect = reflect;
+    s.objects[0].kind = scene::ObjectKind::Mesh;
+    s.objects[0].shape = std::monostate{};
+    const RenderResult rt = render_whitted(s, WhittedOptions::from_settings(s.render));
+    raster::RasterScene rs(s);
+    raster::RasterOptions ro = raster::RasterOptions::from_settings(s.render);
+    ro.aovs = raster::kAovDepth;
+    const raster::RasterImage ri = raster::render_raster(rs, ro, s.image.width, s.image.height);
+    const float w = reflect > 0 ? reflect : 1.0f;
+    int surface = 0;
+    float worst = 0;
+    for (int y = 1; y + 1 < s.image.height; ++y)
+      for (int x = 1; x + 1 < s.image.width; ++x) {
+        const bool hit = std::isfinite(rt.depth.at(x, y));
+        ASSERT_EQ(hit, std::isfinite(ri.depth.at(x, y))) << x << "," << y;
+        bool edge = false;  // next to the silhouette, r turns fast: skipped
+        for (auto [dx, dy] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}})
+          edge = edge || std::isfinite(rt.depth.at(x + dx, y + dy)) != hit;
+        if (edge) continue;
+        surface += hit;
+        for (int c = 0; c < 3; ++c) {
+          // Background pixels: both show env along the view ray; surface: w · env(r) where
+          // the rasterizer's attributes come from up to 1/256 pixel away.
+          EXPECT_NEAR(rt.color.at(x, y, c), ri.color.at(x, y, c), hit ? 3e-3f * w : 1e-4f) << x << "," << y;
+          if (hit) worst = std::max(worst, std::abs(rt.color.at(x, y, c) - ri.color.at(x, y, c)));
+        }
+      }
+    EXPECT_GT(surface, 700);
+    std::printf("reflect %g: max colour difference on the sphere %g\n", double(reflect), double(worst));
+  }
+}
+
 }  // namespace
 }  // namespace cgpipe::raytrace
