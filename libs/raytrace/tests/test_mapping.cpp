@@ -4,7 +4,10 @@
 // (normalize(N - scale (dh/ds T + dh/dt B)) with T, B the world directions of increasing u
 // and v); Whitted and the raster Phong renderer agree on a bump-mapped quad (same visibility,
 // colour and normal within a stated tolerance); the depth AOV of displaced objects equals the
-// rasterizer's; an environment-mapped mirror shows the environment as the rasterizer does.
+// rasterizer's; an environment-mapped mirror shows the environment as the rasterizer does;
+// the analytic primitives' tangent frames (surface_derivatives) are the finite differences of
+// their uv; NEE and BSDF sampling agree on a displaced emitter (the lights are the triangles
+// traced).
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
@@ -12,7 +15,9 @@
 #include <cmath>
 #include <memory>
 
+#include "cgpipe/core/rng.hpp"
 #include "cgpipe/raster/pipeline.hpp"
+#include "cgpipe/raytrace/intersect.hpp"
 #include "cgpipe/raytrace/pathtrace.hpp"
 #include "cgpipe/raytrace/whitted.hpp"
 #include "cgpipe/scene/primitives.hpp"
@@ -337,6 +342,102 @@ TEST(RayMapping, EnvironmentMappedMirrorShowsTheEnvironmentAsTheRasterizer) {
     EXPECT_GT(surface, 700);
     std::printf("reflect %g: max colour difference on the sphere %g\n", double(reflect), double(worst));
   }
+}
+
+// uv of the surface point nearest to q along -n (from outside), by intersect().
+template <class Shape>
+bool uv_below(const Shape& shape, glm::dvec3 q, glm::dvec3 n, double lift, glm::dvec2& uv) {
+  SurfaceHit h;
+  if (!intersect(shape, q + lift * n, -n, 0.0, 2 * lift, h)) return false;
+  uv = h.uv;
+  return true;
+}
+
+template <class Shape>
+void expect_derivatives_match_uv(const Shape& shape, double size, const char* name) {
+  Pcg32 rng(42);
+  int checked = 0;
+  for (int k = 0; k < 400; ++k) {
+    // A random ray from a sphere around the shape toward a random point near its center.
+    const glm::dvec3 dir = glm::normalize(glm::dvec3(rng.uniform_double() - 0.5, rng.uniform_double() - 0.5,
+                                                     rng.uniform_double() - 0.5));
+    const glm::dvec3 o = 4 * size * dir;
+    const glm::dvec3 target = 0.3 * size * glm::dvec3(rng.uniform_double() - 0.5, rng.uniform_double() - 0.5,
+                                                      rng.uniform_double() - 0.5);
+    SurfaceHit h;
+    if (!intersect(shape, o, glm::normalize(target - o), 0.0, 1e9, h)) continue;
+    const SurfaceDerivatives sd = surface_derivatives(shape, h.point, h.normal);
+    if (glm::length(sd.dpdu) < 1e-3 * size || glm::length(sd.dpdv) < 1e-3 * size) continue;  // near a pole
+    // Upright as seen from outside.
+    EXPECT_GT(glm::dot(glm::cross(h.normal, sd.dpdu), sd.dpdv), 0) << name;
+    EXPECT_NEAR(glm::dot(sd.dpdu, h.normal), 0, 1e-9 * size) << name;
+    EXPECT_NEAR(glm::dot(sd.dpdv, h.normal), 0, 1e-9 * size) << name;
+    // Central differences of uv along dp/du and dp/dv: (1, 0) and (0, 1).
+    const double e = 1e-4;
+    glm::dvec2 up, um, vp, vm;
+    if (!uv_below(shape, h.point + e * sd.dpdu, h.normal, 1e-2 * size, up) ||
+        !uv_below(shape, h.point - e * sd.dpdu, h.normal, 1e-2 * size, um) ||
+        !uv_below(shape, h.point + e * sd.dpdv, h.normal, 1e-2 * size, vp) ||
+        !uv_below(shape, h.point - e * sd.dpdv, h.normal, 1e-2 * size, vm))
+      continue;
+    const glm::dvec2 du = (up - um) / (2 * e), dv = (vp - vm) / (2 * e);
+    if (glm::length(du) > 10 || glm::length(dv) > 10) continue;  // across the u seam or an edge
+    ++checked;
+    EXPECT_NEAR(du.x, 1, 1e-3) << name;
+    EXPECT_NEAR(du.y, 0, 1e-3) << name;
+    EXPECT_NEAR(dv.x, 0, 1e-3) << name;
+    EXPECT_NEAR(dv.y, 1, 1e-3) << name;
+  }
+  EXPECT_GT(checked, 150) << name;
+}
+
+TEST(RayMapping, PrimitiveTangentFramesAreTheDerivativesOfTheirUv) {
+  expect_derivatives_match_uv(scene::Sphere{glm::vec3(0.1f, -0.2f, 0.3f), 1.3f}, 1.3, "sphere");
+  expect_derivatives_match_uv(scene::Box{glm::vec3(-1, -0.5f, -0.8f), glm::vec3(0.7f, 1, 0.9f)}, 1, "box");
+  expect_derivatives_match_uv(scene::Cylinder{glm::vec3(0, -0.8f, 0), glm::vec3(0.3f, 1, 0.2f), 0.7f, 1.6f}, 1,
+                              "cylinder");
+  expect_derivatives_match_uv(scene::Torus{glm::vec3(0), glm::vec3(0.2f, 0.3f, 1), 1.0f, 0.4f}, 1, "torus");
+  expect_derivatives_match_uv(scene::Plane{glm::vec3(0.2f, 0, 0), glm::vec3(0.1f, 1, 0.3f)}, 1, "plane");
+}
+
+TEST(RayMapping, NeeAndBsdfSamplingAgreeOnADisplacedEmitter) {
+  // A displaced emissive sphere over a diffuse floor: next-event estimation samples the
+  // triangles that are traced, so it agrees with BSDF sampling (which finds them by tracing).
+  scene::Scene s = scene_from_json(R"({
+    "image": {"width": 8, "height": 8, "background": [0, 0, 0]},
+    "camera": {"eye": [0, 0.3, 1.5], "target": [0, 0, 0.8], "fov_y": 40},
+    "materials": {"floor": {"kd": [0.6, 0.5, 0.4]},
+                  "lamp": {"kd": [0, 0, 0], "emission": [4, 3.5, 3], "displacement_scale": 0.15}},
+    "objects": [{"plane": {"point": [0, 0, 0], "normal": [0, 1, 0]}, "material": "floor"},
+                {"sphere": {"center": [0.3, 0.5, -0.4], "radius": 0.25}, "material": "lamp", "tessellation": 12}]})");
+  s.materials[size_t(s.find_material("lamp"))].displacement_map = noise(8);
+  const TraceScene ts(s);
+  auto run = [&](LightSampling ls) {
+    double sum = 0, sum2 = 0;
+    const int runs = 8;
+    for (uint64_t seed = 1; seed <= uint64_t(runs); ++seed) {
+      PathtraceOptions opt;
+      opt.spp = 64;
+      opt.max_depth = 0;
+      opt.light_sampling = ls;
+      opt.seed = seed * 7919 + uint64_t(ls);
+      const RenderResult r = render_pathtrace(ts, s, opt);
+      double m = 0;
+      for (float v : r.color.values()) m += v;
+      m /= double(r.color.values().size());
+      sum += m;
+      sum2 += m * m;
+    }
+    const double mean = sum / runs, var = (sum2 / runs - mean * mean) * runs / (runs - 1);
+    return std::pair{mean, std::sqrt(std::max(0.0, var) / runs)};
+  };
+  const auto [nee, nee_se] = run(LightSampling::NeeOnly);
+  const auto [bsdf, bsdf_se] = run(LightSampling::BsdfOnly);
+  const auto [mis, mis_se] = run(LightSampling::Mis);
+  EXPECT_GT(mis, 0.01);
+  EXPECT_NEAR(nee, bsdf, 4 * std::hypot(nee_se, bsdf_se));
+  EXPECT_NEAR(mis, bsdf, 4 * std::hypot(mis_se, bsdf_se));
+  std::printf("displaced lamp: NEE %g +- %g, BSDF %g +- %g, MIS %g +- %g\n", nee, nee_se, bsdf, bsdf_se, mis, mis_se);
 }
 
 }  // namespace
