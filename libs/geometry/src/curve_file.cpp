@@ -300,6 +300,13 @@ mesh::IndexedMesh sweep_from_json(const json::Value& object) {
     opt.initial_normal = Point(u[0], u[1], u[2]);
   }
   r.finish();
+  // Refuse before sampling the spine (10^5 arc-length samples take a while) or allocating.
+  const size_t rings = kind == 3 ? pts.size() : samples;
+  if (double(rings) * double(section.size()) > double(kMaxSweepVertices))
+    throw Error(fmt::format("a sweep of {} spine samples by {} section points makes {} vertices; the limit "
+                            "is {} (lower 'samples' or the section's points)",
+                            rings, section.size(), double(rings) * double(section.size()), kMaxSweepVertices),
+                {}, samples_v && kind != 3 ? samples_v->line() : object.line());
   SpineSamples spine;
   try {
     if (kind == 3) {

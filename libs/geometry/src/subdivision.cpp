@@ -45,6 +45,8 @@ struct Topology {
   std::vector<uint32_t> corner_face;
   std::vector<uint32_t> corner_edge;  // edge from corner c's vertex to the next corner's
   std::vector<uint32_t> edge_corners;  // 2 per edge: the corners whose edge it is (2nd may be invalid)
+  // Edges whose smaller vertex is v: edge_offsets[v] .. edge_offsets[v+1], by larger vertex.
+  std::vector<uint32_t> edge_offsets;
   // One-ring of vertex v: ring[ring_offsets[v] .. ring_offsets[v+1]) in fan order; for a
   // boundary vertex the last two entries are its boundary neighbours. ring_corner[k] is the
   // corner at v whose outgoing edge leads to ring[k] (invalid for a boundary vertex's last).
@@ -123,7 +125,8 @@ void build_topology(const IndexedMesh& m, Topology& t) {
     for (uint32_t c = 0; c < nc; ++c) bucket[fill[std::min(t.vtx(c), t.vtx(t.next(c)))]++] = c;
   }
   // Within a bucket: sort by the larger vertex, validate, count the edges.
-  std::vector<uint32_t> edge_offsets(size_t(nv) + 1, 0);
+  std::vector<uint32_t>& edge_offsets = t.edge_offsets;
+  edge_offsets.assign(size_t(nv) + 1, 0);
   std::atomic<uint32_t> bad{kInvalidIndex};
   parallel_for(nv, kGrain, [&](int64_t b, int64_t e) {
     for (int64_t v = b; v < e; ++v) {
@@ -235,6 +238,122 @@ void build_topology(const IndexedMesh& m, Topology& t) {
   });
 }
 
+// Crease sharpness of one level: per edge (boundary edges are infinitely sharp by rule, not
+// stored) and per vertex (boundary corners likewise). `any` is false when all are 0, and
+// then the level takes the crease-free loops.
+struct Sharpness {
+  std::vector<float> edge, vertex;
+  bool any = false;
+};
+
+// OpenSubdiv's uniform creasing: infinite stays infinite, otherwise s − 1 down to 0.
+float decay(float s) { return s >= kInfiniteSharpness ? kInfiniteSharpness : (s > 1.0f ? s - 1.0f : 0.0f); }
+
+uint32_t edge_hi(const Topology& t, uint32_t e) {
+  uint32_t c = t.edge_corners[2 * size_t(e)];
+  return std::max(t.vtx(c), t.vtx(t.next(c)));
+}
+
+// The edge between a and b, or kInvalidIndex.
+uint32_t find_edge(const Topology& t, uint32_t a, uint32_t b) {
+  uint32_t lo = std::min(a, b), hi = std::max(a, b);
+  uint32_t first = t.edge_offsets[lo], last = t.edge_offsets[lo + 1];
+  while (first < last) {
+    uint32_t mid = first + (last - first) / 2;
+    uint32_t h = edge_hi(t, mid);
+    if (h == hi) return mid;
+    if (h < hi) first = mid + 1;
+    else last = mid;
+  }
+  return kInvalidIndex;
+}
+
+// Unit normal of face f by Newell's method (zero for a degenerate face).
+glm::dvec3 face_normal(const IndexedMesh& m, uint32_t f) {
+  glm::dvec3 n(0);
+  for (uint32_t c = m.face_offsets[f], e = m.face_offsets[f + 1]; c < e; ++c) {
+    glm::dvec3 a(m.positions[m.face_vertices[c]]);
+    glm::dvec3 b(m.positions[m.face_vertices[c + 1 == e ? m.face_offsets[f] : c + 1]]);
+    n += glm::dvec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+  }
+  double len = glm::length(n);
+  return len > 0 ? n / len : glm::dvec3(0);
+}
+
+void check_sharpness(float s, const char* what, uint32_t a, uint32_t b) {
+  if (!(s >= 0.0f))
+    fail("{} ({}{}{}) has sharpness {}; it must be a number >= 0", what, a,
+         b == kInvalidIndex ? "" : ", ", b == kInvalidIndex ? std::string() : std::to_string(b), s);
+}
+
+// The level-0 sharpness from the options (validated against the mesh).
+Sharpness input_sharpness(const IndexedMesh& m, const Topology& t, const SubdivideOptions& opt) {
+  Sharpness sh;
+  const uint32_t nv = m.num_vertices(), ne = t.num_edges();
+  if (opt.creases.empty() && opt.corners.empty() && !(opt.crease_angle_deg > 0)) return sh;
+  sh.edge.assign(ne, 0.0f);
+  sh.vertex.assign(nv, 0.0f);
+  for (const SubdivisionCrease& c : opt.creases) {
+    check_sharpness(c.sharpness, "crease", c.v0, c.v1);
+    if (c.v0 >= nv || c.v1 >= nv)
+      fail("crease ({}, {}) names a vertex beyond the mesh's {} vertices", c.v0, c.v1, nv);
+    uint32_t e = c.v0 == c.v1 ? kInvalidIndex : find_edge(t, c.v0, c.v1);
+    if (e == kInvalidIndex) fail("crease ({}, {}) is not an edge of the mesh", c.v0, c.v1);
+    sh.edge[e] = std::max(sh.edge[e], std::min(c.sharpness, kInfiniteSharpness));
+  }
+  for (const SubdivisionCorner& c : opt.corners) {
+    check_sharpness(c.sharpness, "corner", c.vertex, kInvalidIndex);
+    if (c.vertex >= nv) fail("corner {} is beyond the mesh's {} vertices", c.vertex, nv);
+    sh.vertex[c.vertex] = std::max(sh.vertex[c.vertex], std::min(c.sharpness, kInfiniteSharpness));
+  }
+  if (opt.crease_angle_deg > 0) {
+    const double cos_limit = std::cos(opt.crease_angle_deg * std::numbers::pi / 180);
+    parallel_for(ne, kGrain, [&](int64_t b, int64_t e) {
+      for (int64_t i = b; i < e; ++i) {
+        uint32_t c0 = t.edge_corners[2 * i], c1 = t.edge_corners[2 * i + 1];
+        if (c1 == kInvalidIndex) continue;
+        glm::dvec3 n0 = face_normal(m, t.corner_face[c0]), n1 = face_normal(m, t.corner_face[c1]);
+        if (glm::dot(n0, n0) == 0 || glm::dot(n1, n1) == 0) continue;
+        if (glm::dot(n0, n1) < cos_limit) sh.edge[i] = kInfiniteSharpness;
+      }
+    });
+  }
+  for (uint32_t e = 0; e < ne && !sh.any; ++e) sh.any = sh.edge[e] > 0 && t.edge_corners[2 * e + 1] != kInvalidIndex;
+  for (uint32_t v = 0; v < nv && !sh.any; ++v) sh.any = sh.vertex[v] > 0;
+  if (!sh.any) sh = Sharpness{};
+  return sh;
+}
+
+// The sharpness of the level refined from one with `parent` (nvp vertices, nep edges), on
+// that level's topology `t`: the two halves of an edge inherit decay(s), new edges are smooth.
+Sharpness child_sharpness(const Sharpness& parent, uint32_t nvp, uint32_t nep, const Topology& t) {
+  Sharpness sh;
+  const uint32_t nv = t.m->num_vertices(), ne = t.num_edges();
+  sh.edge.assign(ne, 0.0f);
+  sh.vertex.assign(nv, 0.0f);
+  std::atomic<bool> any{false};
+  parallel_for(nvp, kGrain, [&](int64_t b, int64_t e) {
+    bool local = false;
+    for (int64_t v = b; v < e; ++v) {
+      float s = decay(parent.vertex[v]);
+      sh.vertex[v] = s;
+      local |= s > 0;
+      // Edges from old vertex v (always their smaller end) to edge points nvp + pe.
+      for (uint32_t k = t.edge_offsets[v]; k < t.edge_offsets[v + 1]; ++k) {
+        uint32_t hi = edge_hi(t, k);
+        if (hi < nvp || hi >= nvp + nep) continue;
+        float es = decay(parent.edge[hi - nvp]);
+        sh.edge[k] = es;
+        local |= es > 0 && t.edge_corners[2 * size_t(k) + 1] != kInvalidIndex;
+      }
+    }
+    if (local) any.store(true, std::memory_order_relaxed);
+  });
+  sh.any = any.load();
+  if (!sh.any) sh = Sharpness{};
+  return sh;
+}
+
 double loop_beta(uint32_t n) {
   if (n == 6) return 1.0 / 16;
   double a = 0.375 + 0.25 * std::cos(2 * std::numbers::pi / n);
@@ -242,14 +361,14 @@ double loop_beta(uint32_t n) {
 }
 
 // Boundary vertex rule shared by Loop and Catmull-Clark (edge-and-corner interpolation).
-glm::vec3 boundary_vertex(const Topology& t, const std::vector<glm::vec3>& p, uint32_t v) {
+glm::vec3 boundary_vertex(const Topology& t, const glm::vec3* p, uint32_t v) {
   uint32_t end = t.ring_offsets[v + 1];
   if (t.fan_size(v) == 1) return p[v];  // corner
   return 0.75f * p[v] + 0.125f * (p[t.ring[end - 2]] + p[t.ring[end - 1]]);
 }
 
 // Butterfly stencil of an extraordinary interior vertex v for its edge to w (ZSS96).
-glm::vec3 butterfly_stencil(const Topology& t, const std::vector<glm::vec3>& p, uint32_t v, uint32_t w) {
+glm::vec3 butterfly_stencil(const Topology& t, const glm::vec3* p, uint32_t v, uint32_t w) {
   const uint32_t k = t.valence(v), o = t.ring_offsets[v];
   uint32_t j0 = 0;
   while (t.ring[o + j0] != w) ++j0;
@@ -268,14 +387,14 @@ glm::vec3 butterfly_stencil(const Topology& t, const std::vector<glm::vec3>& p, 
 }
 
 // The boundary neighbour of boundary vertex a other than b (reflected past a corner).
-glm::vec3 other_boundary_neighbour(const Topology& t, const std::vector<glm::vec3>& p, uint32_t a, uint32_t b) {
+glm::vec3 other_boundary_neighbour(const Topology& t, const glm::vec3* p, uint32_t a, uint32_t b) {
   uint32_t end = t.ring_offsets[a + 1];
   uint32_t n0 = t.ring[end - 2], n1 = t.ring[end - 1];
   if (t.fan_size(a) == 1) return 2.0f * p[a] - p[b];
   return p[n0 == b ? n1 : n0];
 }
 
-glm::vec3 butterfly_edge(const Topology& t, const std::vector<glm::vec3>& p, uint32_t e) {
+glm::vec3 butterfly_edge(const Topology& t, const glm::vec3* p, uint32_t e) {
   uint32_t c0 = t.edge_corners[2 * e], c1 = t.edge_corners[2 * e + 1];
   uint32_t a = t.vtx(c0), b = t.vtx(t.next(c0));
   if (c1 == kInvalidIndex) {  // 4-point rule along the boundary
@@ -298,12 +417,92 @@ glm::vec3 butterfly_edge(const Topology& t, const std::vector<glm::vec3>& p, uin
   return 0.5f * (p[a] + p[b]) + 0.125f * (o0 + o1) - 0.0625f * wings;
 }
 
-IndexedMesh refine(const IndexedMesh& m, SubdivisionScheme scheme) {
-  Topology t;
-  build_topology(m, t);
+glm::vec3 smooth_vertex_cc(const Topology& t, const glm::vec3* p, const glm::vec3* fp, uint32_t v) {
+  const uint32_t n = t.valence(v), o = t.ring_offsets[v];
+  glm::vec3 sr(0), sf(0);
+  for (uint32_t k = o; k < o + n; ++k) {
+    sr += p[t.ring[k]];
+    sf += fp[t.corner_face[t.ring_corner[k]]];
+  }
+  float inv = 1.0f / float(n);
+  return (float(n - 2) * inv) * p[v] + (inv * inv) * (sr + sf);
+}
+
+glm::vec3 smooth_vertex_loop(const Topology& t, const glm::vec3* p, uint32_t v) {
+  const uint32_t n = t.valence(v), o = t.ring_offsets[v];
+  glm::vec3 sr(0);
+  for (uint32_t k = o; k < o + n; ++k) sr += p[t.ring[k]];
+  float beta = float(loop_beta(n));
+  return (1.0f - float(n) * beta) * p[v] + beta * sr;
+}
+
+// Edge point of edge i with creases (Sdc's ComputeEdgeVertexMask with uniform creasing).
+glm::vec3 sharp_edge_point(const Topology& t, const glm::vec3* p, const glm::vec3* fp, const Sharpness& sh,
+                           uint32_t i, bool cc) {
+  uint32_t c0 = t.edge_corners[2 * size_t(i)], c1 = t.edge_corners[2 * size_t(i) + 1];
+  glm::vec3 ends = p[t.vtx(c0)] + p[t.vtx(t.next(c0))];
+  float s = sh.edge[i];
+  if (c1 == kInvalidIndex || s >= 1.0f) return 0.5f * ends;
+  glm::vec3 wings = cc ? fp[t.corner_face[c0]] + fp[t.corner_face[c1]]
+                       : p[t.vtx(t.prev(c0))] + p[t.vtx(t.prev(c1))];
+  float vw = cc ? 0.25f : 0.375f, fw = cc ? 0.25f : 0.125f;
+  if (s > 0.0f) {  // crease to smooth: the parent's midpoint blended in by s
+    vw = s * 0.5f + (1.0f - s) * vw;
+    fw *= 1.0f - s;
+  }
+  return vw * ends + fw * wings;
+}
+
+// Vertex point of v with creases: the rule of the parent (by sharp edges and vertex
+// sharpness) and of the child (sharpness decayed), blended when they differ (Sdc's
+// ComputeVertexVertexMask and Crease::ComputeFractionalWeightAtVertex).
+glm::vec3 sharp_vertex_point(const Topology& t, const glm::vec3* p, const glm::vec3* fp, const Sharpness& sh,
+                             uint32_t v, bool cc) {
+  enum Rule { kSmooth, kDart, kCrease, kCorner };
+  const uint32_t n = t.valence(v), o = t.ring_offsets[v], nf = t.fan_size(v);
+  if (n == 0) return p[v];
+  const float pv = t.boundary[v] && nf == 1 ? kInfiniteSharpness : sh.vertex[v], cv = decay(pv);
+  uint32_t pn = 0, cn = 0, pe[2] = {0, 0}, ce[2] = {0, 0};
+  float transition_sum = 0.0f;
+  uint32_t transitions = 0;
+  if (pv > 0.0f && cv <= 0.0f) {
+    transition_sum = pv;
+    transitions = 1;
+  }
+  for (uint32_t k = 0; k < n; ++k) {
+    float s = kInfiniteSharpness;  // the boundary vertex's last neighbour: a boundary edge
+    if (k < nf) {
+      uint32_t c = t.ring_corner[o + k];
+      if (t.twin(c) != kInvalidIndex) s = sh.edge[t.corner_edge[c]];
+    }
+    if (s <= 0.0f) continue;
+    if (pn++ == 0) pe[0] = k;
+    pe[1] = k;
+    if (decay(s) > 0.0f) {
+      if (cn++ == 0) ce[0] = k;
+      ce[1] = k;
+    } else {
+      transition_sum += s;
+      ++transitions;
+    }
+  }
+  auto rule = [](float vs, uint32_t sharp) { return vs > 0.0f || sharp > 2 ? kCorner : Rule(sharp); };
+  auto mask = [&](Rule r, const uint32_t* e) {
+    if (r == kCorner) return p[v];
+    if (r == kCrease) return 0.75f * p[v] + 0.125f * (p[t.ring[o + e[0]]] + p[t.ring[o + e[1]]]);
+    return cc ? smooth_vertex_cc(t, p, fp, v) : smooth_vertex_loop(t, p, v);
+  };
+  const Rule pr = rule(pv, pn), cr = rule(cv, cn);
+  glm::vec3 pos = mask(pr, pe);
+  if (pr <= kDart || cr == pr) return pos;
+  float w = std::min(1.0f, transition_sum / float(transitions));
+  return w * pos + (1.0f - w) * mask(cr, ce);
+}
+
+IndexedMesh refine(const IndexedMesh& m, const Topology& t, const Sharpness& sh, SubdivisionScheme scheme) {
   const uint32_t nv = m.num_vertices(), nf = m.num_faces(), nc = m.num_corners(), ne = t.num_edges();
   const bool cc = scheme == SubdivisionScheme::CatmullClark;
-  const std::vector<glm::vec3>& p = m.positions;
+  const glm::vec3* p = m.positions.data();
 
   IndexedMesh out;
   out.positions.resize(size_t(nv) + ne + (cc ? nf : 0));
@@ -319,37 +518,35 @@ IndexedMesh refine(const IndexedMesh& m, SubdivisionScheme scheme) {
         fp[f] = s / float(m.face_offsets[f + 1] - m.face_offsets[f]);
       }
     });
-  parallel_for(ne, kGrain, [&](int64_t b, int64_t e) {
-    for (int64_t i = b; i < e; ++i) {
-      uint32_t c0 = t.edge_corners[2 * i], c1 = t.edge_corners[2 * i + 1];
-      glm::vec3 a = p[t.vtx(c0)], bb = p[t.vtx(t.next(c0))];
-      if (scheme == SubdivisionScheme::Butterfly) ep[i] = butterfly_edge(t, p, uint32_t(i));
-      else if (c1 == kInvalidIndex) ep[i] = 0.5f * (a + bb);
-      else if (cc) ep[i] = 0.25f * (a + bb + fp[t.corner_face[c0]] + fp[t.corner_face[c1]]);
-      else ep[i] = 0.375f * (a + bb) + 0.125f * (p[t.vtx(t.prev(c0))] + p[t.vtx(t.prev(c1))]);
-    }
-  });
-  parallel_for(nv, kGrain, [&](int64_t b, int64_t e) {
-    for (int64_t i = b; i < e; ++i) {
-      uint32_t v = uint32_t(i), n = t.valence(v), o = t.ring_offsets[v];
-      if (scheme == SubdivisionScheme::Butterfly || n == 0) vp[v] = p[v];
-      else if (t.boundary[v]) vp[v] = boundary_vertex(t, p, v);
-      else if (cc) {
-        glm::vec3 sr(0), sf(0);
-        for (uint32_t k = o; k < o + n; ++k) {
-          sr += p[t.ring[k]];
-          sf += fp[t.corner_face[t.ring_corner[k]]];
-        }
-        float inv = 1.0f / float(n);
-        vp[v] = (float(n - 2) * inv) * p[v] + (inv * inv) * (sr + sf);
-      } else {
-        glm::vec3 sr(0);
-        for (uint32_t k = o; k < o + n; ++k) sr += p[t.ring[k]];
-        float beta = float(loop_beta(n));
-        vp[v] = (1.0f - float(n) * beta) * p[v] + beta * sr;
+  if (sh.any)
+    parallel_for(ne, kGrain, [&](int64_t b, int64_t e) {
+      for (int64_t i = b; i < e; ++i) ep[i] = sharp_edge_point(t, p, fp, sh, uint32_t(i), cc);
+    });
+  else
+    parallel_for(ne, kGrain, [&](int64_t b, int64_t e) {
+      for (int64_t i = b; i < e; ++i) {
+        uint32_t c0 = t.edge_corners[2 * i], c1 = t.edge_corners[2 * i + 1];
+        glm::vec3 a = p[t.vtx(c0)], bb = p[t.vtx(t.next(c0))];
+        if (scheme == SubdivisionScheme::Butterfly) ep[i] = butterfly_edge(t, p, uint32_t(i));
+        else if (c1 == kInvalidIndex) ep[i] = 0.5f * (a + bb);
+        else if (cc) ep[i] = 0.25f * (a + bb + fp[t.corner_face[c0]] + fp[t.corner_face[c1]]);
+        else ep[i] = 0.375f * (a + bb) + 0.125f * (p[t.vtx(t.prev(c0))] + p[t.vtx(t.prev(c1))]);
       }
-    }
-  });
+    });
+  if (sh.any)
+    parallel_for(nv, kGrain, [&](int64_t b, int64_t e) {
+      for (int64_t i = b; i < e; ++i) vp[i] = sharp_vertex_point(t, p, fp, sh, uint32_t(i), cc);
+    });
+  else
+    parallel_for(nv, kGrain, [&](int64_t b, int64_t e) {
+      for (int64_t i = b; i < e; ++i) {
+        uint32_t v = uint32_t(i), n = t.valence(v);
+        if (scheme == SubdivisionScheme::Butterfly || n == 0) vp[v] = p[v];
+        else if (t.boundary[v]) vp[v] = boundary_vertex(t, p, v);
+        else if (cc) vp[v] = smooth_vertex_cc(t, p, fp, v);
+        else vp[v] = smooth_vertex_loop(t, p, v);
+      }
+    });
 
   // Faces, materials and UVs (linear: old values, then one edge midpoint per corner, then
   // one centroid per face for Catmull-Clark).
@@ -448,10 +645,26 @@ IndexedMesh subdivide(const IndexedMesh& mesh, const SubdivideOptions& opt) {
          scheme_name(opt.scheme), faces, mesh.num_faces(), opt.max_faces);
   mesh.check();
   check_faces(mesh, opt.scheme);
+  const bool tagged = !opt.creases.empty() || !opt.corners.empty() || opt.crease_angle_deg > 0;
+  if (tagged && opt.scheme == SubdivisionScheme::Butterfly)
+    fail("creases and corners apply to Loop and Catmull-Clark, not to the butterfly scheme");
+  if (!(opt.crease_angle_deg >= 0 && opt.crease_angle_deg <= 180))
+    fail("crease angle must be in [0, 180] degrees (got {})", opt.crease_angle_deg);
   IndexedMesh cur = mesh;
   cur.normals.clear();
   cur.colors.clear();
-  for (int l = 0; l < opt.levels; ++l) cur = refine(cur, opt.scheme);
+  Sharpness sh;
+  uint32_t parent_nv = 0, parent_ne = 0;
+  for (int l = 0; l < std::max(opt.levels, tagged ? 1 : 0); ++l) {
+    Topology t;
+    build_topology(cur, t);
+    if (l == 0) sh = input_sharpness(cur, t, opt);
+    else if (sh.any) sh = child_sharpness(sh, parent_nv, parent_ne, t);
+    if (l == opt.levels) break;  // levels 0: the tags were only validated
+    parent_nv = cur.num_vertices();
+    parent_ne = t.num_edges();
+    cur = refine(cur, t, sh, opt.scheme);
+  }
   return cur;
 }
 

@@ -141,6 +141,11 @@ mesh::IndexedMesh sweep(std::span<const glm::dvec2> section, const SpineSamples&
   for (const auto& q : section)
     if (!std::isfinite(q.x) || !std::isfinite(q.y)) fail("section points must be finite");
   if (n < 2) fail("a sweep spine needs at least 2 samples");
+  // Refuse before allocating: a short file can ask for 10^5 samples of a 10^5-point section.
+  if (double(n) * double(m) > double(kMaxSweepVertices))
+    fail("a sweep of {} spine samples by {} section points makes {} vertices; the limit is {} (lower "
+         "'samples' or the section's points)",
+         n, m, double(n) * double(m), kMaxSweepVertices);
   if (!std::isfinite(opt.scale_begin) || !std::isfinite(opt.scale_end) ||
       !std::isfinite(opt.twist_degrees))
     fail("sweep scale and twist must be finite");
@@ -264,6 +269,9 @@ mesh::IndexedMesh revolve(std::span<const glm::dvec2> profile, const RevolutionO
   const bool full = opt.angle_degrees == 360;
   const size_t segs = size_t(opt.segments);
   const size_t rows = profile.size();
+  if (double(rows) * double(segs + 1) > double(kMaxSweepVertices))
+    fail("a revolution of {} profile points by {} segments makes more than {} vertices", rows, segs,
+         kMaxSweepVertices);
   std::vector<glm::vec3> pts(rows * (segs + 1));
   std::vector<glm::vec2> uvs(rows * (segs + 1));
   std::vector<double> pl(rows, 0.0);

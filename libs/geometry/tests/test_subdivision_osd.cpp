@@ -1,7 +1,9 @@
 // Subdivision against OpenSubdiv 3.5 (Far uniform refinement with the edge-and-corner boundary
 // rule): the same vertex positions within 1e-6 of the bounding-box diagonal for Loop and
-// Catmull-Clark at levels 1-3 on closed, open and irregular meshes. Vertex order differs
-// between the two, so points are matched by nearest neighbour, both ways. Built only where
+// Catmull-Clark at levels 1-3 on closed, open and irregular meshes, without creases and with
+// semi-sharp and infinitely sharp edge creases and corner vertices (the same sharpness given
+// to Far::TopologyDescriptor's creases and corners). Vertex order differs between the two, so
+// points are matched by nearest neighbour, both ways. Built only where
 // libosd is found (CGPIPE_HAVE_OPENSUBDIV, libs/geometry/CMakeLists.txt).
 #ifdef CGPIPE_HAVE_OPENSUBDIV
 
@@ -13,8 +15,10 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <memory>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "cgpipe/geometry/subdivision.hpp"
@@ -32,7 +36,9 @@ struct OsdVertex {
   void AddWithWeight(const OsdVertex& s, float w) { p += double(w) * s.p; }
 };
 
-std::vector<glm::dvec3> osd_refine(const IndexedMesh& m, SubdivisionScheme scheme, int levels) {
+std::vector<glm::dvec3> osd_refine(const IndexedMesh& m, SubdivisionScheme scheme, int levels,
+                                   const std::vector<cgpipe::geometry::SubdivisionCrease>& creases = {},
+                                   const std::vector<cgpipe::geometry::SubdivisionCorner>& corners = {}) {
   std::vector<int> sizes, indices(m.face_vertices.begin(), m.face_vertices.end());
   for (uint32_t f = 0; f < m.num_faces(); ++f) sizes.push_back(int(m.face_size(cgpipe::mesh::FaceHandle(f))));
   Far::TopologyDescriptor desc;
@@ -40,6 +46,23 @@ std::vector<glm::dvec3> osd_refine(const IndexedMesh& m, SubdivisionScheme schem
   desc.numFaces = int(m.num_faces());
   desc.numVertsPerFace = sizes.data();
   desc.vertIndicesPerFace = indices.data();
+  std::vector<int> crease_pairs, corner_ids;
+  std::vector<float> crease_weights, corner_weights;
+  for (auto& c : creases) {
+    crease_pairs.push_back(int(c.v0));
+    crease_pairs.push_back(int(c.v1));
+    crease_weights.push_back(c.sharpness);
+  }
+  for (auto& c : corners) {
+    corner_ids.push_back(int(c.vertex));
+    corner_weights.push_back(c.sharpness);
+  }
+  desc.numCreases = int(creases.size());
+  desc.creaseVertexIndexPairs = crease_pairs.data();
+  desc.creaseWeights = crease_weights.data();
+  desc.numCorners = int(corners.size());
+  desc.cornerVertexIndices = corner_ids.data();
+  desc.cornerWeights = corner_weights.data();
   Sdc::Options opts;
   opts.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_EDGE_AND_CORNER);
   using Factory = Far::TopologyRefinerFactory<Far::TopologyDescriptor>;
@@ -61,14 +84,28 @@ std::vector<glm::dvec3> osd_refine(const IndexedMesh& m, SubdivisionScheme schem
   return out;
 }
 
-double max_nearest(const std::vector<glm::dvec3>& a, const std::vector<glm::dvec3>& b) {
+// Largest distance from a point of `a` to its nearest point of `b`, searched among the points
+// of `b` within `window` in x (sorted); a point with none there counts as `window` away.
+double max_nearest(const std::vector<glm::dvec3>& a, std::vector<glm::dvec3> b, double window) {
+  std::sort(b.begin(), b.end(), [](const glm::dvec3& x, const glm::dvec3& y) { return x.x < y.x; });
   double worst = 0;
   for (auto& p : a) {
-    double best = 1e300;
-    for (auto& q : b) best = std::min(best, glm::length(p - q));
+    double best = window;
+    auto it = std::lower_bound(b.begin(), b.end(), p.x - window,
+                               [](const glm::dvec3& q, double x) { return q.x < x; });
+    for (; it != b.end() && it->x <= p.x + window; ++it) best = std::min(best, glm::length(p - *it));
     worst = std::max(worst, best);
   }
   return worst;
+}
+
+double diagonal(const IndexedMesh& m) {
+  glm::dvec3 lo(1e300), hi(-1e300);
+  for (auto& p : m.positions) {
+    lo = glm::min(lo, glm::dvec3(p));
+    hi = glm::max(hi, glm::dvec3(p));
+  }
+  return glm::length(hi - lo);
 }
 
 // A triangulated grid with random diagonals (valences 3..9), jittered and with random heights.
@@ -129,21 +166,95 @@ TEST(SubdivisionOpenSubdiv, SamePositionsAsFar) {
       {"polygons cc", &polys, SubdivisionScheme::CatmullClark},
   };
   for (const Case& c : cases) {
-    glm::dvec3 lo(1e300), hi(-1e300);
-    for (auto& p : c.mesh->positions) {
-      lo = glm::min(lo, glm::dvec3(p));
-      hi = glm::max(hi, glm::dvec3(p));
-    }
-    double tol = 1e-6 * glm::length(hi - lo);
+    double tol = 1e-6 * diagonal(*c.mesh);
     for (int levels = 1; levels <= 3; ++levels) {
       IndexedMesh ours = cgpipe::geometry::subdivide(*c.mesh, {.scheme = c.scheme, .levels = levels});
       std::vector<glm::dvec3> a(ours.positions.begin(), ours.positions.end());
       std::vector<glm::dvec3> b = osd_refine(*c.mesh, c.scheme, levels);
       ASSERT_EQ(a.size(), b.size()) << c.name << " level " << levels;
-      EXPECT_LT(max_nearest(a, b), tol) << c.name << " level " << levels;
-      EXPECT_LT(max_nearest(b, a), tol) << c.name << " level " << levels;
+      EXPECT_LT(max_nearest(a, b, 100 * tol), tol) << c.name << " level " << levels;
+      EXPECT_LT(max_nearest(b, a, 100 * tol), tol) << c.name << " level " << levels;
     }
   }
+}
+
+
+// Edges of m as (smaller, larger) vertex pairs, each once, in first-use order.
+std::vector<std::pair<uint32_t, uint32_t>> unique_edges(const IndexedMesh& m) {
+  std::vector<std::pair<uint32_t, uint32_t>> out;
+  for (uint32_t f = 0; f < m.num_faces(); ++f) {
+    auto face = m.face(cgpipe::mesh::FaceHandle(f));
+    for (size_t i = 0; i < face.size(); ++i) {
+      uint32_t a = face[i], b = face[(i + 1) % face.size()];
+      std::pair<uint32_t, uint32_t> e{std::min(a, b), std::max(a, b)};
+      if (std::find(out.begin(), out.end(), e) == out.end()) out.push_back(e);
+    }
+  }
+  return out;
+}
+
+// Creases on a random ~40% of the edges (so that vertices see 0, 1, 2 and more sharp edges:
+// smooth, dart, crease and corner rules, on the boundary too) and two sharp corner vertices,
+// all of sharpness `s`, or (s < 0) each of a random one of several values.
+TEST(SubdivisionOpenSubdiv, SamePositionsAsFarWithCreases) {
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<float> d(-0.2f, 0.2f);
+  IndexedMesh cube_tri = subdiv_test::cube(true), cube_quad = subdiv_test::cube(false);
+  IndexedMesh open_tri = subdiv_test::grid(5, 4, true, [&](int, int) { return d(rng); });
+  IndexedMesh open_quad = subdiv_test::grid(5, 4, false, [&](int, int) { return d(rng); });
+  IndexedMesh irr = irregular(rng);
+  struct Case {
+    const char* name;
+    IndexedMesh* mesh;
+    SubdivisionScheme scheme;
+  };
+  const Case cases[] = {
+      {"cube loop", &cube_tri, SubdivisionScheme::Loop},
+      {"cube cc", &cube_quad, SubdivisionScheme::CatmullClark},
+      {"open loop", &open_tri, SubdivisionScheme::Loop},
+      {"open cc", &open_quad, SubdivisionScheme::CatmullClark},
+      {"irregular loop", &irr, SubdivisionScheme::Loop},
+      {"irregular cc", &irr, SubdivisionScheme::CatmullClark},
+  };
+  const float kMixed[] = {0.2f, 0.5f, 1.0f, 1.7f, 2.3f, 10.0f};
+  for (const Case& c : cases) {
+    const double tol = 1e-6 * diagonal(*c.mesh);
+    const auto edges = unique_edges(*c.mesh);
+    for (float s : {0.5f, 1.0f, 2.3f, cgpipe::geometry::kInfiniteSharpness, -1.0f}) {
+      std::bernoulli_distribution pick(0.4);
+      std::uniform_int_distribution<size_t> which(0, std::size(kMixed) - 1);
+      std::uniform_int_distribution<uint32_t> vertex(0, c.mesh->num_vertices() - 1);
+      cgpipe::geometry::SubdivideOptions opt{.scheme = c.scheme};
+      for (auto& [a, b] : edges)
+        if (pick(rng)) opt.creases.push_back({a, b, s < 0 ? kMixed[which(rng)] : s});
+      for (int k = 0; k < 2; ++k) opt.corners.push_back({vertex(rng), s < 0 ? kMixed[which(rng)] : s});
+      for (int levels = 1; levels <= 3; ++levels) {
+        opt.levels = levels;
+        IndexedMesh ours = cgpipe::geometry::subdivide(*c.mesh, opt);
+        std::vector<glm::dvec3> a(ours.positions.begin(), ours.positions.end());
+        std::vector<glm::dvec3> b = osd_refine(*c.mesh, c.scheme, levels, opt.creases, opt.corners);
+        ASSERT_EQ(a.size(), b.size()) << c.name << " sharpness " << s << " level " << levels;
+        EXPECT_LT(max_nearest(a, b, 100 * tol), tol) << c.name << " sharpness " << s << " level " << levels;
+        EXPECT_LT(max_nearest(b, a, 100 * tol), tol) << c.name << " sharpness " << s << " level " << levels;
+      }
+    }
+  }
+}
+
+// `crease_angle` tags the same edges as naming them: all twelve edges of a cube (90 degrees).
+TEST(SubdivisionOpenSubdiv, CreaseAngleIsInfinitelySharpEdges) {
+  IndexedMesh cube = subdiv_test::cube(false);
+  std::vector<cgpipe::geometry::SubdivisionCrease> all;
+  for (auto& [a, b] : unique_edges(cube)) all.push_back({a, b, cgpipe::geometry::kInfiniteSharpness});
+  ASSERT_EQ(all.size(), 12u);
+  IndexedMesh ours = cgpipe::geometry::subdivide(
+      cube, {.scheme = SubdivisionScheme::CatmullClark, .levels = 2, .crease_angle_deg = 60});
+  std::vector<glm::dvec3> a(ours.positions.begin(), ours.positions.end());
+  std::vector<glm::dvec3> b = osd_refine(cube, SubdivisionScheme::CatmullClark, 2, all);
+  ASSERT_EQ(a.size(), b.size());
+  const double tol = 1e-6 * diagonal(cube);
+  EXPECT_LT(max_nearest(a, b, 100 * tol), tol);
+  EXPECT_LT(max_nearest(b, a, 100 * tol), tol);
 }
 
 }  // namespace

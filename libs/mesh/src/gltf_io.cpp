@@ -25,8 +25,12 @@
 #include <glm/mat3x3.hpp>
 #include <glm/mat4x4.hpp>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "cgpipe/core/error.hpp"
 #include "cgpipe/core/file.hpp"
@@ -321,6 +325,67 @@ struct Collector {
   }
 };
 
+// Node instancing makes the output quadratic in the file (every node may repeat a large mesh,
+// and accessors without a buffer view are zeros that cost no bytes), so the flattened total
+// is capped before anything is copied, from the accessors' declared counts.
+constexpr uint64_t kMaxFlattenedVertices = uint64_t(1) << 24;
+constexpr uint64_t kMaxFlattenedTriangles = uint64_t(1) << 25;
+
+// Upper bounds of mesh `mi`'s vertices and triangles (invalid references count 0: reading
+// them fails later with its own message).
+std::pair<uint64_t, uint64_t> mesh_size(const tinygltf::Model& model, int mi) {
+  uint64_t nv = 0, nt = 0;
+  if (mi < 0 || size_t(mi) >= model.meshes.size()) return {0, 0};
+  auto count = [&](int a) -> uint64_t {  // clamped so that sums cannot wrap
+    if (a < 0 || size_t(a) >= model.accessors.size()) return 0;
+    return std::min<uint64_t>(model.accessors[size_t(a)].count, uint64_t(1) << 40);
+  };
+  for (const tinygltf::Primitive& prim : model.meshes[size_t(mi)].primitives) {
+    if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+        prim.mode != TINYGLTF_MODE_TRIANGLE_FAN)
+      continue;
+    auto pos = prim.attributes.find("POSITION");
+    const uint64_t v = pos == prim.attributes.end() ? 0 : count(pos->second);
+    const uint64_t c = prim.indices >= 0 ? count(prim.indices) : v;
+    nv += v;
+    nt += prim.mode == TINYGLTF_MODE_TRIANGLES ? c / 3 : (c >= 2 ? c - 2 : 0);
+  }
+  return {nv, nt};
+}
+
+void check_instanced_size(const tinygltf::Model& model, const std::vector<int>& roots, bool has_scene) {
+  std::vector<std::pair<uint64_t, uint64_t>> sizes(model.meshes.size(), {~uint64_t(0), 0});
+  uint64_t nv = 0, nt = 0, instances = 0;
+  auto add = [&](int mi) {
+    if (mi < 0 || size_t(mi) >= model.meshes.size()) return;
+    auto& sz = sizes[size_t(mi)];
+    if (sz.first == ~uint64_t(0)) sz = mesh_size(model, mi);
+    nv += sz.first;
+    nt += sz.second;
+    ++instances;
+    if (nv > kMaxFlattenedVertices || nt > kMaxFlattenedTriangles)
+      fail("glTF: the scene's {} mesh instances (so far) flatten to {} vertices and {} triangles; the "
+           "limits are {} and {}",
+           instances, nv, nt, kMaxFlattenedVertices, kMaxFlattenedTriangles);
+  };
+  if (!has_scene) {
+    for (size_t i = 0; i < model.meshes.size(); ++i) add(int(i));
+    return;
+  }
+  // The same walk as the reader's (a node reached twice is its error, not counted twice).
+  std::vector<bool> visited(model.nodes.size(), false);
+  std::vector<int> stack(roots.rbegin(), roots.rend());
+  while (!stack.empty()) {
+    int ni = stack.back();
+    stack.pop_back();
+    if (ni < 0 || size_t(ni) >= model.nodes.size() || visited[size_t(ni)]) continue;
+    visited[size_t(ni)] = true;
+    const tinygltf::Node& n = model.nodes[size_t(ni)];
+    if (n.mesh >= 0) add(n.mesh);
+    stack.insert(stack.end(), n.children.rbegin(), n.children.rend());
+  }
+}
+
 }  // namespace
 
 IndexedMesh read_gltf(std::string_view data, const GltfReadOptions& opt) {
@@ -376,6 +441,7 @@ IndexedMesh read_gltf(std::string_view data, const GltfReadOptions& opt) {
   } else {
     for (size_t i = 0; i < model.meshes.size(); ++i) col.add_mesh(int(i), glm::mat4(1.0f));
   }
+  check_instanced_size(model, roots, scene >= 0);
   std::vector<bool> visited(model.nodes.size(), false);
   std::vector<std::pair<int, glm::mat4>> stack;
   for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, glm::mat4(1.0f)});

@@ -8,7 +8,9 @@
 
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <memory>
 
@@ -547,6 +549,41 @@ enum GeneratedKind { kBezierPatches = 6, kSweep = 7, kSubdivision = 8 };
 constexpr int kDefaultPatchLevel = 16;
 constexpr int kMaxSubdivisionLevels = 8;
 
+// The subdivision object's sharp edges: "creases": [[v0, v1, s] or [v0, v1] (infinite), ...],
+// "corners": [[v, s] or [v], ...] (0-based vertices of the cage, sharpness >= 0, 10 or more
+// is infinite) and "crease_angle": degrees (edges whose faces' normals differ by more are
+// infinitely sharp). Whether they name edges of the cage is checked by subdivide().
+void read_subdivision_creases(ObjectReader& p, geometry::SubdivideOptions& opt) {
+  constexpr size_t kMaxTags = size_t(1) << 24;
+  auto index = [](const Value& v) { return uint32_t(v.as_int(0, int64_t(UINT32_MAX) - 1)); };
+  auto sharpness = [](const Value& v) {
+    float s = finite_float(v, "sharpness");
+    if (!(s >= 0.0f)) fail_line(v.line(), fmt::format("a sharpness must be >= 0, found {}", v.as_number()));
+    return std::min(s, geometry::kInfiniteSharpness);
+  };
+  auto tags = [&](const char* key, size_t n_min, size_t n_max, auto&& add) {
+    const Value* list = p.optional(key);
+    if (!list) return;
+    const auto& items = list->as_array();
+    if (items.size() > kMaxTags)
+      fail_line(list->line(), fmt::format("'{}' has more than {} entries", key, kMaxTags));
+    for (const Value& it : items) {
+      const auto& a = it.as_array();
+      if (a.size() < n_min || a.size() > n_max)
+        fail_line(it.line(), fmt::format("each '{}' entry is {}", key,
+                                         n_min == 2 ? "[v0, v1] or [v0, v1, sharpness]" : "[v] or [v, sharpness]"));
+      add(a);
+    }
+  };
+  tags("creases", 2, 3, [&](const Value::Array& a) {
+    opt.creases.push_back({index(a[0]), index(a[1]), a.size() == 3 ? sharpness(a[2]) : geometry::kInfiniteSharpness});
+  });
+  tags("corners", 1, 2, [&](const Value::Array& a) {
+    opt.corners.push_back({index(a[0]), a.size() == 2 ? sharpness(a[1]) : geometry::kInfiniteSharpness});
+  });
+  opt.crease_angle_deg = number_in(p, "crease_angle", 0.0f, 0.0, 180.0);
+}
+
 mesh::IndexedMesh generate_mesh(Context& ctx, int kind, const Value& g, const Object& o, bool has_tess) {
   mesh::IndexedMesh m;
   try {
@@ -569,6 +606,7 @@ mesh::IndexedMesh generate_mesh(Context& ctx, int kind, const Value& g, const Ob
       opt.scheme = geometry::parse_subdivision_scheme(p.string("scheme", "catmull-clark"));
       opt.levels = int(p.integer("levels", 1, 0, kMaxSubdivisionLevels));
       opt.max_faces = kMaxTessellatedTriangles;
+      read_subdivision_creases(p, opt);
       p.finish();
       mesh::IndexedMesh cage = mesh::read_mesh(path);
       m = geometry::subdivide(cage, opt);

@@ -11,6 +11,14 @@
 // (−1/16, 9/16, 9/16, −1/16), with a missing neighbour past a corner reflected (2a − b);
 // interior edges whose butterfly wings fall off the boundary use reflected wings.
 //
+// Creases (Loop and Catmull-Clark) follow OpenSubdiv 3.5's Sdc rules (DeRose, Kass & Truong
+// 1998, "Subdivision surfaces in character animation"; Hoppe et al. 1994): an edge of sharpness
+// s > 0 makes its edge point the midpoint (s >= 1) or a blend s·midpoint + (1−s)·smooth
+// (0 < s < 1); its two child edges get s − 1 (uniform creasing, not Chaikin). A vertex is
+// smooth/dart/crease/corner by its number of sharp edges (0/1/2/>2) or a corner with vertex
+// sharpness > 0; when the child's rule differs, the two masks are blended by the mean
+// sharpness of what decays to 0 (clamped to 1). Sharpness >= kInfiniteSharpness is infinite.
+//
 // Attributes: UVs are interpolated linearly on the refined faces (OpenSubdiv's face-varying
 // FVAR_LINEAR_ALL) and come out per corner; face materials are inherited by child faces;
 // normals and colors are dropped (recompute normals from the refined surface).
@@ -18,6 +26,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "cgpipe/mesh/indexed_mesh.hpp"
 
@@ -25,9 +34,31 @@ namespace cgpipe::geometry {
 
 enum class SubdivisionScheme : uint8_t { Loop, CatmullClark, Butterfly };
 
+// OpenSubdiv's Sdc::Crease::SHARPNESS_INFINITE: sharpness at or above it never decays.
+inline constexpr float kInfiniteSharpness = 10.0f;
+
+// A sharp edge of the input, named by its two vertices (either order).
+struct SubdivisionCrease {
+  uint32_t v0 = 0, v1 = 0;
+  float sharpness = kInfiniteSharpness;
+};
+
+// A sharp (corner) vertex of the input.
+struct SubdivisionCorner {
+  uint32_t vertex = 0;
+  float sharpness = kInfiniteSharpness;
+};
+
 struct SubdivideOptions {
   SubdivisionScheme scheme = SubdivisionScheme::CatmullClark;
   int levels = 1;
+  // Loop and Catmull-Clark only. An edge tagged twice takes the larger sharpness; sharpness
+  // 0 is the same as no tag. Each must name an edge (creases) or vertex (corners) of the input.
+  std::vector<SubdivisionCrease> creases;
+  std::vector<SubdivisionCorner> corners;
+  // When > 0: interior edges whose faces' normals differ by more than this many degrees are
+  // infinitely sharp (besides `creases`).
+  double crease_angle_deg = 0;
   // Refuses (cgpipe::Error) when the result would have more faces than this.
   uint64_t max_faces = 50'000'000;
 };
@@ -39,8 +70,9 @@ uint64_t subdivided_face_count(const mesh::IndexedMesh& mesh, SubdivisionScheme 
 // Refines `mesh` `opt.levels` times. Throws cgpipe::Error naming the face, edge or vertex
 // for: a non-triangle face (Loop, butterfly), a face with fewer than 3 vertices or a
 // repeated vertex, an edge shared by more than two faces or by two faces with the same
-// orientation, a vertex whose faces form more than one fan (non-manifold), levels < 0, or
-// a result beyond opt.max_faces. Vertices 0..V-1 of each level are the old vertices' new
+// orientation, a vertex whose faces form more than one fan (non-manifold), levels < 0, a
+// crease that is not an edge, a corner that is not a vertex, a negative or NaN sharpness,
+// creases or corners with the butterfly scheme, or a result beyond opt.max_faces. Vertices 0..V-1 of each level are the old vertices' new
 // positions, then one vertex per edge, then (Catmull-Clark) one per face.
 mesh::IndexedMesh subdivide(const mesh::IndexedMesh& mesh, const SubdivideOptions& opt);
 

@@ -6,6 +6,7 @@
 
 #include <glm/vec2.hpp>
 
+#include <cstddef>
 #include <span>
 #include <vector>
 
@@ -43,6 +44,10 @@ std::vector<Frame> frenet_frames(const SpineSamples& spine);
 // ∫|τ| ds for Frenet).
 double total_twist(std::span<const Frame> frames);
 
+// Largest grid (spine samples × section points, or profile points × (segments + 1)) that
+// sweep() and revolve() build: 2^24 vertices, ~2^25 triangles (the scene's tessellation budget).
+inline constexpr size_t kMaxSweepVertices = size_t(1) << 24;
+
 struct SweepOptions {
   bool closed_section = true;  // the section is a loop
   bool caps = true;            // close both ends with the section polygon (closed sections)
@@ -55,6 +60,7 @@ struct SweepOptions {
 // Normals are smooth (central differences over the grid), caps get the spine tangent;
 // UVs: u along the section (by length), v along the spine (by length). Positions are shared
 // between sides and caps (a closed section with caps is watertight); normals and UVs per corner.
+// Throws cgpipe::Error before allocating when the grid exceeds kMaxSweepVertices.
 mesh::IndexedMesh sweep(std::span<const glm::dvec2> section, const SpineSamples& spine,
                         const SweepOptions& opt = {});
 
