@@ -2,15 +2,20 @@
 // 1000x1000-quad torus with Catmull-Clark, a 708x708x2-triangle torus with Loop) and three
 // levels of Catmull-Clark on a 25,600-quad torus. OpenSubdiv's time is its uniform topology
 // refinement plus the primvar interpolation of the positions (what `subdivide` does);
-// the best of 3 runs each.
+// the best of 3 runs each (--runs N), wall and process CPU time. OpenSubdiv's Far is
+// single-threaded; ours uses all cores unless --threads 1.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <functional>
 #include <memory>
 #include <numbers>
+#include <string>
 #include <vector>
 
+#include "cgpipe/core/parallel.hpp"
 #include "cgpipe/geometry/subdivision.hpp"
 
 #ifdef CGPIPE_HAVE_OPENSUBDIV
@@ -29,12 +34,25 @@ double now_ms() {
   return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
 }
 
-double best_of(int runs, const std::function<void()>& f) {
-  double best = 1e300;
+// CPU time of the whole process (all threads): on a shared machine the wall time of a
+// single-threaded run includes waiting for a core; this does not.
+double cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+struct Time {
+  double wall = 1e300, cpu = 1e300;
+};
+
+Time best_of(int runs, const std::function<void()>& f) {
+  Time best;
   for (int r = 0; r < runs; ++r) {
-    double t0 = now_ms();
+    double t0 = now_ms(), c0 = cpu_ms();
     f();
-    best = std::min(best, now_ms() - t0);
+    best.wall = std::min(best.wall, now_ms() - t0);
+    best.cpu = std::min(best.cpu, cpu_ms() - c0);
   }
   return best;
 }
@@ -99,20 +117,38 @@ void osd_refine(const IndexedMesh& m, SubdivisionScheme scheme, int levels) {
 }
 #endif
 
+bool g_ours_only = false;  // --ours-only: skip OpenSubdiv (for profiling)
+int g_runs = 3;
+
 void run(const char* name, const IndexedMesh& m, SubdivisionScheme s, int levels) {
   uint32_t faces = 0;
-  double ours = best_of(3, [&] { faces = cgpipe::geometry::subdivide(m, {.scheme = s, .levels = levels}).num_faces(); });
-  std::printf("%-34s faces %8u -> %9u  ours %8.1f ms", name, m.num_faces(), faces, ours);
+  Time ours = best_of(g_runs, [&] { faces = cgpipe::geometry::subdivide(m, {.scheme = s, .levels = levels}).num_faces(); });
+  std::printf("%-34s faces %8u -> %9u  ours %7.1f ms (cpu %7.1f)", name, m.num_faces(), faces, ours.wall, ours.cpu);
 #ifdef CGPIPE_HAVE_OPENSUBDIV
-  double osd = best_of(3, [&] { osd_refine(m, s, levels); });
-  std::printf("  opensubdiv %8.1f ms  (%.2fx)", osd, osd / ours);
+  if (g_ours_only) {
+    std::printf("\n");
+    return;
+  }
+  Time osd = best_of(g_runs, [&] { osd_refine(m, s, levels); });
+  std::printf("  opensubdiv %7.1f ms (cpu %7.1f)  wall %.2fx  cpu %.2fx", osd.wall, osd.cpu, osd.wall / ours.wall,
+              osd.cpu / ours.cpu);
 #endif
   std::printf("\n");
 }
 
 }  // namespace
 
-int main() {
+// Options: --ours-only (profiling), --threads N (0 = all cores, the default), --runs N.
+int main(int argc, char** argv) {
+  int threads = 0;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--ours-only") g_ours_only = true;
+    else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
+    else if (a == "--runs" && i + 1 < argc) g_runs = std::max(1, std::atoi(argv[++i]));
+  }
+  cgpipe::ThreadLimit limit(threads);
+  std::printf("threads %d, best of %d runs\n", cgpipe::thread_count(), g_runs);
   run("catmull-clark 1 level, torus quads", torus(1000, 1000, false), SubdivisionScheme::CatmullClark, 1);
   run("loop 1 level, torus triangles", torus(708, 708, true), SubdivisionScheme::Loop, 1);
   run("catmull-clark 3 levels, 25600 quads", torus(160, 160, false), SubdivisionScheme::CatmullClark, 3);

@@ -9,9 +9,18 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <memory>
+#include <new>
 #include <numbers>
+#include <utility>
 #include <string>
 #include <vector>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "cgpipe/core/error.hpp"
 #include "cgpipe/core/parallel.hpp"
@@ -39,34 +48,92 @@ void atomic_min(std::atomic<uint32_t>& a, uint32_t v) {
   }
 }
 
+// std::vector whose resize() leaves new elements uninitialized (each is written before it is
+// read), so the topology tables are not zeroed first.
+// Large tables are 2 MiB-aligned and advised for transparent huge pages (Linux), which cuts
+// the page faults of first touch ~500-fold; that is most of the kernel time of a level.
+constexpr size_t kHugePage = size_t(2) << 20;
+
+void* allocate_table(size_t bytes) {
+#if defined(__linux__)
+  if (bytes >= 2 * kHugePage) {
+    size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+    void* p = std::aligned_alloc(kHugePage, rounded);
+    if (!p) throw std::bad_alloc();
+    madvise(p, rounded, MADV_HUGEPAGE);
+    return p;
+  }
+#endif
+  void* p = std::malloc(bytes ? bytes : 1);
+  if (!p) throw std::bad_alloc();
+  return p;
+}
+
+// std::vector::resize of a large output array with the same huge-page advice (the vector
+// keeps its allocator; only the 2 MiB-aligned interior of its block is advised).
+template <class V>
+void resize_huge(V& v, size_t n) {
+#if defined(__linux__)
+  const size_t bytes = n * sizeof(typename V::value_type);
+  if (v.capacity() < n && bytes >= 4 * kHugePage) {
+    v.reserve(n);
+    uintptr_t lo = (reinterpret_cast<uintptr_t>(v.data()) + kHugePage - 1) / kHugePage * kHugePage;
+    uintptr_t hi = (reinterpret_cast<uintptr_t>(v.data()) + bytes) / kHugePage * kHugePage;
+    if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+  }
+#endif
+  v.resize(n);
+}
+
+template <class T>
+struct DefaultInit {
+  using value_type = T;
+  template <class U>
+  struct rebind {
+    using other = DefaultInit<U>;
+  };
+  DefaultInit() = default;
+  template <class U>
+  DefaultInit(const DefaultInit<U>&) {}
+  T* allocate(size_t n) { return static_cast<T*>(allocate_table(n * sizeof(T))); }
+  void deallocate(T* p, size_t) { std::free(p); }
+  template <class U>
+  bool operator==(const DefaultInit<U>&) const { return true; }
+  template <class U>
+  void construct(U* p) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... A>
+  void construct(U* p, A&&... a) {
+    ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+  }
+};
+using Table = std::vector<uint32_t, DefaultInit<uint32_t>>;
+
 // The adjacency of one level: corners, edges, and the ordered one-ring of every vertex.
 struct Topology {
   const IndexedMesh* m = nullptr;
-  std::vector<uint32_t> corner_face;
-  std::vector<uint32_t> corner_edge;  // edge from corner c's vertex to the next corner's
-  std::vector<uint32_t> edge_corners;  // 2 per edge: the corners whose edge it is (2nd may be invalid)
+  Table corner_face;
+  Table corner_next;  // the next corner of the same face
+  Table corner_twin;  // the corner across corner c's edge (kInvalidIndex on the boundary)
+  Table corner_edge;  // edge from corner c's vertex to the next corner's
+  Table edge_corners;  // 2 per edge: the corners whose edge it is (2nd may be invalid)
   // Edges whose smaller vertex is v: edge_offsets[v] .. edge_offsets[v+1], by larger vertex.
-  std::vector<uint32_t> edge_offsets;
+  Table edge_offsets;
   // One-ring of vertex v: ring[ring_offsets[v] .. ring_offsets[v+1]) in fan order; for a
   // boundary vertex the last two entries are its boundary neighbours. ring_corner[k] is the
   // corner at v whose outgoing edge leads to ring[k] (invalid for a boundary vertex's last).
-  std::vector<uint32_t> ring_offsets, ring, ring_corner;
+  Table ring_offsets, ring, ring_corner;
   std::vector<uint8_t> boundary;  // per vertex
 
   uint32_t num_edges() const { return uint32_t(edge_corners.size() / 2); }
   uint32_t vtx(uint32_t c) const { return m->face_vertices[c]; }
-  uint32_t next(uint32_t c) const {
-    uint32_t f = corner_face[c];
-    return c + 1 == m->face_offsets[f + 1] ? m->face_offsets[f] : c + 1;
-  }
+  uint32_t next(uint32_t c) const { return corner_next[c]; }
   uint32_t prev(uint32_t c) const {
     uint32_t f = corner_face[c];
     return c == m->face_offsets[f] ? m->face_offsets[f + 1] - 1 : c - 1;
   }
-  uint32_t twin(uint32_t c) const {
-    uint32_t e = corner_edge[c];
-    return edge_corners[2 * e] == c ? edge_corners[2 * e + 1] : edge_corners[2 * e];
-  }
+  uint32_t twin(uint32_t c) const { return corner_twin[c]; }
   uint32_t valence(uint32_t v) const { return ring_offsets[v + 1] - ring_offsets[v]; }
   // Faces around v.
   uint32_t fan_size(uint32_t v) const { return valence(v) - boundary[v]; }
@@ -87,20 +154,19 @@ void check_faces(const IndexedMesh& m, SubdivisionScheme scheme) {
   }
 }
 
-// Describes what is wrong with the corners sharing the smaller vertex `lo` (sorted by the
-// larger one), or returns an empty string.
-std::string bucket_problem(const Topology& t, uint32_t lo, const uint32_t* b, uint32_t n) {
+// Describes what is wrong with the sorted bucket of keys (larger vertex << 32 | corner) of
+// the corners whose edge has smaller vertex `lo`, or returns an empty string.
+std::string bucket_problem(const Topology& t, uint32_t lo, const uint64_t* b, uint32_t n) {
   for (uint32_t i = 0; i < n;) {
-    uint32_t c = b[i], hi = std::max(t.vtx(c), t.vtx(t.next(c)));
-    uint32_t j = i + 1;
-    while (j < n && std::max(t.vtx(b[j]), t.vtx(t.next(b[j]))) == hi) ++j;
+    uint32_t hi = uint32_t(b[i] >> 32), j = i + 1;
+    while (j < n && uint32_t(b[j] >> 32) == hi) ++j;
     if (j - i > 2)
       return fmt::format("non-manifold edge ({}, {}): shared by {} faces", lo, hi, j - i);
-    if (j - i == 2 && t.vtx(b[i]) == t.vtx(b[i + 1]))
+    if (j - i == 2 && t.vtx(uint32_t(b[i])) == t.vtx(uint32_t(b[i + 1])))
       return fmt::format(
           "edge ({}, {}) is used twice in the same direction (faces {} and {}): the faces are "
           "not consistently oriented, or the edge is non-manifold",
-          lo, hi, t.corner_face[b[i]], t.corner_face[b[i + 1]]);
+          lo, hi, t.corner_face[uint32_t(b[i])], t.corner_face[uint32_t(b[i + 1])]);
     i = j;
   }
   return {};
@@ -110,38 +176,60 @@ void build_topology(const IndexedMesh& m, Topology& t) {
   t.m = &m;
   const uint32_t nv = m.num_vertices(), nf = m.num_faces(), nc = m.num_corners();
   t.corner_face.resize(nc);
+  t.corner_next.resize(nc);
   parallel_for(nf, kGrain, [&](int64_t b, int64_t e) {
-    for (int64_t f = b; f < e; ++f)
-      for (uint32_t c = m.face_offsets[f]; c < m.face_offsets[f + 1]; ++c) t.corner_face[c] = uint32_t(f);
+    for (int64_t f = b; f < e; ++f) {
+      const uint32_t c0 = m.face_offsets[f], c1 = m.face_offsets[f + 1];
+      for (uint32_t c = c0; c < c1; ++c) {
+        t.corner_face[c] = uint32_t(f);
+        t.corner_next[c] = c + 1;
+      }
+      t.corner_next[c1 - 1] = c0;
+    }
   });
 
-  // Counting sort of the corners by the smaller vertex of their edge.
-  std::vector<uint32_t> bucket_offsets(size_t(nv) + 1, 0), bucket(nc);
-  for (uint32_t c = 0; c < nc; ++c)
-    ++bucket_offsets[std::min(t.vtx(c), t.vtx(t.next(c))) + 1];
-  for (uint32_t v = 0; v < nv; ++v) bucket_offsets[v + 1] += bucket_offsets[v];
-  {
-    std::vector<uint32_t> fill(bucket_offsets.begin(), bucket_offsets.end() - 1);
-    for (uint32_t c = 0; c < nc; ++c) bucket[fill[std::min(t.vtx(c), t.vtx(t.next(c)))]++] = c;
+  // Counting sort of the corners by the smaller vertex of their edge; the keys (larger
+  // vertex, corner) order each bucket, so edges come out sorted by (smaller, larger).
+  // The same serial pass gathers each vertex's corner count and first corner (for the fans).
+  Table bucket_offsets(size_t(nv) + 1, 0);
+  const uint32_t* fv = m.face_vertices.data();
+  const uint32_t* nx = t.corner_next.data();
+  Table some_corner(nv, kInvalidIndex), corner_count(nv, 0);
+  for (uint32_t c = 0; c < nc; ++c) {
+    const uint32_t a = fv[c];
+    ++bucket_offsets[std::min(a, fv[nx[c]]) + 1];
+    if (corner_count[a]++ == 0) some_corner[a] = c;
   }
-  // Within a bucket: sort by the larger vertex, validate, count the edges.
-  std::vector<uint32_t>& edge_offsets = t.edge_offsets;
-  edge_offsets.assign(size_t(nv) + 1, 0);
+  for (uint32_t v = 0; v < nv; ++v) bucket_offsets[v + 1] += bucket_offsets[v];
+  std::vector<uint64_t, DefaultInit<uint64_t>> bucket(nc);
+  {
+    Table fill(bucket_offsets.begin(), bucket_offsets.end() - 1);
+    for (uint32_t c = 0; c < nc; ++c) {
+      uint32_t a = fv[c], b = fv[nx[c]];
+      bucket[fill[std::min(a, b)]++] = (uint64_t(std::max(a, b)) << 32) | c;
+    }
+  }
+  // Within a bucket (a handful of corners): insertion sort, validate, count the edges.
+  Table& edge_offsets = t.edge_offsets;
+  edge_offsets.resize(size_t(nv) + 1);
+  edge_offsets[0] = 0;
   std::atomic<uint32_t> bad{kInvalidIndex};
   parallel_for(nv, kGrain, [&](int64_t b, int64_t e) {
     for (int64_t v = b; v < e; ++v) {
-      uint32_t* first = bucket.data() + bucket_offsets[v];
-      uint32_t n = bucket_offsets[v + 1] - bucket_offsets[v];
-      auto key = [&](uint32_t c) { return (uint64_t(std::max(t.vtx(c), t.vtx(t.next(c)))) << 32) | c; };
-      std::sort(first, first + n, [&](uint32_t x, uint32_t y) { return key(x) < key(y); });
+      uint64_t* first = bucket.data() + bucket_offsets[v];
+      const uint32_t n = bucket_offsets[v + 1] - bucket_offsets[v];
+      for (uint32_t i = 1; i < n; ++i) {
+        uint64_t k = first[i];
+        uint32_t j = i;
+        for (; j > 0 && first[j - 1] > k; --j) first[j] = first[j - 1];
+        first[j] = k;
+      }
       uint32_t edges = 0;
-      for (uint32_t i = 0; i < n;) {
-        uint32_t hi = std::max(t.vtx(first[i]), t.vtx(t.next(first[i])));
-        uint32_t j = i + 1;
-        while (j < n && std::max(t.vtx(first[j]), t.vtx(t.next(first[j]))) == hi) ++j;
-        if (j - i > 2 || (j - i == 2 && t.vtx(first[i]) == t.vtx(first[i + 1])))
+      for (uint32_t i = 0; i < n; ++edges) {
+        uint32_t hi = uint32_t(first[i] >> 32), j = i + 1;
+        while (j < n && uint32_t(first[j] >> 32) == hi) ++j;
+        if (j - i > 2 || (j - i == 2 && fv[uint32_t(first[i])] == fv[uint32_t(first[i + 1])]))
           atomic_min(bad, uint32_t(v));
-        ++edges;
         i = j;
       }
       edge_offsets[v + 1] = edges;
@@ -153,61 +241,68 @@ void build_topology(const IndexedMesh& m, Topology& t) {
   }
   for (uint32_t v = 0; v < nv; ++v) edge_offsets[v + 1] += edge_offsets[v];
   const uint32_t ne = edge_offsets[nv];
-  t.edge_corners.assign(size_t(ne) * 2, kInvalidIndex);
+  t.edge_corners.resize(size_t(ne) * 2);
   t.corner_edge.resize(nc);
+  t.corner_twin.resize(nc);
   parallel_for(nv, kGrain, [&](int64_t b, int64_t e) {
     for (int64_t v = b; v < e; ++v) {
-      const uint32_t* first = bucket.data() + bucket_offsets[v];
-      uint32_t n = bucket_offsets[v + 1] - bucket_offsets[v];
+      const uint64_t* first = bucket.data() + bucket_offsets[v];
+      const uint32_t n = bucket_offsets[v + 1] - bucket_offsets[v];
       uint32_t edge = edge_offsets[v];
       for (uint32_t i = 0; i < n; ++edge) {
-        uint32_t hi = std::max(t.vtx(first[i]), t.vtx(t.next(first[i])));
-        for (uint32_t k = 0; i < n && std::max(t.vtx(first[i]), t.vtx(t.next(first[i]))) == hi; ++i, ++k) {
-          t.edge_corners[2 * size_t(edge) + k] = first[i];
-          t.corner_edge[first[i]] = edge;
+        const uint32_t c0 = uint32_t(first[i]);
+        const bool pair = i + 1 < n && (first[i] >> 32) == (first[i + 1] >> 32);
+        const uint32_t c1 = pair ? uint32_t(first[i + 1]) : kInvalidIndex;
+        t.edge_corners[2 * size_t(edge)] = c0;
+        t.edge_corners[2 * size_t(edge) + 1] = c1;
+        t.corner_edge[c0] = edge;
+        t.corner_twin[c0] = c1;
+        if (pair) {
+          t.corner_edge[c1] = edge;
+          t.corner_twin[c1] = c0;
         }
+        i += pair ? 2 : 1;
       }
     }
   });
 
-  // Fans: one corner and the corner count per vertex, then walk each fan.
-  std::vector<uint32_t> some_corner(nv, kInvalidIndex), corner_count(nv, 0);
-  for (uint32_t c = 0; c < nc; ++c) {
-    uint32_t v = t.vtx(c);
-    if (some_corner[v] == kInvalidIndex) some_corner[v] = c;
-    ++corner_count[v];
-  }
-  std::vector<uint32_t> fan_start(nv, kInvalidIndex);
-  t.boundary.assign(nv, 0);
-  t.ring_offsets.assign(size_t(nv) + 1, 0);
+  // Fans: walk each from its vertex's first corner (forward first: an interior fan closes
+  // without walking back).
+  Table fan_start(nv);
+  t.boundary.resize(nv);
+  t.ring_offsets.resize(size_t(nv) + 1);
+  t.ring_offsets[0] = 0;
   bad = kInvalidIndex;
   parallel_for(nv, kGrain, [&](int64_t b, int64_t e) {
     for (int64_t v = b; v < e; ++v) {
-      uint32_t c0 = some_corner[v];
+      const uint32_t c0 = some_corner[v], want = corner_count[v];
+      fan_start[v] = kInvalidIndex;
+      t.boundary[v] = 0;
+      t.ring_offsets[v + 1] = 0;
       if (c0 == kInvalidIndex) continue;  // isolated vertex
-      // Backwards to the fan's first corner (or all the way round).
-      uint32_t c = c0, start = c0, steps = 0;
+      uint32_t count = 0, c = c0, start = c0;
       bool on_boundary = false;
-      while (true) {
-        uint32_t p = t.twin(t.prev(c));
-        if (p == kInvalidIndex) {
-          on_boundary = true;
-          start = c;
-          break;
-        }
-        if (p == c0 || ++steps > corner_count[v]) break;
-        c = p;
-      }
-      uint32_t count = 0;
-      c = start;
-      while (true) {
+      while (true) {  // forward: across the outgoing edge to the next face's corner at v
         ++count;
         uint32_t tw = t.twin(c);
-        if (tw == kInvalidIndex) break;
+        if (tw == kInvalidIndex) {
+          on_boundary = true;
+          break;
+        }
         c = t.next(tw);
-        if (c == start || count > corner_count[v]) break;
+        if (c == c0 || count > want) break;
       }
-      if (count != corner_count[v] || (!on_boundary && t.twin(c) == kInvalidIndex)) {
+      if (on_boundary) {  // back from c0 to the fan's first corner
+        c = c0;
+        while (count <= want) {
+          uint32_t p = t.twin(t.prev(c));
+          if (p == kInvalidIndex) break;
+          c = p;
+          ++count;
+        }
+        start = c;
+      }
+      if (count != want) {
         atomic_min(bad, uint32_t(v));
         continue;
       }
@@ -505,7 +600,7 @@ IndexedMesh refine(const IndexedMesh& m, const Topology& t, const Sharpness& sh,
   const glm::vec3* p = m.positions.data();
 
   IndexedMesh out;
-  out.positions.resize(size_t(nv) + ne + (cc ? nf : 0));
+  resize_huge(out.positions, size_t(nv) + ne + (cc ? nf : 0));
   glm::vec3* vp = out.positions.data();
   glm::vec3* ep = vp + nv;
   glm::vec3* fp = ep + ne;
@@ -555,7 +650,7 @@ IndexedMesh refine(const IndexedMesh& m, const Topology& t, const Sharpness& sh,
   std::vector<glm::vec2> corner_uv;
   if (uv) {
     out.uvs.binding = mesh::Binding::PerCorner;
-    out.uvs.values.resize(size_t(nuv) + nc + (cc ? nf : 0));
+    resize_huge(out.uvs.values, size_t(nuv) + nc + (cc ? nf : 0));
     std::copy(m.uvs.values.begin(), m.uvs.values.end(), out.uvs.values.begin());
     parallel_for(nf, kGrain, [&](int64_t b, int64_t e) {
       for (int64_t f = b; f < e; ++f) {
@@ -575,10 +670,10 @@ IndexedMesh refine(const IndexedMesh& m, const Topology& t, const Sharpness& sh,
   };
   const bool mats = !m.face_materials.empty();
   if (cc) {
-    out.face_offsets.resize(size_t(nc) + 1);
-    out.face_vertices.resize(size_t(nc) * 4);
-    if (uv) out.uvs.indices.resize(size_t(nc) * 4);
-    if (mats) out.face_materials.resize(nc);
+    resize_huge(out.face_offsets, size_t(nc) + 1);
+    resize_huge(out.face_vertices, size_t(nc) * 4);
+    if (uv) resize_huge(out.uvs.indices, size_t(nc) * 4);
+    if (mats) resize_huge(out.face_materials, nc);
     parallel_for(nc, kGrain, [&](int64_t b, int64_t e) {
       for (int64_t i = b; i < e; ++i) {
         uint32_t c = uint32_t(i), pc = t.prev(c), f = t.corner_face[c];
@@ -600,10 +695,10 @@ IndexedMesh refine(const IndexedMesh& m, const Topology& t, const Sharpness& sh,
     });
     out.face_offsets[nc] = 4 * nc;
   } else {
-    out.face_offsets.resize(size_t(nf) * 4 + 1);
-    out.face_vertices.resize(size_t(nf) * 12);
-    if (uv) out.uvs.indices.resize(size_t(nf) * 12);
-    if (mats) out.face_materials.resize(size_t(nf) * 4);
+    resize_huge(out.face_offsets, size_t(nf) * 4 + 1);
+    resize_huge(out.face_vertices, size_t(nf) * 12);
+    if (uv) resize_huge(out.uvs.indices, size_t(nf) * 12);
+    if (mats) resize_huge(out.face_materials, size_t(nf) * 4);
     parallel_for(nf, kGrain, [&](int64_t b, int64_t e) {
       for (int64_t f = b; f < e; ++f) {
         uint32_t c = 3 * uint32_t(f);
@@ -650,20 +745,26 @@ IndexedMesh subdivide(const IndexedMesh& mesh, const SubdivideOptions& opt) {
     fail("creases and corners apply to Loop and Catmull-Clark, not to the butterfly scheme");
   if (!(opt.crease_angle_deg >= 0 && opt.crease_angle_deg <= 180))
     fail("crease angle must be in [0, 180] degrees (got {})", opt.crease_angle_deg);
-  IndexedMesh cur = mesh;
-  cur.normals.clear();
-  cur.colors.clear();
+  // Level 0 reads the input itself (refine ignores its normals and colours).
+  IndexedMesh cur;
   Sharpness sh;
   uint32_t parent_nv = 0, parent_ne = 0;
   for (int l = 0; l < std::max(opt.levels, tagged ? 1 : 0); ++l) {
+    const IndexedMesh& level = l == 0 ? mesh : cur;
     Topology t;
-    build_topology(cur, t);
-    if (l == 0) sh = input_sharpness(cur, t, opt);
+    build_topology(level, t);
+    if (l == 0) sh = input_sharpness(level, t, opt);
     else if (sh.any) sh = child_sharpness(sh, parent_nv, parent_ne, t);
     if (l == opt.levels) break;  // levels 0: the tags were only validated
-    parent_nv = cur.num_vertices();
+    parent_nv = level.num_vertices();
     parent_ne = t.num_edges();
-    cur = refine(cur, t, sh, opt.scheme);
+    IndexedMesh next = refine(level, t, sh, opt.scheme);
+    cur = std::move(next);
+  }
+  if (opt.levels == 0) {
+    cur = mesh;
+    cur.normals.clear();
+    cur.colors.clear();
   }
   return cur;
 }
