@@ -139,19 +139,43 @@ struct Topology {
   uint32_t fan_size(uint32_t v) const { return valence(v) - boundary[v]; }
 };
 
-void check_faces(const IndexedMesh& m, SubdivisionScheme scheme) {
-  std::vector<uint32_t> sorted;
-  for (uint32_t f = 0; f < m.num_faces(); ++f) {
-    auto face = m.face(mesh::FaceHandle(f));
-    if (face.size() < 3) fail("face {} has {} vertices; subdivision needs at least 3", f, face.size());
-    if (scheme != SubdivisionScheme::CatmullClark && face.size() != 3)
-      fail("face {} has {} vertices; {} subdivision needs triangles (triangulate first)", f,
-           face.size(), scheme_name(scheme));
-    sorted.assign(face.begin(), face.end());
-    std::sort(sorted.begin(), sorted.end());
-    auto dup = std::adjacent_find(sorted.begin(), sorted.end());
-    if (dup != sorted.end()) fail("face {} uses vertex {} twice", f, *dup);
+// Whether face `f` is acceptable to `scheme`: 3+ vertices (exactly 3 but for Catmull-Clark),
+// none repeated.
+bool face_ok(const IndexedMesh& m, SubdivisionScheme scheme, uint32_t f, std::vector<uint32_t>& scratch) {
+  const uint32_t* v = m.face_vertices.data() + m.face_offsets[f];
+  const uint32_t n = m.face_offsets[f + 1] - m.face_offsets[f];
+  if (n < 3 || (scheme != SubdivisionScheme::CatmullClark && n != 3)) return false;
+  if (n <= 16) {
+    for (uint32_t i = 1; i < n; ++i)
+      for (uint32_t j = 0; j < i; ++j)
+        if (v[i] == v[j]) return false;
+    return true;
   }
+  scratch.assign(v, v + n);
+  std::sort(scratch.begin(), scratch.end());
+  return std::adjacent_find(scratch.begin(), scratch.end()) == scratch.end();
+}
+
+void check_faces(const IndexedMesh& m, SubdivisionScheme scheme) {
+  std::atomic<uint32_t> bad{kInvalidIndex};
+  parallel_for(m.num_faces(), kGrain, [&](int64_t b, int64_t e) {
+    std::vector<uint32_t> scratch;
+    for (int64_t f = b; f < e; ++f)
+      if (!face_ok(m, scheme, uint32_t(f), scratch)) {
+        atomic_min(bad, uint32_t(f));
+        return;
+      }
+  });
+  const uint32_t f = bad.load();
+  if (f == kInvalidIndex) return;
+  auto face = m.face(mesh::FaceHandle(f));
+  if (face.size() < 3) fail("face {} has {} vertices; subdivision needs at least 3", f, face.size());
+  if (scheme != SubdivisionScheme::CatmullClark && face.size() != 3)
+    fail("face {} has {} vertices; {} subdivision needs triangles (triangulate first)", f, face.size(),
+         scheme_name(scheme));
+  std::vector<uint32_t> sorted(face.begin(), face.end());
+  std::sort(sorted.begin(), sorted.end());
+  fail("face {} uses vertex {} twice", f, *std::adjacent_find(sorted.begin(), sorted.end()));
 }
 
 // Describes what is wrong with the sorted bucket of keys (larger vertex << 32 | corner) of
@@ -172,9 +196,12 @@ std::string bucket_problem(const Topology& t, uint32_t lo, const uint64_t* b, ui
   return {};
 }
 
-void build_topology(const IndexedMesh& m, Topology& t) {
+void build_fans(const IndexedMesh& m, Topology& t, const Table& some_corner, const Table& corner_count);
+
+// corner_face and corner_next of m.
+void build_corners(const IndexedMesh& m, Topology& t) {
   t.m = &m;
-  const uint32_t nv = m.num_vertices(), nf = m.num_faces(), nc = m.num_corners();
+  const uint32_t nf = m.num_faces(), nc = m.num_corners();
   t.corner_face.resize(nc);
   t.corner_next.resize(nc);
   parallel_for(nf, kGrain, [&](int64_t b, int64_t e) {
@@ -187,6 +214,13 @@ void build_topology(const IndexedMesh& m, Topology& t) {
       t.corner_next[c1 - 1] = c0;
     }
   });
+}
+
+// The whole adjacency of any valid mesh: corners, edges sorted by (smaller, larger) vertex
+// from a counting sort, fans and rings; cgpipe::Error for non-manifold input.
+void build_topology(const IndexedMesh& m, Topology& t) {
+  build_corners(m, t);
+  const uint32_t nv = m.num_vertices(), nc = m.num_corners();
 
   // Counting sort of the corners by the smaller vertex of their edge; the keys (larger
   // vertex, corner) order each bucket, so edges come out sorted by (smaller, larger).
@@ -266,13 +300,18 @@ void build_topology(const IndexedMesh& m, Topology& t) {
     }
   });
 
-  // Fans: walk each from its vertex's first corner (forward first: an interior fan closes
-  // without walking back).
+  build_fans(m, t, some_corner, corner_count);
+}
+
+// Fans and rings from the edges: walk each from its vertex's first corner (forward first: an
+// interior fan closes without walking back).
+void build_fans(const IndexedMesh& m, Topology& t, const Table& some_corner, const Table& corner_count) {
+  const uint32_t nv = m.num_vertices();
+  std::atomic<uint32_t> bad{kInvalidIndex};
   Table fan_start(nv);
   t.boundary.resize(nv);
   t.ring_offsets.resize(size_t(nv) + 1);
   t.ring_offsets[0] = 0;
-  bad = kInvalidIndex;
   parallel_for(nv, kGrain, [&](int64_t b, int64_t e) {
     for (int64_t v = b; v < e; ++v) {
       const uint32_t c0 = some_corner[v], want = corner_count[v];
@@ -331,6 +370,83 @@ void build_topology(const IndexedMesh& m, Topology& t) {
       }
     }
   });
+}
+
+// The topology of `child`, the Catmull-Clark refinement of `m` (topology `t`) made by
+// refine(), derived from the parent's instead of sorted: the same tables, in the same order,
+// as build_topology(child) gives (child faces are parent corners, vertices old | edge | face
+// points; child edges by (smaller, larger) vertex are, for an old vertex v, its half edges to
+// the points of its parent edges in edge order, and for edge point E(e), its edges to the
+// points of e's faces in face order).
+void build_cc_child_topology(const IndexedMesh& child, const IndexedMesh& m, const Topology& t, Topology& ct) {
+  build_corners(child, ct);
+  const uint32_t nv = m.num_vertices(), ne = t.num_edges(), cnv = child.num_vertices(), cnc = child.num_corners();
+  ct.edge_offsets.resize(size_t(cnv) + 1);
+  ct.edge_offsets[0] = 0;
+  for (uint32_t v = 0; v < nv; ++v) ct.edge_offsets[v + 1] = ct.edge_offsets[v] + t.valence(v);
+  for (uint32_t e = 0; e < ne; ++e)
+    ct.edge_offsets[nv + e + 1] = ct.edge_offsets[nv + e] + (t.edge_corners[2 * size_t(e) + 1] == kInvalidIndex ? 1 : 2);
+  for (uint32_t v = nv + ne; v < cnv; ++v) ct.edge_offsets[v + 1] = ct.edge_offsets[v];
+  const uint32_t cne = ct.edge_offsets[cnv];
+  ct.edge_corners.resize(size_t(cne) * 2);
+  ct.corner_edge.resize(cnc);
+  ct.corner_twin.resize(cnc);
+  auto set_edge = [&](uint32_t edge, uint32_t x, uint32_t y) {  // x valid; y may be invalid
+    if (y != kInvalidIndex && y < x) std::swap(x, y);
+    ct.edge_corners[2 * size_t(edge)] = x;
+    ct.edge_corners[2 * size_t(edge) + 1] = y;
+    ct.corner_edge[x] = edge;
+    ct.corner_twin[x] = y;
+    if (y != kInvalidIndex) {
+      ct.corner_edge[y] = edge;
+      ct.corner_twin[y] = x;
+    }
+  };
+  // Old vertex v: child edge (v, E(e)) carries child corner 4c (c: v's corner leaving along
+  // e) and 4c' + 3 (c': v's corner entering along e), either missing on the boundary.
+  parallel_for(nv, kGrain, [&](int64_t b, int64_t end) {
+    std::vector<uint32_t> edges;
+    for (int64_t v = b; v < end; ++v) {
+      const uint32_t o = t.ring_offsets[v], n = t.valence(uint32_t(v));
+      edges.clear();
+      for (uint32_t k = 0; k < n; ++k) {
+        uint32_t c = t.ring_corner[o + k];
+        edges.push_back(c == kInvalidIndex ? t.corner_edge[t.prev(t.ring_corner[o])] : t.corner_edge[c]);
+      }
+      std::sort(edges.begin(), edges.end());
+      uint32_t edge = ct.edge_offsets[v];
+      for (uint32_t e : edges) {
+        const uint32_t c0 = t.edge_corners[2 * size_t(e)], c1 = t.edge_corners[2 * size_t(e) + 1];
+        uint32_t leave, enter;
+        if (t.vtx(c0) == uint32_t(v)) {
+          leave = c0;
+          enter = c1 == kInvalidIndex ? kInvalidIndex : t.next(c1);
+        } else {
+          leave = c1;
+          enter = t.next(c0);
+        }
+        const uint32_t x = leave == kInvalidIndex ? kInvalidIndex : 4 * leave;
+        const uint32_t y = enter == kInvalidIndex ? kInvalidIndex : 4 * enter + 3;
+        set_edge(edge++, x == kInvalidIndex ? y : x, x == kInvalidIndex ? kInvalidIndex : y);
+      }
+    }
+  });
+  // Edge point E(e): child edge (E(e), F(f)) for each face f of e carries child corners
+  // 4c + 1 and 4·next(c) + 2 (c: f's corner leaving along e).
+  parallel_for(ne, kGrain, [&](int64_t b, int64_t end) {
+    for (int64_t e = b; e < end; ++e) {
+      uint32_t c0 = t.edge_corners[2 * e], c1 = t.edge_corners[2 * e + 1];
+      uint32_t edge = ct.edge_offsets[nv + e];
+      if (c1 != kInvalidIndex && t.corner_face[c1] < t.corner_face[c0]) std::swap(c0, c1);
+      set_edge(edge, 4 * c0 + 1, 4 * t.next(c0) + 2);
+      if (c1 != kInvalidIndex) set_edge(edge + 1, 4 * c1 + 1, 4 * t.next(c1) + 2);
+    }
+  });
+  Table some_corner(cnv, kInvalidIndex), corner_count(cnv, 0);
+  const uint32_t* fv = child.face_vertices.data();
+  for (uint32_t c = 0; c < cnc; ++c)
+    if (corner_count[fv[c]]++ == 0) some_corner[fv[c]] = c;
+  build_fans(child, ct, some_corner, corner_count);
 }
 
 // Crease sharpness of one level: per edge (boundary edges are infinitely sharp by rule, not
@@ -594,7 +710,10 @@ glm::vec3 sharp_vertex_point(const Topology& t, const glm::vec3* p, const glm::v
   return w * pos + (1.0f - w) * mask(cr, ce);
 }
 
-IndexedMesh refine(const IndexedMesh& m, const Topology& t, const Sharpness& sh, SubdivisionScheme scheme) {
+// One level; for Catmull-Clark with `child_topology`, also the refined mesh's topology
+// (its m pointer must be reset once the returned mesh has its final address).
+IndexedMesh refine(const IndexedMesh& m, const Topology& t, const Sharpness& sh, SubdivisionScheme scheme,
+                   Topology* child_topology) {
   const uint32_t nv = m.num_vertices(), nf = m.num_faces(), nc = m.num_corners(), ne = t.num_edges();
   const bool cc = scheme == SubdivisionScheme::CatmullClark;
   const glm::vec3* p = m.positions.data();
@@ -720,6 +839,7 @@ IndexedMesh refine(const IndexedMesh& m, const Topology& t, const Sharpness& sh,
     out.face_offsets[size_t(nf) * 4] = 12 * nf;
   }
   out.materials = m.materials;
+  if (child_topology && cc) build_cc_child_topology(out, m, t, *child_topology);
   return out;
 }
 
@@ -746,20 +866,27 @@ IndexedMesh subdivide(const IndexedMesh& mesh, const SubdivideOptions& opt) {
   if (!(opt.crease_angle_deg >= 0 && opt.crease_angle_deg <= 180))
     fail("crease angle must be in [0, 180] degrees (got {})", opt.crease_angle_deg);
   // Level 0 reads the input itself (refine ignores its normals and colours).
+  // Catmull-Clark levels after the first derive their topology from the previous level's.
   IndexedMesh cur;
   Sharpness sh;
   uint32_t parent_nv = 0, parent_ne = 0;
+  Topology t;
+  bool have_topology = false;
   for (int l = 0; l < std::max(opt.levels, tagged ? 1 : 0); ++l) {
     const IndexedMesh& level = l == 0 ? mesh : cur;
-    Topology t;
-    build_topology(level, t);
+    if (!have_topology) build_topology(level, t);
     if (l == 0) sh = input_sharpness(level, t, opt);
     else if (sh.any) sh = child_sharpness(sh, parent_nv, parent_ne, t);
     if (l == opt.levels) break;  // levels 0: the tags were only validated
     parent_nv = level.num_vertices();
     parent_ne = t.num_edges();
-    IndexedMesh next = refine(level, t, sh, opt.scheme);
+    const bool derive = opt.scheme == SubdivisionScheme::CatmullClark && l + 1 < opt.levels;
+    Topology child;
+    IndexedMesh next = refine(level, t, sh, opt.scheme, derive ? &child : nullptr);
     cur = std::move(next);
+    t = std::move(child);
+    t.m = &cur;
+    have_topology = derive;
   }
   if (opt.levels == 0) {
     cur = mesh;

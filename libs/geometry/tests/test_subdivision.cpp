@@ -341,6 +341,45 @@ TEST(Subdivision, UvsInterpolatedLinearly) {
   }
 }
 
+// Catmull-Clark levels after the first derive their topology from the previous level's
+// instead of sorting the refined mesh's edges: refining level by level in separate calls
+// (each builds its topology from scratch) must give the same mesh bit for bit.
+TEST(Subdivision, DerivedTopologyEqualsRebuiltTopology) {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<float> d(-0.2f, 0.2f);
+  IndexedMesh polys;  // pentagon, triangle, quad: mixed polygons with a boundary
+  for (int i = 0; i < 5; ++i)
+    polys.add_vertex({float(std::cos(1.2566 * i)), float(std::sin(1.2566 * i)), 0.1f * i});
+  polys.add_vertex({2.f, -1.f, 0.3f});
+  polys.add_vertex({2.5f, 0.5f, -0.2f});
+  polys.add_face({0, 1, 2, 3, 4});
+  polys.add_face({5, 1, 0});
+  polys.add_face({5, 6, 2, 1});
+  IndexedMesh open = grid(5, 4, false, [&](int, int) { return d(rng); });
+  open.uvs.binding = cgpipe::mesh::Binding::PerCorner;
+  for (uint32_t c = 0; c < open.num_corners(); ++c) {
+    open.uvs.values.push_back({d(rng), d(rng)});
+    open.uvs.indices.push_back(c);
+  }
+  open.face_materials.assign(open.num_faces(), 0);
+  open.materials.resize(1);
+  IndexedMesh closed = torus(7, 5, true);
+  for (auto& p : closed.positions) p += glm::vec3(d(rng), d(rng), d(rng));
+  for (const IndexedMesh* m : {&polys, &open, &closed}) {
+    IndexedMesh step = *m;
+    for (int levels = 1; levels <= 3; ++levels) {
+      step = sub(step, SubdivisionScheme::CatmullClark, 1);
+      IndexedMesh direct = sub(*m, SubdivisionScheme::CatmullClark, levels);
+      EXPECT_EQ(direct.positions, step.positions) << levels;
+      EXPECT_EQ(direct.face_vertices, step.face_vertices) << levels;
+      EXPECT_EQ(direct.face_offsets, step.face_offsets) << levels;
+      EXPECT_EQ(direct.uvs.values, step.uvs.values) << levels;
+      EXPECT_EQ(direct.uvs.indices, step.uvs.indices) << levels;
+      EXPECT_EQ(direct.face_materials, step.face_materials) << levels;
+    }
+  }
+}
+
 TEST(Subdivision, SameResultForAnyThreadCount) {
   IndexedMesh m = torus(40, 30, true);
   IndexedMesh a, b;
