@@ -1,6 +1,7 @@
 // Subdivision against OpenSubdiv 3.5's Far (issue 7): one level on ~1M-face meshes (a
 // 1000x1000-quad torus with Catmull-Clark, a 708x708x2-triangle torus with Loop) and three
-// levels of Catmull-Clark on a 25,600-quad torus. OpenSubdiv's time is its uniform topology
+// levels of Catmull-Clark on a 25,600-quad torus, also with infinite and semi-sharp creases
+// (the same sharpness given to Far's TopologyDescriptor). OpenSubdiv's time is its uniform topology
 // refinement plus the primvar interpolation of the positions (what `subdivide` does);
 // the best of 3 runs each (--runs N), wall and process CPU time. OpenSubdiv's Far is
 // single-threaded; ours uses all cores unless --threads 1.
@@ -88,7 +89,8 @@ struct OsdVertex {
   }
 };
 
-void osd_refine(const IndexedMesh& m, SubdivisionScheme scheme, int levels) {
+void osd_refine(const IndexedMesh& m, SubdivisionScheme scheme, int levels,
+                const std::vector<cgpipe::geometry::SubdivisionCrease>& creases) {
   using namespace OpenSubdiv;
   std::vector<int> sizes(m.num_faces()), indices(m.face_vertices.begin(), m.face_vertices.end());
   for (uint32_t f = 0; f < m.num_faces(); ++f) sizes[f] = int(m.face_size(cgpipe::mesh::FaceHandle(f)));
@@ -97,6 +99,16 @@ void osd_refine(const IndexedMesh& m, SubdivisionScheme scheme, int levels) {
   desc.numFaces = int(m.num_faces());
   desc.numVertsPerFace = sizes.data();
   desc.vertIndicesPerFace = indices.data();
+  std::vector<int> pairs;
+  std::vector<float> weights;
+  for (const auto& c : creases) {
+    pairs.push_back(int(c.v0));
+    pairs.push_back(int(c.v1));
+    weights.push_back(c.sharpness);
+  }
+  desc.numCreases = int(creases.size());
+  desc.creaseVertexIndexPairs = pairs.data();
+  desc.creaseWeights = weights.data();
   Sdc::Options opts;
   opts.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_EDGE_AND_CORNER);
   using Factory = Far::TopologyRefinerFactory<Far::TopologyDescriptor>;
@@ -119,17 +131,24 @@ void osd_refine(const IndexedMesh& m, SubdivisionScheme scheme, int levels) {
 
 bool g_ours_only = false;  // --ours-only: skip OpenSubdiv (for profiling)
 int g_runs = 3;
+std::string g_only;  // --only TEXT: only the cases whose name contains TEXT
 
-void run(const char* name, const IndexedMesh& m, SubdivisionScheme s, int levels) {
+void run(const char* name, const IndexedMesh& m, SubdivisionScheme s, int levels,
+         const std::vector<cgpipe::geometry::SubdivisionCrease>& creases = {}) {
+  if (!g_only.empty() && std::string(name).find(g_only) == std::string::npos) return;
   uint32_t faces = 0;
-  Time ours = best_of(g_runs, [&] { faces = cgpipe::geometry::subdivide(m, {.scheme = s, .levels = levels}).num_faces(); });
+  Time ours = best_of(g_runs, [&] { 
+    cgpipe::geometry::SubdivideOptions opt{.scheme = s, .levels = levels};
+    opt.creases = creases;
+    faces = cgpipe::geometry::subdivide(m, opt).num_faces();
+   });
   std::printf("%-34s faces %8u -> %9u  ours %7.1f ms (cpu %7.1f)", name, m.num_faces(), faces, ours.wall, ours.cpu);
 #ifdef CGPIPE_HAVE_OPENSUBDIV
   if (g_ours_only) {
     std::printf("\n");
     return;
   }
-  Time osd = best_of(g_runs, [&] { osd_refine(m, s, levels); });
+  Time osd = best_of(g_runs, [&] { osd_refine(m, s, levels, creases); });
   std::printf("  opensubdiv %7.1f ms (cpu %7.1f)  wall %.2fx  cpu %.2fx", osd.wall, osd.cpu, osd.wall / ours.wall,
               osd.cpu / ours.cpu);
 #endif
@@ -138,7 +157,8 @@ void run(const char* name, const IndexedMesh& m, SubdivisionScheme s, int levels
 
 }  // namespace
 
-// Options: --ours-only (profiling), --threads N (0 = all cores, the default), --runs N.
+// Options: --ours-only (profiling), --threads N (0 = all cores, the default), --runs N,
+// --only TEXT.
 int main(int argc, char** argv) {
   int threads = 0;
   for (int i = 1; i < argc; ++i) {
@@ -146,6 +166,7 @@ int main(int argc, char** argv) {
     if (a == "--ours-only") g_ours_only = true;
     else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
     else if (a == "--runs" && i + 1 < argc) g_runs = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--only" && i + 1 < argc) g_only = argv[++i];
   }
   cgpipe::ThreadLimit limit(threads);
   std::printf("threads %d, best of %d runs\n", cgpipe::thread_count(), g_runs);
@@ -153,5 +174,14 @@ int main(int argc, char** argv) {
   run("loop 1 level, torus triangles", torus(708, 708, true), SubdivisionScheme::Loop, 1);
   run("catmull-clark 3 levels, 25600 quads", torus(160, 160, false), SubdivisionScheme::CatmullClark, 3);
   run("butterfly 1 level, torus triangles", torus(708, 708, true), SubdivisionScheme::Butterfly, 1);
+  // Creases: every 8th ring of the 25,600-quad torus infinitely sharp, every 8th meridian of
+  // sharpness 1.5 (semi-sharp for two levels).
+  std::vector<cgpipe::geometry::SubdivisionCrease> creases;
+  for (uint32_t j = 0; j < 160; j += 8)
+    for (uint32_t i = 0; i < 160; ++i) {
+      creases.push_back({j * 160 + i, j * 160 + (i + 1) % 160, cgpipe::geometry::kInfiniteSharpness});
+      creases.push_back({i * 160 + j, ((i + 1) % 160) * 160 + j, 1.5f});
+    }
+  run("cc 3 levels, 25600 quads, creases", torus(160, 160, false), SubdivisionScheme::CatmullClark, 3, creases);
   return 0;
 }

@@ -57,10 +57,10 @@ constexpr size_t kHugePage = size_t(2) << 20;
 void* allocate_table(size_t bytes) {
 #if defined(__linux__)
   if (bytes >= 2 * kHugePage) {
-    size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
-    void* p = std::aligned_alloc(kHugePage, rounded);
+    // Only whole huge pages are advised: a partly used one would be zeroed in full.
+    void* p = std::aligned_alloc(kHugePage, (bytes + 4095) / 4096 * 4096);
     if (!p) throw std::bad_alloc();
-    madvise(p, rounded, MADV_HUGEPAGE);
+    madvise(p, bytes / kHugePage * kHugePage, MADV_HUGEPAGE);
     return p;
   }
 #endif
@@ -442,10 +442,35 @@ void build_cc_child_topology(const IndexedMesh& child, const IndexedMesh& m, con
       if (c1 != kInvalidIndex) set_edge(edge + 1, 4 * c1 + 1, 4 * t.next(c1) + 2);
     }
   });
-  Table some_corner(cnv, kInvalidIndex), corner_count(cnv, 0);
-  const uint32_t* fv = child.face_vertices.data();
-  for (uint32_t c = 0; c < cnc; ++c)
-    if (corner_count[fv[c]]++ == 0) some_corner[fv[c]] = c;
+  // Corner counts and first corners of the child vertices: 4c at old vertex v for each of its
+  // corners c; 4c + 1 and 4·next(c) + 3 at E(e) for each corner c leaving along e; 4c + 2 at
+  // F(f) for each corner c of f.
+  Table some_corner(cnv), corner_count(cnv);
+  parallel_for(nv, kGrain, [&](int64_t b, int64_t end) {
+    for (int64_t v = b; v < end; ++v) {
+      const uint32_t o = t.ring_offsets[v], n = t.fan_size(uint32_t(v));
+      uint32_t first = kInvalidIndex;
+      for (uint32_t k = 0; k < n; ++k) first = std::min(first, t.ring_corner[o + k]);
+      some_corner[v] = first == kInvalidIndex ? kInvalidIndex : 4 * first;
+      corner_count[v] = n;
+    }
+  });
+  parallel_for(ne, kGrain, [&](int64_t b, int64_t end) {
+    for (int64_t e = b; e < end; ++e) {
+      const uint32_t c0 = t.edge_corners[2 * e], c1 = t.edge_corners[2 * e + 1];
+      uint32_t first = std::min(4 * c0 + 1, 4 * t.next(c0) + 3);
+      if (c1 != kInvalidIndex) first = std::min({first, 4 * c1 + 1, 4 * t.next(c1) + 3});
+      some_corner[nv + e] = first;
+      corner_count[nv + e] = c1 == kInvalidIndex ? 2 : 4;
+    }
+  });
+  const uint32_t nf = m.num_faces();
+  parallel_for(nf, kGrain, [&](int64_t b, int64_t end) {
+    for (int64_t f = b; f < end; ++f) {
+      some_corner[nv + ne + f] = 4 * m.face_offsets[f] + 2;
+      corner_count[nv + ne + f] = m.face_offsets[f + 1] - m.face_offsets[f];
+    }
+  });
   build_fans(child, ct, some_corner, corner_count);
 }
 
