@@ -50,6 +50,7 @@ Timing run_cgpipe(const Case& c, const std::vector<Ray>& rays) {
   r.t.assign(rays.size(), kInf);
   std::vector<Ray> shadow(rays.size());
   std::vector<float> shadow_tmax(rays.size(), -1);
+  for (int rep = 0; rep < 3; ++rep) {
   t0 = now_ms();
   parallel_for(kH, 8, [&](int64_t y0, int64_t y1) {
     for (int64_t i = y0 * kW; i < y1 * kW; ++i) {
@@ -58,6 +59,8 @@ Timing run_cgpipe(const Case& c, const std::vector<Ray>& rays) {
     }
   });
   r.primary_ms = now_ms() - t0;
+  std::printf("rep %d %.1f ms\n", rep, r.primary_ms);
+  }
   for (size_t i = 0; i < rays.size(); ++i) {
     if (!std::isfinite(r.t[i])) continue;
     ++r.hits;

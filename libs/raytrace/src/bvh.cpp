@@ -9,6 +9,9 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
+
+#include <glm/common.hpp>
 
 #include "cgpipe/core/check.hpp"
 
@@ -29,20 +32,46 @@ inline int bin_of(float c, float lo, float k, int nb) {
   return f >= float(nb - 1) ? nb - 1 : f > 0 ? int(f) : 0;
 }
 
+// A primitive's box with its index in the fourth lanes: the build reads and partitions
+// these contiguously instead of going through `order`.
+struct PrimRef {
+  glm::vec3 lo;
+  uint32_t id;
+  glm::vec3 hi;
+  float pad;
+  glm::vec3 centroid() const { return (lo + hi) * 0.5f; }  // = Bbox3f::center()
+};
+
+struct Bounds2 {  // a node's box and its centroids' box
+  Bbox3f box, cbox;
+};
+
+Bounds2 bounds_of(const PrimRef* r, uint32_t n) {
+  Bounds2 b;
+  glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
+  glm::vec3 clo = lo, chi = hi;
+  for (uint32_t i = 0; i < n; ++i) {
+    lo = glm::min(lo, r[i].lo);
+    hi = glm::max(hi, r[i].hi);
+    const glm::vec3 c = r[i].centroid();
+    clo = glm::min(clo, c);
+    chi = glm::max(chi, c);
+  }
+  b.box.min = lo, b.box.max = hi, b.cbox.min = clo, b.cbox.max = chi;
+  return b;
+}
+
 struct Builder {
-  std::span<const Bbox3f> boxes;
-  std::vector<glm::vec3> centroids;
-  std::vector<uint32_t>& order;
+  std::vector<PrimRef>& refs;
   BvhOptions opt;
 
-  // Builds [begin, end) of `order` into `out` (indices local to out; right-child offsets
-  // local too, shifted by the caller when appending).
-  void build(uint32_t begin, uint32_t end, std::vector<BvhNode>& out, int depth) {
-    Bbox3f bounds, cbounds;
-    for (uint32_t i = begin; i < end; ++i) {
-      bounds.expand(boxes[order[i]]);
-      cbounds.expand(centroids[order[i]]);
-    }
+  float blocks(uint32_t n) const { return float((n + uint32_t(opt.leaf_block) - 1) / uint32_t(opt.leaf_block)); }
+
+  // Builds refs[begin, end) (bounds given) into `out` (indices local to out; right-child
+  // offsets local too, shifted by the caller when appending).
+  void build(uint32_t begin, uint32_t end, const Bounds2& nb, std::vector<BvhNode>& out, int depth) {
+    const Bbox3f& bounds = nb.box;
+    const Bbox3f& cbounds = nb.cbox;
     const uint32_t me = uint32_t(out.size());
     out.push_back(BvhNode{bounds.min, begin, bounds.max, 0, 0, 0});
     const uint32_t n = end - begin;
@@ -52,78 +81,97 @@ struct Builder {
     };
     if (n <= 1) return make_leaf();
 
-    // Best binned split over the three axes.
-    const int nb = std::clamp(opt.bins, 2, 64);
-    float best_cost = float(n);  // leaf cost
+    // Best binned split over the three axes, binned in one pass.
+    const int nb_ = std::clamp(opt.bins, 2, 64);
+    float best_cost = blocks(n);  // leaf cost
     int best_axis = -1, best_split = 0;
-    glm::vec3 ext = cbounds.max - cbounds.min;
-    // Below depth kSahDepth only median splits: the depth stays under kMaxBvhDepth (traversal stack).
-    for (int axis = 0; axis < 3 && depth < kSahDepth; ++axis) {
-      if (!(ext[axis] > 0)) continue;
-      std::array<Bbox3f, 64> bb{};
-      std::array<uint32_t, 64> cnt{};
-      const float k = float(nb) / ext[axis];
+    const glm::vec3 ext = cbounds.max - cbounds.min;
+    PrimRef* r = refs.data();
+    if (depth < kSahDepth && (ext.x > 0 || ext.y > 0 || ext.z > 0)) {
+      // Below depth kSahDepth only median splits: the depth stays under kMaxBvhDepth (traversal stack).
+      std::array<glm::vec3, 64> blo[3], bhi[3];
+      std::array<uint32_t, 64> cnt[3];
+      for (int a = 0; a < 3; ++a) {
+        blo[a].fill(glm::vec3(std::numeric_limits<float>::infinity()));
+        bhi[a].fill(glm::vec3(-std::numeric_limits<float>::infinity()));
+        cnt[a].fill(0);
+      }
+      glm::vec3 k;
+      for (int a = 0; a < 3; ++a) k[a] = float(nb_) / ext[a];
       for (uint32_t i = begin; i < end; ++i) {
-        int b = bin_of(centroids[order[i]][axis], cbounds.min[axis], k, nb);
-        ++cnt[size_t(b)];
-        bb[size_t(b)].expand(boxes[order[i]]);
+        const PrimRef& p = r[i];
+        const glm::vec3 c = p.centroid();
+        for (int a = 0; a < 3; ++a) {
+          const size_t bi = size_t(bin_of(c[a], cbounds.min[a], k[a], nb_));
+          ++cnt[a][bi];
+          blo[a][bi] = glm::min(blo[a][bi], p.lo);
+          bhi[a][bi] = glm::max(bhi[a][bi], p.hi);
+        }
       }
-      std::array<float, 64> right_cost{};
-      Bbox3f acc;
-      uint32_t c = 0;
-      for (int b = nb - 1; b > 0; --b) {
-        acc.expand(bb[size_t(b)]);
-        c += cnt[size_t(b)];
-        right_cost[size_t(b)] = float(c) * area(acc);
-      }
-      acc = Bbox3f();
-      c = 0;
       const float inv_area = 1.0f / std::max(area(bounds), 1e-30f);
-      for (int b = 0; b + 1 < nb; ++b) {
-        acc.expand(bb[size_t(b)]);
-        c += cnt[size_t(b)];
-        if (c == 0 || c == n) continue;
-        float cost = 1.0f + (float(c) * area(acc) + right_cost[size_t(b + 1)]) * inv_area;
-        if (cost < best_cost) best_cost = cost, best_axis = axis, best_split = b;
+      for (int axis = 0; axis < 3; ++axis) {
+        if (!(ext[axis] > 0)) continue;
+        std::array<float, 64> right_cost{};
+        Bbox3f acc;
+        uint32_t c = 0;
+        for (int b = nb_ - 1; b > 0; --b) {
+          acc.expand(Bbox3f(blo[axis][size_t(b)], bhi[axis][size_t(b)]));
+          c += cnt[axis][size_t(b)];
+          right_cost[size_t(b)] = blocks(c) * area(acc);
+        }
+        acc = Bbox3f();
+        c = 0;
+        for (int b = 0; b + 1 < nb_; ++b) {
+          acc.expand(Bbox3f(blo[axis][size_t(b)], bhi[axis][size_t(b)]));
+          c += cnt[axis][size_t(b)];
+          if (c == 0 || c == n) continue;
+          const float cost = 1.0f + (blocks(c) * area(acc) + right_cost[size_t(b + 1)]) * inv_area;
+          if (cost < best_cost) best_cost = cost, best_axis = axis, best_split = b;
+        }
       }
     }
-    uint32_t mid;
-    int axis;
+    uint32_t mid = begin;
+    int axis = 0;
     if (best_axis >= 0) {
       axis = best_axis;
-      const float k = float(nb) / ext[axis];
+      const float k = float(nb_) / ext[axis];
       const float lo = cbounds.min[axis];
-      auto it = std::partition(order.begin() + begin, order.begin() + end,
-                               [&](uint32_t p) { return bin_of(centroids[p][axis], lo, k, nb) <= best_split; });
-      mid = uint32_t(it - order.begin());
+      PrimRef* it = std::partition(r + begin, r + end, [&](const PrimRef& p) {
+        return bin_of(p.centroid()[axis], lo, k, nb_) <= best_split;
+      });
+      mid = uint32_t(it - r);
     }
     if (best_axis < 0 || mid == begin || mid == end) {
       if (n <= uint32_t(opt.max_leaf_size)) return make_leaf();
       // SAH prefers a leaf (or all centroids coincide): split at the median of the widest axis.
       axis = ext.x >= ext.y ? (ext.x >= ext.z ? 0 : 2) : (ext.y >= ext.z ? 1 : 2);
       mid = begin + n / 2;
-      std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
-                       [&](uint32_t a, uint32_t b) {
-                         return centroids[a][axis] < centroids[b][axis] ||
-                                (centroids[a][axis] == centroids[b][axis] && a < b);
-                       });
+      std::nth_element(r + begin, r + mid, r + end, [&](const PrimRef& a, const PrimRef& b) {
+        const float ca = a.centroid()[axis], cb = b.centroid()[axis];
+        return ca < cb || (ca == cb && a.id < b.id);
+      });
     }
     out[me].axis = uint8_t(axis);
+    const Bounds2 lb = bounds_of(r + begin, mid - begin), rb = bounds_of(r + mid, end - mid);
     if (n > uint32_t(opt.parallel_threshold)) {
       std::vector<BvhNode> left, right;
-      tbb::parallel_invoke([&] { build(begin, mid, left, depth + 1); }, [&] { build(mid, end, right, depth + 1); });
+      left.reserve(2 * (mid - begin) / std::max(1, opt.leaf_block));
+      right.reserve(2 * (end - mid) / std::max(1, opt.leaf_block));
+      tbb::parallel_invoke([&] { build(begin, mid, lb, left, depth + 1); },
+                           [&] { build(mid, end, rb, right, depth + 1); });
       append(out, left);
       out[me].offset = uint32_t(out.size());
       append(out, right);
     } else {
-      build(begin, mid, out, depth + 1);
+      build(begin, mid, lb, out, depth + 1);
       out[me].offset = uint32_t(out.size());
-      build(mid, end, out, depth + 1);
+      build(mid, end, rb, out, depth + 1);
     }
   }
 
   static void append(std::vector<BvhNode>& out, const std::vector<BvhNode>& sub) {
     const uint32_t base = uint32_t(out.size());
+    out.reserve(out.size() + sub.size());
     for (BvhNode nd : sub) {
       if (!nd.leaf()) nd.offset += base;
       out.push_back(nd);
@@ -135,14 +183,18 @@ struct Builder {
 
 Bvh build_bvh(std::span<const Bbox3f> boxes, const BvhOptions& opt) {
   Bvh bvh;
-  for (uint32_t i = 0; i < boxes.size(); ++i)
-    if (!boxes[i].empty()) bvh.order.push_back(i);
-  if (bvh.order.empty()) return bvh;
   CGPIPE_CHECK(opt.max_leaf_size >= 1 && opt.max_leaf_size <= 65535);
-  Builder b{boxes, std::vector<glm::vec3>(boxes.size()), bvh.order, opt};
-  for (uint32_t i : bvh.order) b.centroids[i] = boxes[i].center();
-  bvh.nodes.reserve(2 * bvh.order.size());
-  b.build(0, uint32_t(bvh.order.size()), bvh.nodes, 0);
+  CGPIPE_CHECK(opt.leaf_block >= 1 && opt.leaf_block <= 64);
+  std::vector<PrimRef> refs;
+  refs.reserve(boxes.size());
+  for (uint32_t i = 0; i < boxes.size(); ++i)
+    if (!boxes[i].empty()) refs.push_back(PrimRef{boxes[i].min, i, boxes[i].max, 0.0f});
+  if (refs.empty()) return bvh;
+  Builder b{refs, opt};
+  bvh.nodes.reserve(2 * refs.size() / size_t(opt.leaf_block) + 1);
+  b.build(0, uint32_t(refs.size()), bounds_of(refs.data(), uint32_t(refs.size())), bvh.nodes, 0);
+  bvh.order.resize(refs.size());
+  for (size_t i = 0; i < refs.size(); ++i) bvh.order[i] = refs[i].id;
   return bvh;
 }
 

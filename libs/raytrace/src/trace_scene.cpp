@@ -14,6 +14,7 @@
 #include "cgpipe/raster/mapping.hpp"
 #include "cgpipe/raster/pipeline.hpp"
 #include "cgpipe/raytrace/intersect.hpp"
+#include "bvh4_traverse.hpp"
 
 namespace cgpipe::raytrace {
 namespace {
@@ -261,6 +262,11 @@ TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene
   for (const AnalyticObject& a : analytic_)
     boxes.push_back(transform_box(a.csg ? a.csg->bounds() : local_bounds(a.shape), a.world_from_object));
   bvh_ = build_bvh(boxes, bvh_opt);
+  bvh4_ = collapse_bvh4(bvh_, [&](uint32_t prim, glm::vec3 v[3]) {
+    if (prim >= triangles_.size()) return false;
+    for (int i = 0; i < 3; ++i) v[i] = triangles_[prim].v[i];
+    return true;
+  });
 }
 
 void TraceScene::fill_triangle_hit(const WorldTriangle& tri, float t, float b0, float b1, float b2, Hit& hit) const {
@@ -297,59 +303,17 @@ bool TraceScene::hit_primitive(uint32_t prim, const Ray& ray, const void* wray, 
   return hit_analytic(analytic_[prim - triangles_.size()], ray, t_max, hit);
 }
 
-namespace {
-
-struct BoxRay {
-  glm::vec3 o, inv;
-  int neg[3];
-  explicit BoxRay(const Ray& r) : o(r.origin), inv(1.0f / r.direction) {
-    for (int i = 0; i < 3; ++i) neg[i] = inv[i] < 0;
-  }
-};
-
-// Slab test (pbrt-v4 Bounds3::IntersectP, with its 1 + 2 gamma(3) widening of t_far).
-inline bool hit_box(const BvhNode& n, const BoxRay& r, float t_max) {
-  float t0 = 0, t1 = t_max;
-  for (int i = 0; i < 3; ++i) {
-    float lo = ((r.neg[i] ? n.max[i] : n.min[i]) - r.o[i]) * r.inv[i];
-    float hi = ((r.neg[i] ? n.min[i] : n.max[i]) - r.o[i]) * r.inv[i];
-    hi *= 1 + 2 * gamma_bound(3);
-    if (lo > t0) t0 = lo;  // NaN (0 * inf) keeps the old bound
-    if (hi < t1) t1 = hi;
-    if (t0 > t1) return false;
-  }
-  return true;
-}
-
-}  // namespace
-
 bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
   bool found = false;
   float best = t_max;
   const WatertightRay wr(ray.origin, ray.direction);
   for (const AnalyticObject& p : planes_)
     if (hit_analytic(p, ray, best, hit)) found = true, best = hit.t;
-  if (bvh_.nodes.empty()) return found;
-  const BoxRay br(ray);
-  uint32_t stack[kMaxBvhDepth];
-  int sp = 0;
-  uint32_t node = 0;
-  for (;;) {
-    const BvhNode& n = bvh_.nodes[node];
-    if (hit_box(n, br, best)) {
-      if (n.leaf()) {
-        for (uint32_t i = 0; i < n.count; ++i)
-          if (hit_primitive(bvh_.order[n.offset + i], ray, &wr, best, hit)) found = true, best = hit.t;
-      } else {
-        const bool left_first = !br.neg[n.axis];
-        stack[sp++] = left_first ? n.offset : node + 1;
-        node = left_first ? node + 1 : n.offset;
-        continue;
-      }
-    }
-    if (sp == 0) break;
-    node = stack[--sp];
-  }
+  const detail::Ray4 r4(ray.origin, ray.direction, wr);
+  detail::traverse_nearest(bvh4_, r4, best, [&](const PrimPack4& pack, float& t) {
+    for (int mask = detail::triangle_candidates(pack, r4, t) | int(pack.flags & 0xf); mask; mask &= mask - 1)
+      if (hit_primitive(pack.prim[detail::first_lane(mask)], ray, &wr, t, hit)) found = true, t = hit.t;
+  });
   return found;
 }
 
@@ -376,42 +340,28 @@ float TraceScene::transmittance(const Ray& ray, float t_max, std::vector<int>& s
   };
   for (const AnalyticObject& p : planes_)
     if (hit_analytic(p, ray, t_max, h) && !cross(h.object, h.material)) return 0;
-  if (bvh_.nodes.empty()) return s;
   const WatertightRay wr(ray.origin, ray.direction);
-  const BoxRay br(ray);
-  uint32_t stack[kMaxBvhDepth];
-  int sp = 0;
-  uint32_t node = 0;
-  for (;;) {
-    const BvhNode& n = bvh_.nodes[node];
-    if (hit_box(n, br, t_max)) {
-      if (n.leaf()) {
-        for (uint32_t i = 0; i < n.count; ++i) {
-          const uint32_t prim = bvh_.order[n.offset + i];
-          int object, material;
-          if (prim < triangles_.size()) {
-            const WorldTriangle& tri = triangles_[prim];
-            TriangleHit th;
-            if (!intersect_triangle(wr, tri.v[0], tri.v[1], tri.v[2], t_max, th)) continue;
-            object = tri.object;
-            material = tri.material;
-          } else {
-            if (!hit_analytic(analytic_[prim - triangles_.size()], ray, t_max, h)) continue;
-            object = h.object;
-            material = h.material;
-          }
-          if (!cross(object, material)) return 0;  // any-hit early-out
-        }
+  const detail::Ray4 r4(ray.origin, ray.direction, wr);
+  const bool open = detail::traverse_any(bvh4_, r4, t_max, [&](const PrimPack4& pack) {
+    for (int mask = detail::triangle_candidates(pack, r4, t_max) | int(pack.flags & 0xf); mask; mask &= mask - 1) {
+      const uint32_t prim = pack.prim[detail::first_lane(mask)];
+      int object, material;
+      if (prim < triangles_.size()) {
+        const WorldTriangle& tri = triangles_[prim];
+        TriangleHit th;
+        if (!intersect_triangle(wr, tri.v[0], tri.v[1], tri.v[2], t_max, th)) continue;
+        object = tri.object;
+        material = tri.material;
       } else {
-        stack[sp++] = n.offset;
-        node = node + 1;
-        continue;
+        if (!hit_analytic(analytic_[prim - triangles_.size()], ray, t_max, h)) continue;
+        object = h.object;
+        material = h.material;
       }
+      if (!cross(object, material)) return false;  // any-hit early-out
     }
-    if (sp == 0) break;
-    node = stack[--sp];
-  }
-  return s;
+    return true;
+  });
+  return open ? s : 0.0f;
 }
 
 Ray camera_ray(const scene::Camera& cam, int width, int height, double x, double y) {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "cgpipe/raytrace/bvh.hpp"
+#include "cgpipe/raytrace/bvh4.hpp"
 #include "cgpipe/raytrace/csg.hpp"
 #include "cgpipe/scene/scene.hpp"
 
@@ -87,6 +88,7 @@ class TraceScene {
   std::vector<AnalyticObject> analytic_;  // bounded: under the BVH after the triangles
   std::vector<AnalyticObject> planes_;    // infinite planes and unbounded CSG trees
   Bvh bvh_;
+  Bvh4 bvh4_;  // the traversed tree, collapsed from bvh_
 };
 
 // True when TraceScene builds object `ob` of s from triangles: meshes, and primitives whose

@@ -1,0 +1,222 @@
+// BVH4 traversal kernels (internal): the 4-wide slab test (pbrt-v4's Bounds3::IntersectP
+// with its 1 + 2 gamma(3) widening of t_far, per lane), nearest-hit traversal ordered by the
+// children's entry distance, depth-first any-hit traversal in the binary tree's leaf order,
+// and a 4-wide prefilter of the watertight triangle test that only rejects lanes the scalar
+// test (intersect.cpp) rejects too, so the scalar test decides every hit bit for bit.
+#pragma once
+
+#if defined(__SSE2__) || defined(_M_X64)
+#include <emmintrin.h>
+#define CGPIPE_BVH4_SSE 1
+#endif
+
+#include <cstdint>
+
+#include "cgpipe/raytrace/bvh4.hpp"
+#include "cgpipe/raytrace/intersect.hpp"
+
+namespace cgpipe::raytrace::detail {
+
+#ifdef CGPIPE_BVH4_SSE
+struct F4 {
+  __m128 m;
+  static F4 load(const float* p) { return {_mm_load_ps(p)}; }
+  static F4 all(float x) { return {_mm_set1_ps(x)}; }
+  friend F4 operator+(F4 a, F4 b) { return {_mm_add_ps(a.m, b.m)}; }
+  friend F4 operator-(F4 a, F4 b) { return {_mm_sub_ps(a.m, b.m)}; }
+  friend F4 operator*(F4 a, F4 b) { return {_mm_mul_ps(a.m, b.m)}; }
+  friend F4 operator&(F4 a, F4 b) { return {_mm_and_ps(a.m, b.m)}; }
+  friend F4 operator|(F4 a, F4 b) { return {_mm_or_ps(a.m, b.m)}; }
+  friend F4 operator^(F4 a, F4 b) { return {_mm_xor_ps(a.m, b.m)}; }
+  friend F4 operator<(F4 a, F4 b) { return {_mm_cmplt_ps(a.m, b.m)}; }
+  friend F4 operator>(F4 a, F4 b) { return {_mm_cmpgt_ps(a.m, b.m)}; }
+  friend F4 operator<=(F4 a, F4 b) { return {_mm_cmple_ps(a.m, b.m)}; }
+  friend F4 operator==(F4 a, F4 b) { return {_mm_cmpeq_ps(a.m, b.m)}; }
+  // max/min returning `keep` when x is NaN (SSE returns the second operand when unordered).
+  static F4 max_keep(F4 x, F4 keep) { return {_mm_max_ps(x.m, keep.m)}; }
+  static F4 min_keep(F4 x, F4 keep) { return {_mm_min_ps(x.m, keep.m)}; }
+  int mask() const { return _mm_movemask_ps(m); }
+  void store(float* p) const { _mm_storeu_ps(p, m); }
+};
+#else
+struct F4 {  // portable fallback with the same semantics
+  float v[4];
+  static F4 load(const float* p) { return {{p[0], p[1], p[2], p[3]}}; }
+  static F4 all(float x) { return {{x, x, x, x}}; }
+#define CGPIPE_F4_OP(op, expr)                  \
+  friend F4 operator op(F4 a, F4 b) {           \
+    F4 r;                                       \
+    for (int i = 0; i < 4; ++i) r.v[i] = expr;  \
+    return r;                                   \
+  }
+  static float bits(bool b) {
+    uint32_t u = b ? 0xffffffffu : 0u;
+    float f;
+    __builtin_memcpy(&f, &u, 4);
+    return f;
+  }
+  static bool on(float f) {
+    uint32_t u;
+    __builtin_memcpy(&u, &f, 4);
+    return u != 0;
+  }
+  CGPIPE_F4_OP(+, a.v[i] + b.v[i])
+  CGPIPE_F4_OP(-, a.v[i] - b.v[i])
+  CGPIPE_F4_OP(*, a.v[i] * b.v[i])
+  CGPIPE_F4_OP(&, bits(on(a.v[i]) && on(b.v[i])))
+  CGPIPE_F4_OP(|, bits(on(a.v[i]) || on(b.v[i])))
+  CGPIPE_F4_OP(^, bits(on(a.v[i]) != on(b.v[i])))
+  CGPIPE_F4_OP(<, bits(a.v[i] < b.v[i]))
+  CGPIPE_F4_OP(>, bits(a.v[i] > b.v[i]))
+  CGPIPE_F4_OP(<=, bits(a.v[i] <= b.v[i]))
+  CGPIPE_F4_OP(==, bits(a.v[i] == b.v[i]))
+#undef CGPIPE_F4_OP
+  static F4 max_keep(F4 x, F4 keep) {
+    F4 r;
+    for (int i = 0; i < 4; ++i) r.v[i] = x.v[i] > keep.v[i] ? x.v[i] : keep.v[i];
+    return r;
+  }
+  static F4 min_keep(F4 x, F4 keep) {
+    F4 r;
+    for (int i = 0; i < 4; ++i) r.v[i] = x.v[i] < keep.v[i] ? x.v[i] : keep.v[i];
+    return r;
+  }
+  int mask() const {
+    int m = 0;
+    for (int i = 0; i < 4; ++i) m |= on(v[i]) << i;
+    return m;
+  }
+  void store(float* p) const {
+    for (int i = 0; i < 4; ++i) p[i] = v[i];
+  }
+};
+#endif
+
+inline int first_lane(int mask) { return __builtin_ctz(unsigned(mask)); }
+
+// The per-ray constants of the 4-wide tests.
+struct Ray4 {
+  F4 o[3], inv[3];
+  int neg[3];
+  int kx, ky, kz;
+  F4 sx, sy, sz;
+  Ray4(glm::vec3 origin, glm::vec3 direction, const WatertightRay& wr) {
+    for (int a = 0; a < 3; ++a) {
+      const float inv_d = 1.0f / direction[a];
+      o[a] = F4::all(origin[a]);
+      inv[a] = F4::all(inv_d);
+      neg[a] = inv_d < 0;
+    }
+    kx = wr.kx, ky = wr.ky, kz = wr.kz;
+    sx = F4::all(wr.sx), sy = F4::all(wr.sy), sz = F4::all(wr.sz);
+  }
+};
+
+// Lanes whose child box the ray enters at some t in [0, t_max]; the entry distances in tn.
+inline int hit_boxes(const Bvh4Node& n, const Ray4& r, float t_max, float tn[4]) {
+  const F4 widen = F4::all(1 + 2 * gamma_bound(3));
+  F4 t0 = F4::all(0.0f), t1 = F4::all(t_max);
+  for (int a = 0; a < 3; ++a) {
+    const F4 near = F4::load(r.neg[a] ? n.hi[a] : n.lo[a]);
+    const F4 far = F4::load(r.neg[a] ? n.lo[a] : n.hi[a]);
+    t0 = F4::max_keep((near - r.o[a]) * r.inv[a], t0);
+    t1 = F4::min_keep(((far - r.o[a]) * r.inv[a]) * widen, t1);
+  }
+  t0.store(tn);
+  return (t0 <= t1).mask();
+}
+
+// Lanes of a pack that may hold a triangle hit with 0 < t < t_max: every lane the scalar
+// watertight test accepts (the same float operations in the same order), and the lanes
+// with an edge function exactly 0, which the scalar test settles (double fallback, tie rule).
+inline int triangle_candidates(const PrimPack4& p, const Ray4& r, float t_max) {
+  const F4 Ax = F4::load(p.v[0][r.kx]) - r.o[r.kx], Ay = F4::load(p.v[0][r.ky]) - r.o[r.ky],
+           Az = F4::load(p.v[0][r.kz]) - r.o[r.kz];
+  const F4 Bx = F4::load(p.v[1][r.kx]) - r.o[r.kx], By = F4::load(p.v[1][r.ky]) - r.o[r.ky],
+           Bz = F4::load(p.v[1][r.kz]) - r.o[r.kz];
+  const F4 Cx = F4::load(p.v[2][r.kx]) - r.o[r.kx], Cy = F4::load(p.v[2][r.ky]) - r.o[r.ky],
+           Cz = F4::load(p.v[2][r.kz]) - r.o[r.kz];
+  const F4 ax = Ax - r.sx * Az, ay = Ay - r.sy * Az;
+  const F4 bx = Bx - r.sx * Bz, by = By - r.sy * Bz;
+  const F4 cx = Cx - r.sx * Cz, cy = Cy - r.sy * Cz;
+  const F4 u = cx * by - cy * bx, v = ax * cy - ay * cx, w = bx * ay - by * ax;
+  const F4 zero = F4::all(0.0f);
+  const F4 any_zero = (u == zero) | (v == zero) | (w == zero);
+  const F4 any_neg = (u < zero) | (v < zero) | (w < zero);
+  const F4 any_pos = (u > zero) | (v > zero) | (w > zero);
+  const F4 det = u + v + w;
+  const F4 t_scaled = u * (r.sz * Az) + v * (r.sz * Bz) + w * (r.sz * Cz);
+  const F4 limit = F4::all(t_max) * det;
+  const F4 in_pos = (det > zero) & (t_scaled > zero) & (t_scaled < limit);
+  const F4 in_neg = (det < zero) & (t_scaled < zero) & (t_scaled > limit);
+  return (any_zero | ((any_neg ^ any_pos) & (in_pos | in_neg))).mask();
+}
+
+// Nearest-hit traversal. leaf(pack, best) tests a pack and lowers best on hits.
+template <class Leaf>
+inline void traverse_nearest(const Bvh4& b, const Ray4& r, float& best, Leaf&& leaf) {
+  if (b.root == kBvh4Empty) return;
+  struct Entry {
+    uint32_t node;
+    float t;
+  };
+  Entry stack[kBvh4Stack];
+  int sp = 0;
+  stack[sp++] = {b.root, 0.0f};
+  while (sp > 0) {
+    const Entry e = stack[--sp];
+    if (e.t > best) continue;  // the box test against the lowered best would fail
+    uint32_t node = e.node;
+    if (node & kBvh4Leaf) {
+      for (uint32_t k = node & ~kBvh4Leaf;; ++k) {
+        leaf(b.packs[k], best);
+        if (b.packs[k].flags & kPackLast) break;
+      }
+      continue;
+    }
+    const Bvh4Node& n = b.nodes[node];
+    float tn[4];
+    int mask = hit_boxes(n, r, best, tn);
+    // Push the hit children farthest first (insertion into the stack top), nearest on top.
+    const int base = sp;
+    while (mask) {
+      const int i = first_lane(mask);
+      mask &= mask - 1;
+      Entry c{n.child[i], tn[i]};
+      int j = sp++;
+      while (j > base && stack[j - 1].t < c.t) {
+        stack[j] = stack[j - 1];
+        --j;
+      }
+      stack[j] = c;
+    }
+  }
+}
+
+// Any-hit traversal in depth-first child order (the binary tree's leaf order). leaf(pack)
+// returns false to stop; the result is false when stopped.
+template <class Leaf>
+inline bool traverse_any(const Bvh4& b, const Ray4& r, float t_max, Leaf&& leaf) {
+  if (b.root == kBvh4Empty) return true;
+  uint32_t stack[kBvh4Stack];
+  int sp = 0;
+  stack[sp++] = b.root;
+  while (sp > 0) {
+    const uint32_t node = stack[--sp];
+    if (node & kBvh4Leaf) {
+      for (uint32_t k = node & ~kBvh4Leaf;; ++k) {
+        if (!leaf(b.packs[k])) return false;
+        if (b.packs[k].flags & kPackLast) break;
+      }
+      continue;
+    }
+    const Bvh4Node& n = b.nodes[node];
+    float tn[4];
+    const int mask = hit_boxes(n, r, t_max, tn);
+    for (int i = 3; i >= 0; --i)
+      if (mask & (1 << i)) stack[sp++] = n.child[i];
+  }
+  return true;
+}
+
+}  // namespace cgpipe::raytrace::detail
