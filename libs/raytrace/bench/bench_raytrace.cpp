@@ -4,8 +4,11 @@
 // agreement printed next to the speed.
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -29,6 +32,18 @@ double now_ms() {
 }
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr int kW = 1920, kH = 1080;
+constexpr int kReps = 3;  // the machine is shared: the best of kReps runs
+
+template <class F>
+double best_of(F&& f) {
+  double best = 1e300;
+  for (int i = 0; i < kReps; ++i) {
+    const double t0 = now_ms();
+    f();
+    best = std::min(best, now_ms() - t0);
+  }
+  return best;
+}
 
 struct Case {
   std::string name;
@@ -42,6 +57,49 @@ struct Timing {
   std::vector<float> t;  // per primary ray (inf = miss)
 };
 
+// The SAH cost of a binary tree in one formula for both builders: traversal 1 per interior
+// node, 1 per block of 4 primitives in a leaf, weighted by area / root area.
+constexpr int kBlock = 4;
+double half_area(glm::vec3 lo, glm::vec3 hi) {
+  const glm::dvec3 d = glm::dvec3(hi) - glm::dvec3(lo);
+  return d.x * d.y + d.y * d.z + d.z * d.x;
+}
+double blocks(uint32_t n) { return double((n + kBlock - 1) / kBlock); }
+
+double sah_cost(const Bvh& b) {
+  double cost = 0;
+  for (const BvhNode& n : b.nodes) cost += half_area(n.min, n.max) * (n.leaf() ? blocks(n.count) : 1.0);
+  return cost / half_area(b.nodes[0].min, b.nodes[0].max);
+}
+
+std::vector<Bbox3f> triangle_boxes(const Case& c) {
+  std::vector<Bbox3f> boxes;
+  for (const scene::Object& o : c.scene.objects) {
+    const mesh::IndexedMesh& m = o.mesh;
+    for (uint32_t f = 0; f < m.num_faces(); ++f) {
+      auto fv = m.face(mesh::FaceHandle(f));
+      for (size_t j = 1; j + 1 < fv.size(); ++j) {
+        Bbox3f b;
+        for (uint32_t v : {fv[0], fv[j], fv[j + 1]}) b.expand(glm::vec3(o.world_from_object * glm::vec4(m.positions[v], 1.0f)));
+        boxes.push_back(b);
+      }
+    }
+  }
+  return boxes;
+}
+
+struct BuildOnly {
+  double ms = 0, sah = 0;
+};
+
+BuildOnly build_cgpipe(const std::vector<Bbox3f>& boxes) {
+  BuildOnly r;
+  Bvh b;
+  r.ms = best_of([&] { b = build_bvh(boxes); });
+  r.sah = sah_cost(b);
+  return r;
+}
+
 Timing run_cgpipe(const Case& c, const std::vector<Ray>& rays) {
   Timing r;
   double t0 = now_ms();
@@ -50,17 +108,14 @@ Timing run_cgpipe(const Case& c, const std::vector<Ray>& rays) {
   r.t.assign(rays.size(), kInf);
   std::vector<Ray> shadow(rays.size());
   std::vector<float> shadow_tmax(rays.size(), -1);
-  for (int rep = 0; rep < 3; ++rep) {
-  t0 = now_ms();
-  parallel_for(kH, 8, [&](int64_t y0, int64_t y1) {
-    for (int64_t i = y0 * kW; i < y1 * kW; ++i) {
-      Hit h;
-      if (ts.intersect(rays[size_t(i)], kInf, h)) r.t[size_t(i)] = h.t;
-    }
+  r.primary_ms = best_of([&] {
+    parallel_for(kH, 8, [&](int64_t y0, int64_t y1) {
+      for (int64_t i = y0 * kW; i < y1 * kW; ++i) {
+        Hit h;
+        if (ts.intersect(rays[size_t(i)], kInf, h)) r.t[size_t(i)] = h.t;
+      }
+    });
   });
-  r.primary_ms = now_ms() - t0;
-  std::printf("rep %d %.1f ms\n", rep, r.primary_ms);
-  }
   for (size_t i = 0; i < rays.size(); ++i) {
     if (!std::isfinite(r.t[i])) continue;
     ++r.hits;
@@ -73,14 +128,15 @@ Timing run_cgpipe(const Case& c, const std::vector<Ray>& rays) {
     shadow_tmax[i] = glm::length(c.light - o);
   }
   std::vector<uint8_t> occ(rays.size(), 0);
-  t0 = now_ms();
-  parallel_for(kH, 8, [&](int64_t y0, int64_t y1) {
-    std::vector<int> seen;
-    seen.reserve(16);
-    for (int64_t i = y0 * kW; i < y1 * kW; ++i)
-      if (shadow_tmax[size_t(i)] > 0) occ[size_t(i)] = ts.transmittance(shadow[size_t(i)], shadow_tmax[size_t(i)], seen) == 0;
+  r.shadow_ms = best_of([&] {
+    parallel_for(kH, 8, [&](int64_t y0, int64_t y1) {
+      std::vector<int> seen;
+      seen.reserve(16);
+      for (int64_t i = y0 * kW; i < y1 * kW; ++i)
+        if (shadow_tmax[size_t(i)] > 0)
+          occ[size_t(i)] = ts.transmittance(shadow[size_t(i)], shadow_tmax[size_t(i)], seen) == 0;
+    });
   });
-  r.shadow_ms = now_ms() - t0;
   for (size_t i = 0; i < rays.size(); ++i) r.occluded += occ[i], r.shadow_rays += shadow_tmax[i] > 0;
   return r;
 }
@@ -116,7 +172,7 @@ Timing run_embree(const Case& c, const std::vector<Ray>& rays, int threads, cons
   rtcCommitScene(sc);
   r.build_ms = now_ms() - t0;
   r.t.assign(rays.size(), kInf);
-  t0 = now_ms();
+  r.primary_ms = best_of([&] {
   parallel_for(kH, 8, [&](int64_t y0, int64_t y1) {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -131,9 +187,9 @@ Timing run_embree(const Case& c, const std::vector<Ray>& rays, int threads, cons
       if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) r.t[size_t(i)] = rh.ray.tfar;
     }
   });
-  r.primary_ms = now_ms() - t0;
+  });
   std::vector<uint8_t> occ(rays.size(), 0);
-  t0 = now_ms();
+  r.shadow_ms = best_of([&] {
   parallel_for(kH, 8, [&](int64_t y0, int64_t y1) {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -150,9 +206,86 @@ Timing run_embree(const Case& c, const std::vector<Ray>& rays, int threads, cons
       occ[size_t(i)] = sr.tfar < 0;
     }
   });
-  r.shadow_ms = now_ms() - t0;
+  });
   for (size_t i = 0; i < rays.size(); ++i) r.hits += std::isfinite(r.t[i]), r.occluded += occ[i];
   rtcReleaseScene(sc);
+  rtcReleaseDevice(dev);
+  return r;
+}
+
+// Embree's own binned SAH builder (rtcBuildBVH, the one behind its scenes) on the same boxes
+// with the same settings (binary, leaves <= 8, blocks of 4, traversal = intersection = 1),
+// into nodes whose SAH cost is computed with our formula.
+struct ENode {
+  bool leaf = false;
+  uint32_t count = 0;
+  RTCBounds cb[2]{};
+  ENode* kids[2]{};
+  glm::vec3 lo{0}, hi{0};  // leaves
+};
+
+double enode_cost(const ENode* n, glm::vec3 lo, glm::vec3 hi) {
+  if (n->leaf) return half_area(n->lo, n->hi) * blocks(n->count);
+  double c = half_area(lo, hi);
+  for (int i = 0; i < 2; ++i)
+    if (n->kids[i])
+      c += enode_cost(n->kids[i], {n->cb[i].lower_x, n->cb[i].lower_y, n->cb[i].lower_z},
+                      {n->cb[i].upper_x, n->cb[i].upper_y, n->cb[i].upper_z});
+  return c;
+}
+
+BuildOnly build_embree(const std::vector<Bbox3f>& boxes, int threads) {
+  std::string cfg = "threads=" + std::to_string(threads);
+  RTCDevice dev = rtcNewDevice(cfg.c_str());
+  RTCBVH bvh = rtcNewBVH(dev);
+  std::vector<RTCBuildPrimitive> prims(boxes.size());
+  BuildOnly r;
+  ENode* root = nullptr;
+  r.ms = best_of([&] {
+    for (size_t i = 0; i < boxes.size(); ++i)
+      prims[i] = {boxes[i].min.x, boxes[i].min.y, boxes[i].min.z, 0, boxes[i].max.x, boxes[i].max.y, boxes[i].max.z,
+                  unsigned(i)};
+    RTCBuildArguments a = rtcDefaultBuildArguments();
+    a.byteSize = sizeof(a);
+    a.buildQuality = RTC_BUILD_QUALITY_MEDIUM;
+    a.maxBranchingFactor = 2;
+    a.maxDepth = 64;
+    a.sahBlockSize = kBlock;
+    a.minLeafSize = 1;
+    a.maxLeafSize = 8;
+    a.traversalCost = 1;
+    a.intersectionCost = 1;
+    a.bvh = bvh;
+    a.primitives = prims.data();
+    a.primitiveCount = prims.size();
+    a.primitiveArrayCapacity = prims.size();
+    a.createNode = [](RTCThreadLocalAllocator al, unsigned, void*) -> void* {
+      return new (rtcThreadLocalAlloc(al, sizeof(ENode), 16)) ENode;
+    };
+    a.setNodeChildren = [](void* n, void** kids, unsigned count, void*) {
+      for (unsigned i = 0; i < count && i < 2; ++i) static_cast<ENode*>(n)->kids[i] = static_cast<ENode*>(kids[i]);
+    };
+    a.setNodeBounds = [](void* n, const RTCBounds** b, unsigned count, void*) {
+      for (unsigned i = 0; i < count && i < 2; ++i) static_cast<ENode*>(n)->cb[i] = *b[i];
+    };
+    a.createLeaf = [](RTCThreadLocalAllocator al, const RTCBuildPrimitive* p, size_t n, void*) -> void* {
+      ENode* e = new (rtcThreadLocalAlloc(al, sizeof(ENode), 16)) ENode;
+      e->leaf = true;
+      e->count = uint32_t(n);
+      Bbox3f b;
+      for (size_t i = 0; i < n; ++i) {
+        b.expand(glm::vec3(p[i].lower_x, p[i].lower_y, p[i].lower_z));
+        b.expand(glm::vec3(p[i].upper_x, p[i].upper_y, p[i].upper_z));
+      }
+      e->lo = b.min, e->hi = b.max;
+      return e;
+    };
+    root = static_cast<ENode*>(rtcBuildBVH(&a));
+  });
+  Bbox3f all;
+  for (const Bbox3f& b : boxes) all.expand(b);
+  r.sah = enode_cost(root, all.min, all.max) / half_area(all.min, all.max);
+  rtcReleaseBVH(bvh);
   rtcReleaseDevice(dev);
   return r;
 }
@@ -190,6 +323,17 @@ int main() {
     for (const auto& o : c.scene.objects) tris += o.mesh.num_faces();
     for (int threads : {1, 2}) {
       ThreadLimit limit(threads);
+      const std::vector<Bbox3f> boxes = triangle_boxes(c);
+      const BuildOnly bo = build_cgpipe(boxes);
+      std::printf("%s, %d thread(s), builder only (%zu boxes): cgpipe build_bvh %.1f ms (%.2f Mprims/s), SAH %.2f",
+                  c.name.c_str(), threads, boxes.size(), bo.ms, double(boxes.size()) / bo.ms / 1e3, bo.sah);
+#ifdef CGPIPE_HAVE_EMBREE
+      const BuildOnly be = build_embree(boxes, threads);
+      std::printf(" | Embree rtcBuildBVH %.1f ms, SAH %.2f | cgpipe/Embree speed %.2fx at %.3fx the SAH cost\n", be.ms,
+                  be.sah, be.ms / bo.ms, bo.sah / be.sah);
+#else
+      std::printf("\n");
+#endif
       Timing ours = run_cgpipe(c, rays);
       const double mr = double(rays.size()) / 1e3;
       std::printf("%s (%zu tris), %d thread(s): cgpipe build %.1f ms (%.2f Mprims/s), primary %.2f Mrays/s, shadow %.2f Mrays/s",

@@ -42,6 +42,13 @@ struct PrimRef {
   glm::vec3 centroid() const { return (lo + hi) * 0.5f; }  // = Bbox3f::center()
 };
 
+// min/max as given (Bbox3f(a, b) would sort the corners of an empty bin into an infinite box).
+Bbox3f box_of(glm::vec3 lo, glm::vec3 hi) {
+  Bbox3f b;
+  b.min = lo, b.max = hi;
+  return b;
+}
+
 struct Bounds2 {  // a node's box and its centroids' box
   Bbox3f box, cbox;
 };
@@ -79,10 +86,12 @@ struct Builder {
       out[me].offset = begin;
       out[me].count = uint16_t(n);
     };
-    if (n <= 1) return make_leaf();
+    // A leaf of at most one block costs 1, any split 1 + a positive term: SAH keeps it.
+    if (n <= 1 || n <= uint32_t(std::min(opt.leaf_block, opt.max_leaf_size))) return make_leaf();
 
-    // Best binned split over the three axes, binned in one pass.
-    const int nb_ = std::clamp(opt.bins, 2, 64);
+    // Best binned split over the three axes, binned in one pass; small nodes use fewer bins
+    // (as Embree's builder does: 4 + n / 8).
+    const int nb_ = std::clamp(int(std::min<uint32_t>(4 + n / 8, uint32_t(opt.bins))), 2, 64);
     float best_cost = blocks(n);  // leaf cost
     int best_axis = -1, best_split = 0;
     const glm::vec3 ext = cbounds.max - cbounds.min;
@@ -91,11 +100,12 @@ struct Builder {
       // Below depth kSahDepth only median splits: the depth stays under kMaxBvhDepth (traversal stack).
       std::array<glm::vec3, 64> blo[3], bhi[3];
       std::array<uint32_t, 64> cnt[3];
-      for (int a = 0; a < 3; ++a) {
-        blo[a].fill(glm::vec3(std::numeric_limits<float>::infinity()));
-        bhi[a].fill(glm::vec3(-std::numeric_limits<float>::infinity()));
-        cnt[a].fill(0);
-      }
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < nb_; ++b) {
+          blo[a][size_t(b)] = glm::vec3(std::numeric_limits<float>::infinity());
+          bhi[a][size_t(b)] = glm::vec3(-std::numeric_limits<float>::infinity());
+          cnt[a][size_t(b)] = 0;
+        }
       glm::vec3 k;
       for (int a = 0; a < 3; ++a) k[a] = float(nb_) / ext[a];
       for (uint32_t i = begin; i < end; ++i) {
@@ -111,18 +121,18 @@ struct Builder {
       const float inv_area = 1.0f / std::max(area(bounds), 1e-30f);
       for (int axis = 0; axis < 3; ++axis) {
         if (!(ext[axis] > 0)) continue;
-        std::array<float, 64> right_cost{};
+        std::array<float, 64> right_cost;
         Bbox3f acc;
         uint32_t c = 0;
         for (int b = nb_ - 1; b > 0; --b) {
-          acc.expand(Bbox3f(blo[axis][size_t(b)], bhi[axis][size_t(b)]));
+          acc.expand(box_of(blo[axis][size_t(b)], bhi[axis][size_t(b)]));
           c += cnt[axis][size_t(b)];
           right_cost[size_t(b)] = blocks(c) * area(acc);
         }
         acc = Bbox3f();
         c = 0;
         for (int b = 0; b + 1 < nb_; ++b) {
-          acc.expand(Bbox3f(blo[axis][size_t(b)], bhi[axis][size_t(b)]));
+          acc.expand(box_of(blo[axis][size_t(b)], bhi[axis][size_t(b)]));
           c += cnt[axis][size_t(b)];
           if (c == 0 || c == n) continue;
           const float cost = 1.0f + (blocks(c) * area(acc) + right_cost[size_t(b + 1)]) * inv_area;

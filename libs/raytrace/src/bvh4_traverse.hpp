@@ -11,6 +11,7 @@
 #endif
 
 #include <cstdint>
+#include <utility>
 
 #include "cgpipe/raytrace/bvh4.hpp"
 #include "cgpipe/raytrace/intersect.hpp"
@@ -152,7 +153,8 @@ inline int triangle_candidates(const PrimPack4& p, const Ray4& r, float t_max) {
   return (any_zero | ((any_neg ^ any_pos) & (in_pos | in_neg))).mask();
 }
 
-// Nearest-hit traversal. leaf(pack, best) tests a pack and lowers best on hits.
+// Nearest-hit traversal. leaf(pack, best) tests a pack and lowers best on hits. The nearest
+// hit child is visited next without a stack round trip; the others are pushed farthest first.
 template <class Leaf>
 inline void traverse_nearest(const Bvh4& b, const Ray4& r, float& best, Leaf&& leaf) {
   if (b.root == kBvh4Empty) return;
@@ -162,33 +164,58 @@ inline void traverse_nearest(const Bvh4& b, const Ray4& r, float& best, Leaf&& l
   };
   Entry stack[kBvh4Stack];
   int sp = 0;
-  stack[sp++] = {b.root, 0.0f};
-  while (sp > 0) {
-    const Entry e = stack[--sp];
-    if (e.t > best) continue;  // the box test against the lowered best would fail
-    uint32_t node = e.node;
-    if (node & kBvh4Leaf) {
-      for (uint32_t k = node & ~kBvh4Leaf;; ++k) {
-        leaf(b.packs[k], best);
-        if (b.packs[k].flags & kPackLast) break;
-      }
-      continue;
-    }
-    const Bvh4Node& n = b.nodes[node];
-    float tn[4];
-    int mask = hit_boxes(n, r, best, tn);
-    // Push the hit children farthest first (insertion into the stack top), nearest on top.
-    const int base = sp;
-    while (mask) {
-      const int i = first_lane(mask);
+  uint32_t node = b.root;
+  for (;;) {
+    while (!(node & kBvh4Leaf)) {
+      const Bvh4Node& n = b.nodes[node];
+      float tn[4];
+      int mask = hit_boxes(n, r, best, tn);
+      if (mask == 0) goto pop;
+      int i = first_lane(mask);
       mask &= mask - 1;
-      Entry c{n.child[i], tn[i]};
-      int j = sp++;
-      while (j > base && stack[j - 1].t < c.t) {
-        stack[j] = stack[j - 1];
-        --j;
+      if (mask == 0) {  // one child
+        node = n.child[i];
+        continue;
       }
-      stack[j] = c;
+      int j = first_lane(mask);
+      mask &= mask - 1;
+      if (mask == 0) {  // two: the nearer next, the other on the stack
+        if (tn[j] < tn[i]) std::swap(i, j);
+        stack[sp++] = {n.child[j], tn[j]};
+        node = n.child[i];
+        continue;
+      }
+      // Three or four: insertion into the stack top, nearest on top, then pop it.
+      const int base = sp;
+      auto push = [&](int k) {
+        const Entry c{n.child[k], tn[k]};
+        int at = sp++;
+        while (at > base && stack[at - 1].t < c.t) {
+          stack[at] = stack[at - 1];
+          --at;
+        }
+        stack[at] = c;
+      };
+      push(i);
+      push(j);
+      while (mask) {
+        push(first_lane(mask));
+        mask &= mask - 1;
+      }
+      node = stack[--sp].node;
+    }
+    for (uint32_t k = node & ~kBvh4Leaf;; ++k) {
+      leaf(b.packs[k], best);
+      if (b.packs[k].flags & kPackLast) break;
+    }
+  pop:
+    for (;;) {
+      if (sp == 0) return;
+      const Entry e = stack[--sp];
+      if (e.t <= best) {  // else the box test against the lowered best would fail
+        node = e.node;
+        break;
+      }
     }
   }
 }

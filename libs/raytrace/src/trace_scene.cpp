@@ -309,11 +309,24 @@ bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
   const WatertightRay wr(ray.origin, ray.direction);
   for (const AnalyticObject& p : planes_)
     if (hit_analytic(p, ray, best, hit)) found = true, best = hit.t;
+  // Triangle hits keep (prim, barycentrics) and fill `hit` once at the end.
+  uint32_t best_tri = kNoPrim;
+  TriangleHit best_th{};
   const detail::Ray4 r4(ray.origin, ray.direction, wr);
   detail::traverse_nearest(bvh4_, r4, best, [&](const PrimPack4& pack, float& t) {
-    for (int mask = detail::triangle_candidates(pack, r4, t) | int(pack.flags & 0xf); mask; mask &= mask - 1)
-      if (hit_primitive(pack.prim[detail::first_lane(mask)], ray, &wr, t, hit)) found = true, t = hit.t;
+    for (int mask = detail::triangle_candidates(pack, r4, t) | int(pack.flags & 0xf); mask; mask &= mask - 1) {
+      const int lane = detail::first_lane(mask);
+      const uint32_t prim = pack.prim[lane];
+      if (pack.flags & (1u << lane)) {
+        if (hit_analytic(analytic_[prim - triangles_.size()], ray, t, hit)) found = true, t = hit.t, best_tri = kNoPrim;
+        continue;
+      }
+      TriangleHit th;
+      auto v = [&](int k) { return glm::vec3(pack.v[k][0][lane], pack.v[k][1][lane], pack.v[k][2][lane]); };
+      if (intersect_triangle(wr, v(0), v(1), v(2), t, th)) found = true, t = th.t, best_tri = prim, best_th = th;
+    }
   });
+  if (best_tri != kNoPrim) fill_triangle_hit(triangles_[best_tri], best_th.t, best_th.b0, best_th.b1, best_th.b2, hit);
   return found;
 }
 
