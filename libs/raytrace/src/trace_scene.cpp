@@ -219,6 +219,7 @@ glm::vec3 mapped_normal(const scene::Material& m, const Hit& hit) {
 }
 
 TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene_(&s) {
+  const std::vector<int> shared = find_shared_meshes(s, bvh_opt);  // trace_instances.cpp
   for (size_t oi = 0; oi < s.objects.size(); ++oi) {
     const scene::Object& ob = s.objects[oi];
     const glm::dmat4 w(ob.world_from_object);
@@ -245,6 +246,7 @@ TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene
       (unbounded ? planes_ : analytic_).push_back(std::move(a));
       continue;
     }
+    if (shared[oi] >= 0) continue;  // an instance of a shared mesh, built below
     try {
       append_world_triangles(s, object, triangles_, tangents_);
     } catch (Error& e) {
@@ -252,8 +254,9 @@ TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene
       throw;
     }
   }
+  build_instances(s, shared, bvh_opt);
   std::vector<Bbox3f> boxes;
-  boxes.reserve(triangles_.size() + analytic_.size());
+  boxes.reserve(triangles_.size() + analytic_.size() + instances_.size());
   for (const WorldTriangle& t : triangles_) {
     Bbox3f b(t.v[0], t.v[1]);
     b.expand(t.v[2]);
@@ -261,6 +264,10 @@ TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene
   }
   for (const AnalyticObject& a : analytic_)
     boxes.push_back(transform_box(a.csg ? a.csg->bounds() : local_bounds(a.shape), a.world_from_object));
+  for (const MeshInstance& in : instances_) {
+    const BvhNode& root = shared_meshes_[in.mesh]->bvh_.nodes[0];
+    boxes.push_back(transform_box(Bbox3f(root.min, root.max), glm::dmat4(in.world_from_object)));
+  }
   bvh_ = build_bvh(boxes, bvh_opt);
   bvh4_ = collapse_bvh4(bvh_, [&](uint32_t prim, glm::vec3 v[3]) {
     if (prim >= triangles_.size()) return false;
@@ -300,7 +307,8 @@ bool TraceScene::hit_primitive(uint32_t prim, const Ray& ray, const void* wray, 
     fill_triangle_hit(tri, th.t, th.b0, th.b1, th.b2, hit);
     return true;
   }
-  return hit_analytic(analytic_[prim - triangles_.size()], ray, t_max, hit);
+  if (prim < triangles_.size() + analytic_.size()) return hit_analytic(analytic_[prim - triangles_.size()], ray, t_max, hit);
+  return hit_instance(uint32_t(prim - triangles_.size() - analytic_.size()), ray, t_max, hit, false);
 }
 
 bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
@@ -317,8 +325,8 @@ bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
     for (int mask = detail::triangle_candidates(pack, r4, t) | int(pack.flags & 0xf); mask; mask &= mask - 1) {
       const int lane = detail::first_lane(mask);
       const uint32_t prim = pack.prim[lane];
-      if (pack.flags & (1u << lane)) {
-        if (hit_analytic(analytic_[prim - triangles_.size()], ray, t, hit)) found = true, t = hit.t, best_tri = kNoPrim;
+      if (pack.flags & (1u << lane)) {  // analytic or instance
+        if (hit_primitive(prim, ray, &wr, t, hit)) found = true, t = hit.t, best_tri = kNoPrim;
         continue;
       }
       TriangleHit th;
@@ -338,24 +346,36 @@ bool TraceScene::intersect_brute_force(const Ray& ray, float t_max, Hit& hit) co
     if (hit_analytic(p, ray, best, hit)) found = true, best = hit.t;
   for (uint32_t i = 0; i < triangles_.size() + analytic_.size(); ++i)
     if (hit_primitive(i, ray, &wr, best, hit)) found = true, best = hit.t;
+  for (uint32_t i = 0; i < instances_.size(); ++i)
+    if (hit_instance(i, ray, best, hit, true)) found = true, best = hit.t;
   return found;
 }
 
 float TraceScene::transmittance(const Ray& ray, float t_max, std::vector<int>& seen) const {
   seen.clear();
-  float s = 1.0f;
-  Hit h;
-  auto cross = [&](int object, int material) {  // false: fully blocked
-    if (std::find(seen.begin(), seen.end(), object) != seen.end()) return true;
-    seen.push_back(object);
-    s *= scene_->materials[size_t(material)].transmit;
-    return s > 0;
+  struct Ctx {
+    const TraceScene* ts;
+    std::vector<int>* seen;
+    float s;
+  } ctx{this, &seen, 1.0f};
+  auto cross = [](void* c, int object, int material) {  // false: fully blocked
+    Ctx& x = *static_cast<Ctx*>(c);
+    if (std::find(x.seen->begin(), x.seen->end(), object) != x.seen->end()) return true;
+    x.seen->push_back(object);
+    x.s *= x.ts->scene_->materials[size_t(material)].transmit;
+    return x.s > 0;
   };
+  Hit h;
   for (const AnalyticObject& p : planes_)
-    if (hit_analytic(p, ray, t_max, h) && !cross(h.object, h.material)) return 0;
+    if (hit_analytic(p, ray, t_max, h) && !cross(&ctx, h.object, h.material)) return 0;
+  return visit_hits(ray, t_max, {cross, &ctx}) ? ctx.s : 0.0f;
+}
+
+bool TraceScene::visit_hits(const Ray& ray, float t_max, HitVisitor visit) const {
   const WatertightRay wr(ray.origin, ray.direction);
   const detail::Ray4 r4(ray.origin, ray.direction, wr);
-  const bool open = detail::traverse_any(bvh4_, r4, t_max, [&](const PrimPack4& pack) {
+  Hit h;
+  return detail::traverse_any(bvh4_, r4, t_max, [&](const PrimPack4& pack) {
     for (int mask = detail::triangle_candidates(pack, r4, t_max) | int(pack.flags & 0xf); mask; mask &= mask - 1) {
       const uint32_t prim = pack.prim[detail::first_lane(mask)];
       int object, material;
@@ -365,16 +385,18 @@ float TraceScene::transmittance(const Ray& ray, float t_max, std::vector<int>& s
         if (!intersect_triangle(wr, tri.v[0], tri.v[1], tri.v[2], t_max, th)) continue;
         object = tri.object;
         material = tri.material;
-      } else {
+      } else if (prim < triangles_.size() + analytic_.size()) {
         if (!hit_analytic(analytic_[prim - triangles_.size()], ray, t_max, h)) continue;
         object = h.object;
         material = h.material;
+      } else {
+        if (!visit_instance(uint32_t(prim - triangles_.size() - analytic_.size()), ray, t_max, visit)) return false;
+        continue;
       }
-      if (!cross(object, material)) return false;  // any-hit early-out
+      if (!visit.fn(visit.ctx, object, material)) return false;  // any-hit early-out
     }
     return true;
   });
-  return open ? s : 0.0f;
 }
 
 Ray camera_ray(const scene::Camera& cam, int width, int height, double x, double y) {

@@ -42,6 +42,10 @@ struct BvhOptions {
   // ceil(n / leaf_block) in the SAH, so leaves of up to leaf_block cost the same as one.
   int leaf_block = 4;
   int parallel_threshold = 4096;  // subtrees with more primitives build their halves in parallel
+  // TraceScene: a mesh that several objects share (equal content) and that has at least this
+  // many triangles is stored and built once, and the objects become instances of it (one
+  // transform each); smaller shared meshes are copied into world space like the others.
+  int instance_min_triangles = 64;
 };
 
 // Builds the tree over primitive boxes (empty boxes are dropped).

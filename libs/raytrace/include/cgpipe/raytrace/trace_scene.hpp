@@ -62,9 +62,23 @@ struct AnalyticObject {
   bool mapped = false;                  // a bump- or normal-mapped material: hits get tangents
 };
 
+// One object that uses a mesh several objects share (instancing): the ray is moved into the
+// object frame and traced against the mesh's own bottom-level TraceScene.
+struct MeshInstance {
+  glm::mat4 world_from_object;
+  glm::mat4 object_from_world;
+  glm::mat3 normal_from_object;  // inverse transpose
+  float orientation;             // sign of det(world_from_object): geometric normals flip with it
+  int object;
+  int material;
+  uint32_t mesh;  // index into TraceScene's shared meshes
+};
+
 class TraceScene {
  public:
   explicit TraceScene(const scene::Scene& s, const BvhOptions& bvh = {});
+  ~TraceScene();
+  TraceScene(TraceScene&&) noexcept;
 
   // Nearest hit with 0 < t < t_max.
   bool intersect(const Ray& ray, float t_max, Hit& hit) const;
@@ -77,10 +91,27 @@ class TraceScene {
   const Bvh& bvh() const { return bvh_; }
   size_t num_triangles() const { return triangles_.size(); }
   size_t num_primitives() const { return triangles_.size() + analytic_.size() + planes_.size(); }
+  // Instancing (BvhOptions::instance_min_triangles): objects traced through a shared mesh, and
+  // the triangles stored for the shared meshes (each distinct mesh once).
+  size_t num_instances() const { return instances_.size(); }
+  size_t num_shared_mesh_triangles() const;
 
  private:
   bool hit_primitive(uint32_t prim, const Ray& ray, const void* wray, float t_max, Hit& hit) const;
   void fill_triangle_hit(const WorldTriangle& tri, float t, float b0, float b1, float b2, Hit& hit) const;
+  // Any-hit enumeration behind transmittance: fn(ctx, object, material) for every primitive
+  // crossed (a material of -1 in a shared mesh means the instance's); false from fn stops.
+  struct HitVisitor {
+    bool (*fn)(void* ctx, int object, int material);
+    void* ctx;
+  };
+  bool visit_hits(const Ray& ray, float t_max, HitVisitor visit) const;
+  // trace_instances.cpp
+  std::vector<int> find_shared_meshes(const scene::Scene& s, const BvhOptions& opt) const;
+  void build_instances(const scene::Scene& s, const std::vector<int>& shared, const BvhOptions& opt);
+  bool hit_instance(uint32_t i, const Ray& ray, float t_max, Hit& hit, bool brute_force) const;
+  bool visit_instance(uint32_t i, const Ray& ray, float t_max, HitVisitor visit) const;
+  int instance_material(const MeshInstance& in) const;  // placeholder material index of its mesh
 
   const scene::Scene* scene_;
   std::vector<WorldTriangle> triangles_;
@@ -89,6 +120,11 @@ class TraceScene {
   std::vector<AnalyticObject> planes_;    // infinite planes and unbounded CSG trees
   Bvh bvh_;
   Bvh4 bvh4_;  // the traversed tree, collapsed from bvh_
+  // Instancing: under the BVH after the analytic objects; each shared mesh is a one-object
+  // scene (object space, a placeholder material for the instance's) with its own TraceScene.
+  std::vector<MeshInstance> instances_;
+  std::vector<std::unique_ptr<const scene::Scene>> shared_scenes_;
+  std::vector<std::unique_ptr<const TraceScene>> shared_meshes_;
 };
 
 // True when TraceScene builds object `ob` of s from triangles: meshes, and primitives whose

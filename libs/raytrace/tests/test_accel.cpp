@@ -1,0 +1,234 @@
+// Acceleration: the BVH4 holds every primitive once with boxes that contain the primitives;
+// instancing (one bottom-level BVH per shared mesh, a top-level BVH over the instances) gives
+// the brute-force hits exactly, the flattened scene's hits within float tolerance, and the
+// flattened scene's image; memory is O(M + N) for N instances of an M-triangle mesh.
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <climits>
+#include <cmath>
+#include <cstdio>
+
+#include "cgpipe/core/rng.hpp"
+#include "cgpipe/raytrace/bvh4.hpp"
+#include "cgpipe/raytrace/intersect.hpp"
+#include "cgpipe/raytrace/trace_scene.hpp"
+#include "cgpipe/raytrace/whitted.hpp"
+#include "cgpipe/scene/primitives.hpp"
+#include "test_scene_helpers.hpp"
+
+namespace cgpipe::raytrace {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+glm::vec3 rvec(Pcg32& rng, float lo, float hi) {
+  return glm::vec3(rng.uniform_float(), rng.uniform_float(), rng.uniform_float()) * (hi - lo) + lo;
+}
+
+TEST(Bvh4, EveryPrimitiveOnceInsideItsChildBox) {
+  Pcg32 rng(11);
+  std::vector<Bbox3f> boxes;
+  std::vector<std::array<glm::vec3, 3>> tris;
+  for (int i = 0; i < 5000; ++i) {
+    glm::vec3 c = rvec(rng, -10, 10);
+    std::array<glm::vec3, 3> t{c + rvec(rng, -0.3f, 0.3f), c + rvec(rng, -0.3f, 0.3f), c + rvec(rng, -0.3f, 0.3f)};
+    Bbox3f b(t[0], t[1]);
+    b.expand(t[2]);
+    boxes.push_back(b);
+    tris.push_back(t);
+  }
+  for (int i = 0; i < 50; ++i) boxes.push_back(Bbox3f(glm::vec3(float(i)), glm::vec3(float(i) + 1)));  // "analytic"
+  const Bvh bvh = build_bvh(boxes, {.parallel_threshold = 500});
+  const Bvh4 b4 = collapse_bvh4(bvh, [&](uint32_t p, glm::vec3 v[3]) {
+    if (p >= tris.size()) return false;
+    for (int k = 0; k < 3; ++k) v[k] = tris[p][size_t(k)];
+    return true;
+  });
+  std::vector<int> seen(boxes.size(), 0);
+  // Walk: each child box must contain every primitive below it.
+  std::vector<std::pair<uint32_t, Bbox3f>> todo{{b4.root, Bbox3f(glm::vec3(-1e30f), glm::vec3(1e30f))}};
+  while (!todo.empty()) {
+    auto [node, box] = todo.back();
+    todo.pop_back();
+    if (node & kBvh4Leaf) {
+      for (uint32_t k = node & ~kBvh4Leaf;; ++k) {
+        const PrimPack4& p = b4.packs[k];
+        for (int lane = 0; lane < 4; ++lane) {
+          if (p.prim[lane] == kNoPrim) continue;
+          ++seen[p.prim[lane]];
+          EXPECT_TRUE(box.contains(boxes[p.prim[lane]]));
+          const bool tri = p.prim[lane] < tris.size();
+          EXPECT_EQ(tri, !(p.flags & (1u << lane)));
+          if (tri) {
+            for (int v = 0; v < 3; ++v)
+              for (int a = 0; a < 3; ++a) EXPECT_EQ(p.v[v][a][lane], tris[p.prim[lane]][size_t(v)][a]);
+          }
+        }
+        if (p.flags & kPackLast) break;
+      }
+      continue;
+    }
+    ASSERT_LT(node, b4.nodes.size());
+    const Bvh4Node& n = b4.nodes[node];
+    for (int i = 0; i < 4; ++i) {
+      if (n.child[i] == kBvh4Empty) continue;
+      Bbox3f cb;
+      cb.min = {n.lo[0][i], n.lo[1][i], n.lo[2][i]};
+      cb.max = {n.hi[0][i], n.hi[1][i], n.hi[2][i]};
+      EXPECT_TRUE(box.contains(cb));
+      todo.push_back({n.child[i], cb});
+    }
+  }
+  for (size_t p = 0; p < boxes.size(); ++p) EXPECT_EQ(seen[p], 1) << p;
+}
+
+// N objects sharing one M-triangle mesh (a sphere tessellation, closed), with rotations,
+// non-uniform scales and one mirror transform; a few analytic objects beside them.
+scene::Scene instanced_scene(int n, uint64_t seed) {
+  Pcg32 rng(seed);
+  scene::Scene s;
+  scene::Material half;
+  half.name = "half";
+  half.transmit = 0.5f;
+  s.materials.push_back(half);
+  const mesh::IndexedMesh m = scene::tessellate(scene::Sphere{{0, 0, 0}, 0.6f}, 24);
+  for (int i = 0; i < n; ++i) {
+    scene::Object o;
+    o.mesh = m;  // a copy, as the loader makes one per object naming the file
+    glm::vec3 scale = rvec(rng, 0.5f, 1.5f);
+    if (i == 3) scale.x = -scale.x;  // mirrored
+    o.world_from_object = glm::translate(glm::mat4(1.0f), rvec(rng, -5, 5)) *
+                          glm::rotate(glm::mat4(1.0f), rng.uniform_float() * 6.0f, glm::normalize(rvec(rng, -1, 1) + 0.01f)) *
+                          glm::scale(glm::mat4(1.0f), scale);
+    o.material = i % 3 == 0 ? 1 : 0;
+    s.objects.push_back(std::move(o));
+  }
+  scene::Object ball;
+  ball.kind = scene::ObjectKind::Sphere;
+  ball.shape = scene::Sphere{{1, 1, 1}, 0.7f};
+  s.objects.push_back(std::move(ball));
+  return s;
+}
+
+TEST(Instancing, HitsEqualBruteForceAndTheFlattenedScene) {
+  const int n = 40;
+  const scene::Scene s = instanced_scene(n, 5);
+  const TraceScene inst(s), flat(s, {.instance_min_triangles = INT_MAX});
+  const size_t m = s.objects[0].mesh.num_faces();
+  ASSERT_GE(m, 64u);
+  // O(M + N): one copy of the mesh, N instances, no world-space triangles.
+  EXPECT_EQ(inst.num_instances(), size_t(n));
+  EXPECT_EQ(inst.num_shared_mesh_triangles(), m);
+  EXPECT_EQ(inst.num_triangles(), 0u);
+  EXPECT_EQ(flat.num_instances(), 0u);
+  EXPECT_EQ(flat.num_triangles(), size_t(n) * m);
+  Pcg32 rng(6);
+  int hits = 0, differ = 0;
+  std::vector<int> seen;
+  const int rays = 3000;
+  for (int i = 0; i < rays; ++i) {
+    Ray r{rvec(rng, -7, 7), glm::normalize(rvec(rng, -1, 1))};
+    if (i % 2) {  // aimed near an instance's center
+      const glm::vec3 c(s.objects[size_t(rng.uniform_float() * n) % size_t(n)].world_from_object[3]);
+      r.direction = glm::normalize(c + rvec(rng, -0.5f, 0.5f) - r.origin);
+    }
+    if (!std::isfinite(r.direction.x)) continue;
+    const float t_max = i % 4 == 0 ? 3.0f : kInf;
+    Hit a, b, c;
+    const bool ha = inst.intersect(r, t_max, a), hb = inst.intersect_brute_force(r, t_max, b);
+    ASSERT_EQ(ha, hb) << i;
+    if (ha) {  // the BVHs (top and bottom) find exactly the brute-force hit
+      EXPECT_EQ(a.t, b.t) << i;
+      EXPECT_EQ(a.object, b.object) << i;
+      EXPECT_EQ(a.point, b.point) << i;
+    }
+    const bool hc = flat.intersect(r, t_max, c);
+    if (ha != hc) {  // possible only for rays grazing a silhouette or ending at a surface
+      ++differ;
+      continue;
+    }
+    if (!ha) continue;
+    ++hits;
+    // The flattened scene: the same object and point to float rounding of the transforms.
+    EXPECT_EQ(a.object, c.object) << i;
+    EXPECT_NEAR(a.t, c.t, 1e-4f * (1 + c.t)) << i;
+    EXPECT_LT(glm::length(a.point - c.point), 1e-4f * (1 + glm::length(c.point))) << i;
+    EXPECT_GT(glm::dot(a.geometric_normal, c.geometric_normal), 0.9999f) << i;
+    EXPECT_GT(glm::dot(a.shading_normal, c.shading_normal), 0.999f) << i;
+    EXPECT_EQ(a.material, c.material) << i;
+    // The transformed point's error bound is enough to leave the surface: a ray from the
+    // offset point back toward the origin does not hit the same object right away.
+    const glm::vec3 back = -r.direction;
+    const Ray out{offset_ray_origin(a.point, a.p_error, a.geometric_normal, back), back};
+    Hit self;
+    if (inst.intersect(out, a.t, self)) {
+      EXPECT_FALSE(self.object == a.object && self.t < 1e-3f) << i << " t " << self.t;
+    }
+    // Shadow queries (transparent instances, each object counted once) agree.
+    EXPECT_FLOAT_EQ(inst.transmittance(r, a.t * 0.999f, seen), flat.transmittance(r, a.t * 0.999f, seen)) << i;
+    EXPECT_FLOAT_EQ(inst.transmittance(r, kInf, seen), flat.transmittance(r, kInf, seen)) << i;
+  }
+  std::printf("%d hits, %d hit/miss disagreements with the flattened scene\n", hits, differ);
+  EXPECT_GT(hits, 1000);
+  EXPECT_LE(differ, rays / 1000) << "hit/miss disagreements beyond grazing rays";
+}
+
+TEST(Instancing, SmallOrSingleMeshesStayFlattened) {
+  scene::Scene s = instanced_scene(1, 7);
+  EXPECT_EQ(TraceScene(s).num_instances(), 0u);  // used once
+  scene::Object box;
+  box.mesh = scene::tessellate(scene::Box{glm::vec3(0), glm::vec3(1)}, 1);
+  s.objects.push_back(box);
+  s.objects.push_back(box);
+  const TraceScene ts(s);
+  EXPECT_EQ(ts.num_instances(), 0u);  // 12 triangles: under instance_min_triangles
+  EXPECT_EQ(TraceScene(s, {.instance_min_triangles = 1}).num_instances(), 2u);
+}
+
+TEST(Instancing, WhittedImageEqualsTheFlattenedOne) {
+  // The same mesh file named by four objects of the JSON scene.
+  const std::string data = CGPIPE_DATA_DIR;
+  std::string objects;
+  const char* tf[] = {R"({"translate": [-0.6, 0, 0]})", R"({"translate": [0.6, 0, 0]})",
+                      R"([{"translate": [0, 0.7, -0.5]}, {"rotate": {"axis": [0, 1, 0], "angle": 60}}])",
+                      R"([{"translate": [0, -0.6, 0.3]}, {"scale": [1.3, 0.8, 1]}])"};
+  const char* mat[] = {"mirror", "clay", "glass", "clay"};
+  for (int i = 0; i < 4; ++i)
+    objects += std::string(i ? "," : "") + R"({"mesh": ")" + data + R"(/bunny.obj", "material": ")" + mat[i] +
+               R"(", "transform": )" + tf[i] + "}";
+  const std::string text = R"({
+    "image": {"width": 96, "height": 72, "background": [0.2, 0.3, 0.5]},
+    "camera": {"eye": [0, 0.2, 3.2], "target": [0, 0, 0], "fov_y": 45},
+    "render": {"renderer": "raytrace", "max_depth": 3},
+    "lights": [{"type": "ambient", "color": [0.1, 0.1, 0.1]},
+               {"type": "point", "position": [2, 3, 3], "color": [0.9, 0.9, 0.9]}],
+    "materials": {"clay": {"kd": [0.8, 0.5, 0.3], "ks": [0.3, 0.3, 0.3], "shininess": 20},
+                  "mirror": {"kd": [0.1, 0.1, 0.1], "reflect": 0.8},
+                  "glass": {"kd": [0, 0, 0], "transmit": 0.8, "reflect": 0.1, "ior": 1.4}},
+    "objects": [)" + objects + R"(, {"plane": {"point": [0, -1, 0], "normal": [0, 1, 0]}}]})";
+  const scene::Scene s = scene::load_scene_text(text, {});
+  const TraceScene inst(s), flat(s, {.instance_min_triangles = INT_MAX});
+  ASSERT_EQ(inst.num_instances(), 4u);
+  const WhittedOptions opt = WhittedOptions::from_settings(s.render);
+  const RenderResult a = render_whitted(inst, s, opt), b = render_whitted(flat, s, opt);
+  int off = 0, covered = 0;
+  float worst = 0;
+  for (int y = 0; y < 72; ++y)
+    for (int x = 0; x < 96; ++x) {
+      covered += std::isfinite(b.depth.at(x, y));
+      float d = 0;
+      for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(a.color.at(x, y, k) - b.color.at(x, y, k)));
+      worst = std::max(worst, d);
+      off += d > 1.0f / 255;
+    }
+  EXPECT_GT(covered, 96 * 72 / 5);
+  std::printf("instanced vs flattened: %d of %d pixels differ by more than 1/255, max %g\n", off, 96 * 72, worst);
+  // Tolerance: at most 0.5% of the pixels (rays grazing silhouettes, whose hit/miss depends on
+  // float rounding of the transformed ray) differ by more than 1/255.
+  EXPECT_LE(off, 96 * 72 / 200) << "worst " << worst;
+}
+
+}  // namespace
+}  // namespace cgpipe::raytrace
