@@ -10,7 +10,9 @@
 #define CGPIPE_BVH4_SSE 1
 #endif
 
+#include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <utility>
 
 #include "cgpipe/raytrace/bvh4.hpp"
@@ -244,6 +246,111 @@ inline bool traverse_any(const Bvh4& b, const Ray4& r, float t_max, Leaf&& leaf)
       if (mask & (1 << i)) stack[sp++] = n.child[i];
   }
   return true;
+}
+
+// ---- packets of four coherent rays (Wald et al., "Interactive Rendering with Coherent Ray
+// Tracing", 2001, on the 4-wide tree): one node fetch and box test for four rays. Only for
+// rays with the same direction signs and the same watertight axes (kx, ky, kz), so each lane
+// does exactly the single-ray arithmetic.
+struct Packet4 {
+  F4 o[3], inv[3];  // per ray (lanes)
+  int neg[3];       // shared
+  int kx, ky, kz;   // shared
+  F4 sx, sy, sz;    // per ray
+};
+
+// Rays (lanes) that enter child c's box within [0, t_max[lane]]; their entry distances in t0.
+inline int packet_hit_box(const Bvh4Node& n, int c, const Packet4& p, F4 t_max, F4& t0) {
+  const F4 widen = F4::all(1 + 2 * gamma_bound(3));
+  t0 = F4::all(0.0f);
+  F4 t1 = t_max;
+  for (int a = 0; a < 3; ++a) {
+    const F4 near = F4::all(p.neg[a] ? n.hi[a][c] : n.lo[a][c]);
+    const F4 far = F4::all(p.neg[a] ? n.lo[a][c] : n.hi[a][c]);
+    t0 = F4::max_keep((near - p.o[a]) * p.inv[a], t0);
+    t1 = F4::min_keep(((far - p.o[a]) * p.inv[a]) * widen, t1);
+  }
+  return (t0 <= t1).mask();
+}
+
+// Rays that may hit triangle `lane` of the pack: triangle_candidates with rays and
+// triangles swapped (the same operations per lane).
+inline int packet_triangle_candidates(const PrimPack4& pk, int lane, const Packet4& p, F4 t_max) {
+  auto vtx = [&](int v, int axis) { return F4::all(pk.v[v][axis][lane]); };
+  const F4 Ax = vtx(0, p.kx) - p.o[p.kx], Ay = vtx(0, p.ky) - p.o[p.ky], Az = vtx(0, p.kz) - p.o[p.kz];
+  const F4 Bx = vtx(1, p.kx) - p.o[p.kx], By = vtx(1, p.ky) - p.o[p.ky], Bz = vtx(1, p.kz) - p.o[p.kz];
+  const F4 Cx = vtx(2, p.kx) - p.o[p.kx], Cy = vtx(2, p.ky) - p.o[p.ky], Cz = vtx(2, p.kz) - p.o[p.kz];
+  const F4 ax = Ax - p.sx * Az, ay = Ay - p.sy * Az;
+  const F4 bx = Bx - p.sx * Bz, by = By - p.sy * Bz;
+  const F4 cx = Cx - p.sx * Cz, cy = Cy - p.sy * Cz;
+  const F4 u = cx * by - cy * bx, v = ax * cy - ay * cx, w = bx * ay - by * ax;
+  const F4 zero = F4::all(0.0f);
+  const F4 any_zero = (u == zero) | (v == zero) | (w == zero);
+  const F4 any_neg = (u < zero) | (v < zero) | (w < zero);
+  const F4 any_pos = (u > zero) | (v > zero) | (w > zero);
+  const F4 det = u + v + w;
+  const F4 t_scaled = u * (p.sz * Az) + v * (p.sz * Bz) + w * (p.sz * Cz);
+  const F4 limit = t_max * det;
+  const F4 in_pos = (det > zero) & (t_scaled > zero) & (t_scaled < limit);
+  const F4 in_neg = (det < zero) & (t_scaled < zero) & (t_scaled > limit);
+  return (any_zero | ((any_neg ^ any_pos) & (in_pos | in_neg))).mask();
+}
+
+// Nearest-hit traversal of four rays together: a child is entered when any ray enters its
+// box; children in order of the smallest entry distance. leaf(pack, best) lowers best[ray].
+template <class Leaf>
+inline void traverse_packet(const Bvh4& b, const Packet4& p, float best[4], Leaf&& leaf) {
+  if (b.root == kBvh4Empty) return;
+  struct Entry {
+    uint32_t node;
+    float t;
+  };
+  Entry stack[kBvh4Stack];
+  int sp = 0;
+  uint32_t node = b.root;
+  auto max_best = [&] { return std::max(std::max(best[0], best[1]), std::max(best[2], best[3])); };
+  for (;;) {
+    while (!(node & kBvh4Leaf)) {
+      const Bvh4Node& n = b.nodes[node];
+      const F4 t_max = F4::load(best);
+      Entry hit[4];
+      int count = 0;
+      for (int c = 0; c < 4; ++c) {
+        if (n.child[c] == kBvh4Empty) continue;
+        F4 t0;
+        const int rays = packet_hit_box(n, c, p, t_max, t0);
+        if (!rays) continue;
+        alignas(16) float t[4];
+        t0.store(t);
+        float tmin = std::numeric_limits<float>::infinity();
+        for (int r = 0; r < 4; ++r)
+          if (rays & (1 << r)) tmin = std::min(tmin, t[r]);
+        // insertion by distance, farthest first
+        int at = count++;
+        while (at > 0 && hit[at - 1].t < tmin) {
+          hit[at] = hit[at - 1];
+          --at;
+        }
+        hit[at] = {n.child[c], tmin};
+      }
+      if (count == 0) goto pop;
+      for (int k = 0; k + 1 < count; ++k) stack[sp++] = hit[k];
+      node = hit[count - 1].node;
+    }
+    for (uint32_t k = node & ~kBvh4Leaf;; ++k) {
+      leaf(b.packs[k], best);
+      if (b.packs[k].flags & kPackLast) break;
+    }
+  pop:
+    for (;;) {
+      if (sp == 0) return;
+      const Entry e = stack[--sp];
+      if (e.t <= max_best()) {
+        node = e.node;
+        break;
+      }
+    }
+  }
 }
 
 }  // namespace cgpipe::raytrace::detail

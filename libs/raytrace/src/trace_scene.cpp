@@ -351,6 +351,69 @@ bool TraceScene::intersect_brute_force(const Ray& ray, float t_max, Hit& hit) co
   return found;
 }
 
+void TraceScene::intersect4(const Ray* rays, float t_max, Hit* hits, bool* found) const {
+  const WatertightRay wr[4] = {WatertightRay(rays[0].origin, rays[0].direction),
+                               WatertightRay(rays[1].origin, rays[1].direction),
+                               WatertightRay(rays[2].origin, rays[2].direction),
+                               WatertightRay(rays[3].origin, rays[3].direction)};
+  bool coherent = bvh4_.root != kBvh4Empty && !(bvh4_.root & kBvh4Leaf);
+  for (int i = 1; i < 4 && coherent; ++i) {
+    coherent = wr[i].kx == wr[0].kx && wr[i].ky == wr[0].ky && wr[i].kz == wr[0].kz;
+    for (int a = 0; a < 3; ++a)
+      coherent = coherent && (1.0f / rays[i].direction[a] < 0) == (1.0f / rays[0].direction[a] < 0);
+  }
+  if (!coherent) {
+    for (int i = 0; i < 4; ++i) found[i] = intersect(rays[i], t_max, hits[i]);
+    return;
+  }
+  alignas(16) float best[4];
+  uint32_t best_tri[4];
+  TriangleHit best_th[4];
+  detail::Packet4 p;
+  alignas(16) float lane[12][4];  // o, inv, s per ray
+  for (int i = 0; i < 4; ++i) {
+    found[i] = false;
+    best[i] = t_max;
+    best_tri[i] = kNoPrim;
+    for (const AnalyticObject& pl : planes_)
+      if (hit_analytic(pl, rays[i], best[i], hits[i])) found[i] = true, best[i] = hits[i].t;
+    for (int a = 0; a < 3; ++a) {
+      lane[a][i] = rays[i].origin[a];
+      lane[3 + a][i] = 1.0f / rays[i].direction[a];
+    }
+    lane[6][i] = wr[i].sx, lane[7][i] = wr[i].sy, lane[8][i] = wr[i].sz;
+  }
+  for (int a = 0; a < 3; ++a) {
+    p.o[a] = detail::F4::load(lane[a]);
+    p.inv[a] = detail::F4::load(lane[3 + a]);
+    p.neg[a] = lane[3 + a][0] < 0;
+  }
+  p.kx = wr[0].kx, p.ky = wr[0].ky, p.kz = wr[0].kz;
+  p.sx = detail::F4::load(lane[6]), p.sy = detail::F4::load(lane[7]), p.sz = detail::F4::load(lane[8]);
+  detail::traverse_packet(bvh4_, p, best, [&](const PrimPack4& pack, float* t) {
+    for (int j = 0; j < 4; ++j) {
+      const uint32_t prim = pack.prim[j];
+      if (prim == kNoPrim) continue;
+      if (pack.flags & (1u << j)) {  // analytic or instance: ray by ray
+        for (int i = 0; i < 4; ++i)
+          if (hit_primitive(prim, rays[i], &wr[i], t[i], hits[i])) found[i] = true, t[i] = hits[i].t, best_tri[i] = kNoPrim;
+        continue;
+      }
+      const glm::vec3 v0(pack.v[0][0][j], pack.v[0][1][j], pack.v[0][2][j]);
+      const glm::vec3 v1(pack.v[1][0][j], pack.v[1][1][j], pack.v[1][2][j]);
+      const glm::vec3 v2(pack.v[2][0][j], pack.v[2][1][j], pack.v[2][2][j]);
+      for (int m = detail::packet_triangle_candidates(pack, j, p, detail::F4::load(t)); m; m &= m - 1) {
+        const int i = detail::first_lane(m);
+        TriangleHit th;
+        if (intersect_triangle(wr[i], v0, v1, v2, t[i], th)) found[i] = true, t[i] = th.t, best_tri[i] = prim, best_th[i] = th;
+      }
+    }
+  });
+  for (int i = 0; i < 4; ++i)
+    if (best_tri[i] != kNoPrim)
+      fill_triangle_hit(triangles_[best_tri[i]], best_th[i].t, best_th[i].b0, best_th[i].b1, best_th[i].b2, hits[i]);
+}
+
 float TraceScene::transmittance(const Ray& ray, float t_max, std::vector<int>& seen) const {
   seen.clear();
   struct Ctx {

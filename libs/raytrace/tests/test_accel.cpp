@@ -1,7 +1,8 @@
 // Acceleration: the BVH4 holds every primitive once with boxes that contain the primitives;
 // instancing (one bottom-level BVH per shared mesh, a top-level BVH over the instances) gives
 // the brute-force hits exactly, the flattened scene's hits within float tolerance, and the
-// flattened scene's image; memory is O(M + N) for N instances of an M-triangle mesh.
+// flattened scene's image; memory is O(M + N) for N instances of an M-triangle mesh; four-ray
+// packets give the single-ray and brute-force hits.
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
@@ -173,6 +174,64 @@ TEST(Instancing, HitsEqualBruteForceAndTheFlattenedScene) {
   std::printf("%d hits, %d hit/miss disagreements with the flattened scene\n", hits, differ);
   EXPECT_GT(hits, 1000);
   EXPECT_LE(differ, rays / 1000) << "hit/miss disagreements beyond grazing rays";
+}
+
+TEST(Packets, FourRayPacketsGiveTheSingleRayAndBruteForceHits) {
+  // A triangle soup, analytic objects, instances and a plane under one BVH.
+  scene::Scene s = instanced_scene(8, 9);
+  Pcg32 rng(10);
+  scene::Object soup;
+  for (int i = 0; i < 3000; ++i) {
+    const glm::vec3 c = rvec(rng, -5, 5);
+    const float size = 0.05f + rng.uniform_float() * 0.6f;
+    const uint32_t b = soup.mesh.num_vertices();
+    for (int k = 0; k < 3; ++k) soup.mesh.add_vertex(c + rvec(rng, -size, size));
+    soup.mesh.add_face({b, b + 1, b + 2});
+  }
+  s.objects.push_back(std::move(soup));
+  scene::Object plane;
+  plane.kind = scene::ObjectKind::Plane;
+  plane.shape = scene::Plane{{0, -6, 0}, {0, 1, 0}};
+  s.objects.push_back(std::move(plane));
+  s.camera.eye = {0.5f, 1.0f, 9.0f};
+  s.camera.target = {0, 0, 0};
+  const TraceScene ts(s);
+  int hits = 0, packets = 0;
+  for (int k = 0; k < 1500; ++k) {
+    Ray r[4];
+    if (k % 3 == 0) {  // 2x2 camera pixels
+      const int x = int(rng.uniform_float() * 318), y = int(rng.uniform_float() * 238);
+      for (int i = 0; i < 4; ++i) r[i] = camera_ray(s.camera, 320, 240, x + (i & 1) + 0.5, y + (i >> 1) + 0.5);
+    } else if (k % 3 == 1) {  // one origin, nearby directions
+      const glm::vec3 o = rvec(rng, -8, 8), d = rvec(rng, -1, 1);
+      for (int i = 0; i < 4; ++i) r[i] = {o, glm::normalize(d + rvec(rng, -0.02f, 0.02f))};
+    } else {  // incoherent: traced one by one
+      for (int i = 0; i < 4; ++i) r[i] = {rvec(rng, -8, 8), glm::normalize(rvec(rng, -1, 1))};
+    }
+    bool ok = true;
+    for (const Ray& x : r) ok = ok && std::isfinite(x.direction.x);
+    if (!ok) continue;
+    const float t_max = k % 5 == 0 ? 4.0f : kInf;
+    Hit h4[4];
+    bool f4[4];
+    ts.intersect4(r, t_max, h4, f4);
+    ++packets;
+    for (int i = 0; i < 4; ++i) {
+      Hit a, b;
+      const bool fa = ts.intersect(r[i], t_max, a), fb = ts.intersect_brute_force(r[i], t_max, b);
+      ASSERT_EQ(fa, fb) << k << " " << i;
+      ASSERT_EQ(f4[i], fb) << k << " " << i;
+      if (!fb) continue;
+      ++hits;
+      EXPECT_EQ(h4[i].t, b.t) << k << " " << i;
+      EXPECT_EQ(h4[i].point, b.point) << k << " " << i;
+      EXPECT_EQ(h4[i].object, b.object) << k << " " << i;
+      EXPECT_EQ(h4[i].shading_normal, b.shading_normal) << k << " " << i;
+      EXPECT_EQ(a.t, b.t) << k << " " << i;
+    }
+  }
+  EXPECT_GT(hits, 1500);
+  EXPECT_GT(packets, 1450);
 }
 
 TEST(Instancing, SmallOrSingleMeshesStayFlattened) {

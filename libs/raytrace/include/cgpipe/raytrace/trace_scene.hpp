@@ -82,6 +82,10 @@ class TraceScene {
 
   // Nearest hit with 0 < t < t_max.
   bool intersect(const Ray& ray, float t_max, Hit& hit) const;
+  // Four rays at once (a 2x2 pixel block of camera rays): the hits of four intersect() calls
+  // (found[i], hits[i]); traced as one packet when the rays share their direction signs and
+  // dominant axis, else one by one.
+  void intersect4(const Ray* rays, float t_max, Hit* hits, bool* found) const;
   // The same by looping over every primitive (the reference for tests).
   bool intersect_brute_force(const Ray& ray, float t_max, Hit& hit) const;
   // SPEC's s_i: the product of `transmit` over the distinct objects the segment
