@@ -1,6 +1,8 @@
 // Binned SAH build: per node, the centroid bounds are cut into `bins` equal bins on each
 // axis, primitives counted into them, and the cheapest of the bins-1 planes chosen by
-// sweeping prefix/suffix boxes. Big subtrees build their halves in parallel, each into its
+// sweeping prefix/suffix boxes; the partition pass grows both children's boxes and centroid
+// boxes as it goes (2 passes per node: bin, partition). Primitive references
+// (box + index, 32 bytes) are read contiguously. Big subtrees build their halves in parallel, each into its
 // own node array, concatenated afterwards (left subtree first), so the result is the same
 // for any thread count.
 #include "cgpipe/raytrace/bvh.hpp"
@@ -53,19 +55,27 @@ struct Bounds2 {  // a node's box and its centroids' box
   Bbox3f box, cbox;
 };
 
-Bounds2 bounds_of(const PrimRef* r, uint32_t n) {
-  Bounds2 b;
-  glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
+struct Grow {  // running box and centroid box
+  glm::vec3 lo{std::numeric_limits<float>::infinity()}, hi{-std::numeric_limits<float>::infinity()};
   glm::vec3 clo = lo, chi = hi;
-  for (uint32_t i = 0; i < n; ++i) {
-    lo = glm::min(lo, r[i].lo);
-    hi = glm::max(hi, r[i].hi);
-    const glm::vec3 c = r[i].centroid();
+  void add(const PrimRef& p) {
+    lo = glm::min(lo, p.lo);
+    hi = glm::max(hi, p.hi);
+    const glm::vec3 c = p.centroid();
     clo = glm::min(clo, c);
     chi = glm::max(chi, c);
   }
-  b.box.min = lo, b.box.max = hi, b.cbox.min = clo, b.cbox.max = chi;
-  return b;
+  Bounds2 bounds() const {
+    Bounds2 b;
+    b.box.min = lo, b.box.max = hi, b.cbox.min = clo, b.cbox.max = chi;
+    return b;
+  }
+};
+
+Bounds2 bounds_of(const PrimRef* r, uint32_t n) {
+  Grow g;
+  for (uint32_t i = 0; i < n; ++i) g.add(r[i]);
+  return g.bounds();
 }
 
 struct Builder {
@@ -142,14 +152,25 @@ struct Builder {
     }
     uint32_t mid = begin;
     int axis = 0;
+    Bounds2 lb, rb;
     if (best_axis >= 0) {
       axis = best_axis;
       const float k = float(nb_) / ext[axis];
       const float lo = cbounds.min[axis];
-      PrimRef* it = std::partition(r + begin, r + end, [&](const PrimRef& p) {
-        return bin_of(p.centroid()[axis], lo, k, nb_) <= best_split;
-      });
-      mid = uint32_t(it - r);
+      auto left = [&](const PrimRef& p) { return bin_of(p.centroid()[axis], lo, k, nb_) <= best_split; };
+      // Two-pointer partition that grows each side's bounds as its elements settle (one pass).
+      PrimRef *a = r + begin, *b = r + end;
+      Grow gl, gr;
+      for (;;) {
+        while (a < b && left(*a)) gl.add(*a++);
+        while (a < b && !left(b[-1])) gr.add(*--b);
+        if (a >= b) break;
+        std::swap(*a, b[-1]);
+        gl.add(*a++);
+        gr.add(*--b);
+      }
+      mid = uint32_t(a - r);
+      lb = gl.bounds(), rb = gr.bounds();
     }
     if (best_axis < 0 || mid == begin || mid == end) {
       if (n <= uint32_t(opt.max_leaf_size)) return make_leaf();
@@ -160,9 +181,9 @@ struct Builder {
         const float ca = a.centroid()[axis], cb = b.centroid()[axis];
         return ca < cb || (ca == cb && a.id < b.id);
       });
+      lb = bounds_of(r + begin, mid - begin), rb = bounds_of(r + mid, end - mid);
     }
     out[me].axis = uint8_t(axis);
-    const Bounds2 lb = bounds_of(r + begin, mid - begin), rb = bounds_of(r + mid, end - mid);
     if (n > uint32_t(opt.parallel_threshold)) {
       std::vector<BvhNode> left, right;
       left.reserve(2 * (mid - begin) / std::max(1, opt.leaf_block));

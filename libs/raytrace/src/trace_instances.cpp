@@ -16,6 +16,7 @@
 
 #include "cgpipe/raytrace/intersect.hpp"
 #include "cgpipe/raytrace/trace_scene.hpp"
+#include "bvh4_traverse.hpp"
 
 namespace cgpipe::raytrace {
 namespace {
@@ -190,10 +191,34 @@ Ray to_object(const MeshInstance& in, const Ray& ray) {
 
 bool TraceScene::hit_instance(uint32_t i, const Ray& ray, float t_max, Hit& hit, bool brute_force) const {
   const MeshInstance& in = instances_[i];
-  const TraceScene& mesh = *shared_meshes_[in.mesh];
+  const TraceScene& mesh = *shared_meshes_[in.mesh];  // triangles only
   const Ray local = to_object(in, ray);
+  const WatertightRay wr(local.origin, local.direction);
+  float best = t_max;
+  uint32_t best_tri = kNoPrim;
+  TriangleHit best_th{};
+  auto test = [&](uint32_t prim, glm::vec3 v0, glm::vec3 v1, glm::vec3 v2) {
+    TriangleHit th;
+    if (intersect_triangle(wr, v0, v1, v2, best, th)) best = th.t, best_tri = prim, best_th = th;
+  };
+  if (brute_force) {
+    for (uint32_t p = 0; p < mesh.triangles_.size(); ++p)
+      test(p, mesh.triangles_[p].v[0], mesh.triangles_[p].v[1], mesh.triangles_[p].v[2]);
+  } else {
+    const detail::Ray4 r4(local.origin, local.direction, wr);
+    detail::traverse_nearest(mesh.bvh4_, r4, best, [&](const PrimPack4& pack, float& t) {
+      for (int m = detail::triangle_candidates(pack, r4, t); m; m &= m - 1) {
+        const int l = detail::first_lane(m);
+        auto v = [&](int k) { return glm::vec3(pack.v[k][0][l], pack.v[k][1][l], pack.v[k][2][l]); };
+        test(pack.prim[l], v(0), v(1), v(2));
+      }
+      t = best;
+    });
+  }
+  if (best_tri == kNoPrim) return false;
+  const WorldTriangle& tri = mesh.triangles_[best_tri];
   Hit h;
-  if (!(brute_force ? mesh.intersect_brute_force(local, t_max, h) : mesh.intersect(local, t_max, h))) return false;
+  mesh.fill_triangle_hit(tri, best_th.t, best_th.b0, best_th.b1, best_th.b2, h);
   hit = h;
   hit.object = in.object;
   hit.material = h.material == instance_material(in) ? in.material : h.material;
@@ -210,7 +235,15 @@ bool TraceScene::hit_instance(uint32_t i, const Ray& ray, float t_max, Hit& hit,
     hit.p_error[r] = (1 + g3) * me + g3 * mp;
   }
   hit.geometric_normal = in.orientation * glm::normalize(in.normal_from_object * h.geometric_normal);
-  const glm::vec3 ns = in.normal_from_object * h.shading_normal;
+  // Shading normal as the flattened scene makes it: vertex normals to world space, unit, then
+  // interpolated (under a non-uniform scale this differs from transforming the interpolated one).
+  glm::vec3 ns(0);
+  const float b[3] = {best_th.b0, best_th.b1, best_th.b2};
+  for (int k = 0; k < 3; ++k) {
+    const glm::vec3 n = in.normal_from_object * tri.n[k];
+    const float len = glm::length(n);
+    ns += b[k] * (len > 0 && std::isfinite(len) ? n / len : glm::vec3(0));
+  }
   const float ls = glm::length(ns);
   hit.shading_normal = ls > 0 && std::isfinite(ls) ? ns / ls : hit.geometric_normal;
   return true;

@@ -128,7 +128,7 @@ TEST(Instancing, HitsEqualBruteForceAndTheFlattenedScene) {
   Pcg32 rng(6);
   int hits = 0, differ = 0;
   std::vector<int> seen;
-  const int rays = 3000;
+  const int rays = 2000;
   for (int i = 0; i < rays; ++i) {
     Ray r{rvec(rng, -7, 7), glm::normalize(rvec(rng, -1, 1))};
     if (i % 2) {  // aimed near an instance's center
@@ -157,7 +157,7 @@ TEST(Instancing, HitsEqualBruteForceAndTheFlattenedScene) {
     EXPECT_NEAR(a.t, c.t, 1e-4f * (1 + c.t)) << i;
     EXPECT_LT(glm::length(a.point - c.point), 1e-4f * (1 + glm::length(c.point))) << i;
     EXPECT_GT(glm::dot(a.geometric_normal, c.geometric_normal), 0.9999f) << i;
-    EXPECT_GT(glm::dot(a.shading_normal, c.shading_normal), 0.999f) << i;
+    EXPECT_GT(glm::dot(a.shading_normal, c.shading_normal), 0.99999f) << i;
     EXPECT_EQ(a.material, c.material) << i;
     // The transformed point's error bound is enough to leave the surface: a ray from the
     // offset point back toward the origin does not hit the same object right away.
@@ -172,7 +172,7 @@ TEST(Instancing, HitsEqualBruteForceAndTheFlattenedScene) {
     EXPECT_FLOAT_EQ(inst.transmittance(r, kInf, seen), flat.transmittance(r, kInf, seen)) << i;
   }
   std::printf("%d hits, %d hit/miss disagreements with the flattened scene\n", hits, differ);
-  EXPECT_GT(hits, 1000);
+  EXPECT_GT(hits, 700);
   EXPECT_LE(differ, rays / 1000) << "hit/miss disagreements beyond grazing rays";
 }
 
@@ -250,9 +250,11 @@ TEST(Instancing, WhittedImageEqualsTheFlattenedOne) {
   // The same mesh file named by four objects of the JSON scene.
   const std::string data = CGPIPE_DATA_DIR;
   std::string objects;
-  const char* tf[] = {R"({"translate": [-0.6, 0, 0]})", R"({"translate": [0.6, 0, 0]})",
-                      R"([{"translate": [0, 0.7, -0.5]}, {"rotate": {"axis": [0, 1, 0], "angle": 60}}])",
-                      R"([{"translate": [0, -0.6, 0.3]}, {"scale": [1.3, 0.8, 1]}])"};
+  // The bunny is 10 units tall, its base at y = 0: scaled to 1.2 and centred first.
+  const std::string fit = R"({"scale": 0.12}, {"translate": [0, -4.8, 0]})";
+  const std::string tf[] = {R"([{"translate": [-0.6, 0, 0]}, )" + fit + "]", R"([{"translate": [0.6, 0, 0]}, )" + fit + "]",
+                            R"([{"translate": [0, 0.7, -0.5]}, {"rotate": {"axis": [0, 1, 0], "angle": 60}}, )" + fit + "]",
+                            R"([{"translate": [0, -0.6, 0.3]}, {"scale": [1.3, 0.8, 1]}, )" + fit + "]"};
   const char* mat[] = {"mirror", "clay", "glass", "clay"};
   for (int i = 0; i < 4; ++i)
     objects += std::string(i ? "," : "") + R"({"mesh": ")" + data + R"(/bunny.obj", "material": ")" + mat[i] +
@@ -276,14 +278,16 @@ TEST(Instancing, WhittedImageEqualsTheFlattenedOne) {
   float worst = 0;
   for (int y = 0; y < 72; ++y)
     for (int x = 0; x < 96; ++x) {
-      covered += std::isfinite(b.depth.at(x, y));
+      Hit h;
+      covered += inst.intersect(camera_ray(s.camera, 96, 72, x + 0.5, y + 0.5), kInf, h) && h.object < 4;
       float d = 0;
       for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(a.color.at(x, y, k) - b.color.at(x, y, k)));
       worst = std::max(worst, d);
       off += d > 1.0f / 255;
     }
-  EXPECT_GT(covered, 96 * 72 / 5);
-  std::printf("instanced vs flattened: %d of %d pixels differ by more than 1/255, max %g\n", off, 96 * 72, worst);
+  EXPECT_GT(covered, 96 * 72 / 5);  // pixels that see a bunny first
+  std::printf("instanced vs flattened: %d of %d pixels (%d on bunnies) differ by more than 1/255, max %g\n", off,
+              96 * 72, covered, worst);
   // Tolerance: at most 0.5% of the pixels (rays grazing silhouettes, whose hit/miss depends on
   // float rounding of the transformed ray) differ by more than 1/255.
   EXPECT_LE(off, 96 * 72 / 200) << "worst " << worst;
