@@ -17,6 +17,7 @@
 #include "cgpipe/raytrace/trace_scene.hpp"
 #include "cgpipe/raytrace/whitted.hpp"
 #include "cgpipe/scene/primitives.hpp"
+#include "cgpipe/scene/texture.hpp"
 #include "test_scene_helpers.hpp"
 
 namespace cgpipe::raytrace {
@@ -244,6 +245,16 @@ TEST(Instancing, SmallOrSingleMeshesStayFlattened) {
   const TraceScene ts(s);
   EXPECT_EQ(ts.num_instances(), 0u);  // 12 triangles: under instance_min_triangles
   EXPECT_EQ(TraceScene(s, {.instance_min_triangles = 1}).num_instances(), 2u);
+  // A bump-mapped material (per-material triangles and tangents): flattened, and hits equal
+  // to the same scene without the second copy being instanced.
+  scene::Scene b = instanced_scene(3, 8);
+  ImageF height(4, 4, 1);
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 4; ++x) height.at(x, y) = float((x + y) % 2);
+  b.materials[1].bump_map = std::make_shared<const scene::Texture>(height);
+  const TraceScene mapped(b);
+  EXPECT_EQ(mapped.num_instances(), 2u);  // objects 1 and 2 (material 0); object 0 is bumped
+  EXPECT_EQ(mapped.num_triangles(), b.objects[0].mesh.num_faces());
 }
 
 TEST(Instancing, WhittedImageEqualsTheFlattenedOne) {
