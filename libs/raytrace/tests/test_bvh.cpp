@@ -174,8 +174,11 @@ TEST(Camera, RaysThroughPixelCenters) {
       glm::vec4 p = m * glm::vec4(r.origin + 5.0f * r.direction, 1.0f);
       EXPECT_NEAR((p.x / p.w * 0.5 + 0.5) * 640, x, 1e-3);
       EXPECT_NEAR((p.y / p.w * 0.5 + 0.5) * 480, y, 1e-3);
-      if (proj) EXPECT_NEAR(glm::dot(r.origin - cam.eye, cam.forward()), 0.0f, 1e-5f);
-      else EXPECT_EQ(r.origin, cam.eye);
+      if (proj) {
+        EXPECT_NEAR(glm::dot(r.origin - cam.eye, cam.forward()), 0.0f, 1e-5f);
+      } else {
+        EXPECT_EQ(r.origin, cam.eye);
+      }
     }
   }
 }

@@ -96,13 +96,18 @@ TEST(Fresnel, WhittedWeightsReflectedAndRefractedRaysByF) {
     const json::Value& inside = child(tree, 1);
     EXPECT_EQ(inside.find("kind")->as_string(), "refracted");
     EXPECT_NEAR(weight(inside), refracted, 1e-6);
-    if (fresnel) EXPECT_NEAR(tree.find("fresnel")->as_number(), F, 1e-6);
-    else EXPECT_EQ(tree.find("fresnel"), nullptr);
+    if (fresnel) {
+      EXPECT_NEAR(tree.find("fresnel")->as_number(), F, 1e-6);
+    } else {
+      EXPECT_EQ(tree.find("fresnel"), nullptr);
+    }
     // At the back face, from inside at θt: the same F (Stokes reciprocity), weights multiply.
     ASSERT_EQ(num_children(inside), 2u);
     EXPECT_NEAR(weight(child(inside, 0)), refracted * reflected, 1e-6);
     EXPECT_NEAR(weight(child(inside, 1)), refracted * refracted, 1e-6);
-    if (fresnel) EXPECT_NEAR(inside.find("fresnel")->as_number(), F, 1e-6);
+    if (fresnel) {
+      EXPECT_NEAR(inside.find("fresnel")->as_number(), F, 1e-6);
+    }
     // The refracted direction is Snell's either way.
     const auto& d = child(inside, 1).find("direction")->as_array();
     EXPECT_NEAR(d[2].as_number(), -1.0, 1e-6);
