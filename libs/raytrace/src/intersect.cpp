@@ -127,6 +127,11 @@ bool intersect(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, double t_min,
 }
 
 bool intersect(const scene::Plane& p, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
+  return intersect(p, primitive_frame(p.normal), o, d, t_min, t_max, hit);
+}
+
+bool intersect(const scene::Plane& p, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max,
+               SurfaceHit& hit) {
   const glm::dvec3 n = glm::normalize(glm::dvec3(p.normal)), q(p.point);
   const double denom = glm::dot(d, n);
   if (denom == 0) return false;
@@ -134,7 +139,6 @@ bool intersect(const scene::Plane& p, glm::dvec3 o, glm::dvec3 d, double t_min, 
   if (!(t > t_min && t < t_max)) return false;
   glm::dvec3 x = o + t * d;
   x -= glm::dot(x - q, n) * n;  // back onto the plane
-  const glm::dmat3 f = primitive_frame(p.normal);
   hit.t = t;
   hit.point = x;
   hit.normal = n;
@@ -183,7 +187,11 @@ bool intersect(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, double t_min, do
 }
 
 bool intersect(const scene::Cylinder& c, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
-  const glm::dmat3 f = primitive_frame(c.axis);
+  return intersect(c, primitive_frame(c.axis), o, d, t_min, t_max, hit);
+}
+
+bool intersect(const scene::Cylinder& c, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min,
+               double t_max, SurfaceHit& hit) {
   const glm::dmat3 to_local = glm::transpose(f);
   const glm::dvec3 lo = to_local * (o - glm::dvec3(c.base)), ld = to_local * d;
   const double r = c.radius, h = c.height;
@@ -319,7 +327,11 @@ int solve_polynomial(const double* c, int n, double lo, double hi, double* roots
 }
 
 bool intersect(const scene::Torus& tor, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
-  const glm::dmat3 f = primitive_frame(tor.axis);
+  return intersect(tor, primitive_frame(tor.axis), o, d, t_min, t_max, hit);
+}
+
+bool intersect(const scene::Torus& tor, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min,
+               double t_max, SurfaceHit& hit) {
   const glm::dmat3 to_local = glm::transpose(f);
   glm::dvec3 lo = to_local * (o - glm::dvec3(tor.center)), ld = to_local * d;
   const double R = tor.major, r = tor.minor;

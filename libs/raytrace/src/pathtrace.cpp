@@ -455,6 +455,7 @@ RenderResult render_pathtrace(const TraceScene& ts, const scene::Scene& s, const
   const Pcg32 root(opt.seed);
   const glm::vec3 forward = s.camera.forward();
   std::vector<RayStats> tile_stats(size_t(tx) * size_t(ty));
+  const CameraRays camera_ray(s.camera, w, h);
   parallel_for(int64_t(tx) * ty, 1, [&](int64_t b, int64_t e) {
     PathTracer tracer(ts, s, opt, lights);
     std::vector<int> perm(square ? 0 : size_t(spp));
@@ -476,7 +477,7 @@ RenderResult render_pathtrace(const TraceScene& ts, const scene::Scene& s, const
               if (square) sx = ((k % root_n) + jx) / root_n, sy = ((k / root_n) + jy) / root_n;
               else sx = (k + jx) / spp, sy = (perm[size_t(k)] + jy) / spp;
             }
-            const glm::vec3 c = tracer.radiance(camera_ray(s.camera, w, h, x + sx, y + sy), rng);
+            const glm::vec3 c = tracer.radiance(camera_ray(x + sx, y + sy), rng);
             if (finite3(c)) sum += glm::dvec3(c);
           }
           sum /= double(spp);
@@ -484,7 +485,7 @@ RenderResult render_pathtrace(const TraceScene& ts, const scene::Scene& s, const
           px[0] = float(sum.r), px[1] = float(sum.g), px[2] = float(sum.b);
           // AOVs from the pixel center ray (not counted in the stats).
           Hit hit;
-          if (ts.intersect(camera_ray(s.camera, w, h, x + 0.5, y + 0.5), kInf, hit)) {
+          if (ts.intersect(camera_ray(x + 0.5, y + 0.5), kInf, hit)) {
             const scene::Material& m = s.materials[size_t(hit.material)];
             glm::vec3 tex(1.0f);
             if (m.kd_map) tex = scene::sample(*m.kd_map, m.sampler, hit.uv);

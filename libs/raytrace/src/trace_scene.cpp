@@ -100,6 +100,9 @@ bool hit_analytic(const AnalyticObject& a, const Ray& ray, float t_max, Hit& hit
         [&](const auto& s) -> bool {
           using S = std::decay_t<decltype(s)>;
           if constexpr (std::is_same_v<S, std::monostate> || std::is_same_v<S, scene::Csg>) return false;
+          else if constexpr (std::is_same_v<S, scene::Plane> || std::is_same_v<S, scene::Cylinder> ||
+                             std::is_same_v<S, scene::Torus>)
+            return intersect(s, a.frame, o, d, 0.0, tm, sh);  // the frame derived once, not per ray
           else return intersect(s, o, d, 0.0, tm, sh);
         },
         a.shape);
@@ -230,6 +233,9 @@ TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene
       a.mapped = std::holds_alternative<scene::Csg>(ob.shape)
                      ? std::any_of(s.materials.begin(), s.materials.end(), bumps)
                      : bumps(s.materials[size_t(ob.material)]);
+      if (const auto* pl = std::get_if<scene::Plane>(&ob.shape)) a.frame = primitive_frame(pl->normal);
+      if (const auto* cy = std::get_if<scene::Cylinder>(&ob.shape)) a.frame = primitive_frame(cy->axis);
+      if (const auto* to = std::get_if<scene::Torus>(&ob.shape)) a.frame = primitive_frame(to->axis);
       if (!std::all_of(&a.object_from_world[0][0], &a.object_from_world[0][0] + 16,
                        [](double v) { return std::isfinite(v); }))
         throw Error("object transform is singular", s.path, ob.line);
@@ -463,21 +469,38 @@ bool TraceScene::visit_hits(const Ray& ray, float t_max, HitVisitor visit) const
 }
 
 Ray camera_ray(const scene::Camera& cam, int width, int height, double x, double y) {
-  const glm::dmat4 world_from_view = glm::inverse(glm::dmat4(cam.view_from_world()));
+  return CameraRays(cam, width, height)(x, y);
+}
+
+CameraRays::CameraRays(const scene::Camera& cam, int width, int height)
+    : world_from_view_(glm::inverse(glm::dmat4(cam.view_from_world()))),
+      width_(width),
+      height_(height),
+      perspective_(cam.projection == scene::Projection::Perspective) {
   const double aspect = double(width) / double(height);
-  const double nx = 2.0 * x / width - 1.0, ny = 2.0 * y / height - 1.0;
-  glm::dvec3 o_view(0), d_view;
-  if (cam.projection == scene::Projection::Perspective) {
+  if (perspective_) {
     const double th = std::tan(double(cam.fov_y) * 3.14159265358979323846 / 360.0);
-    d_view = {nx * th * aspect, ny * th, -1.0};
+    half_w_ = aspect;  // d = (nx·th·aspect, ny·th, -1), multiplied in camera_ray's order
+    half_h_ = th;
   } else {
     const double h = cam.ortho_height, w = h * aspect;
-    o_view = {nx * w / 2, ny * h / 2, 0.0};
+    half_w_ = w / 2;
+    half_h_ = h / 2;
+  }
+}
+
+Ray CameraRays::operator()(double x, double y) const {
+  const double nx = 2.0 * x / width_ - 1.0, ny = 2.0 * y / height_ - 1.0;
+  glm::dvec3 o_view(0), d_view;
+  if (perspective_) {
+    d_view = {nx * half_h_ * half_w_, ny * half_h_, -1.0};
+  } else {
+    o_view = {nx * half_w_, ny * half_h_, 0.0};
     d_view = {0, 0, -1};
   }
   Ray r;
-  r.origin = glm::vec3(world_from_view * glm::dvec4(o_view, 1.0));
-  r.direction = glm::vec3(glm::normalize(glm::dvec3(world_from_view * glm::dvec4(d_view, 0.0))));
+  r.origin = glm::vec3(world_from_view_ * glm::dvec4(o_view, 1.0));
+  r.direction = glm::vec3(glm::normalize(glm::dvec3(world_from_view_ * glm::dvec4(d_view, 0.0))));
   return r;
 }
 

@@ -99,12 +99,7 @@ class Tracer {
     glm::vec3 n = entering ? n_mapped : -n_mapped;
     glm::vec3 tex(1.0f);
     if (m.kd_map) tex = scene::sample(*m.kd_map, m.sampler, hit.uv);
-    if (first) {
-      first->hit = true;
-      first->depth = glm::dot(hit.point - s_.camera.eye, forward_);
-      first->normal = n_mapped;
-      first->albedo = m.kd * tex;
-    }
+    if (first) record_first(hit, m, n_mapped, tex, *first);
     // Shadow rays: s_i per light, from the point offset toward the light.
     const glm::vec3 ng_facing = entering ? hit.geometric_normal : -hit.geometric_normal;
     for (size_t i = 0; i < lights_.size(); ++i) {
@@ -199,7 +194,27 @@ class Tracer {
     return color;
   }
 
+  // The AOVs of `ray`'s first hit alone (no shading, no shadow rays, not counted): what trace()
+  // records in `first` for the same ray.
+  void first_hit(const Ray& ray, FirstHit& first) {
+    Hit hit;
+    if (!(std::isfinite(ray.direction.x + ray.direction.y + ray.direction.z) &&
+          std::isfinite(ray.origin.x + ray.origin.y + ray.origin.z) && ts_.intersect(ray, kInf, hit)))
+      return;
+    const scene::Material& m = s_.materials[size_t(hit.material)];
+    glm::vec3 tex(1.0f);
+    if (m.kd_map) tex = scene::sample(*m.kd_map, m.sampler, hit.uv);
+    record_first(hit, m, mapped_normal(m, hit), tex, first);
+  }
+
  private:
+  void record_first(const Hit& hit, const scene::Material& m, glm::vec3 n_mapped, glm::vec3 tex, FirstHit& first) {
+    first.hit = true;
+    first.depth = glm::dot(hit.point - s_.camera.eye, forward_);
+    first.normal = n_mapped;
+    first.albedo = m.kd * tex;
+  }
+
   void count(RayKind k, int depth) {
     if (k == RayKind::Primary) ++stats.primary;
     else if (k == RayKind::Reflected) ++stats.reflected;
@@ -232,6 +247,7 @@ RenderResult render_whitted(const TraceScene& ts, const scene::Scene& s, const W
   if (opt.aa.method != scene::AaMethod::None && opt.aa.samples > 1) grid = raster::ssaa_grid(opt.aa.samples);
   const Pcg32 root(opt.seed);
   std::vector<RayStats> tile_stats(size_t(tx) * size_t(ty));
+  const CameraRays camera_ray(s.camera, w, h);
   parallel_for(int64_t(tx) * ty, 1, [&](int64_t b, int64_t e) {
     Tracer tracer(ts, s, opt);
     for (int64_t t = b; t < e; ++t) {
@@ -242,21 +258,18 @@ RenderResult render_whitted(const TraceScene& ts, const scene::Scene& s, const W
           glm::vec3 c(0);
           FirstHit first;
           if (grid.x * grid.y == 1) {
-            c = tracer.trace(camera_ray(s.camera, w, h, x + 0.5, y + 0.5), RayKind::Primary, 0, 1.0f, nullptr, &first);
+            c = tracer.trace(camera_ray(x + 0.5, y + 0.5), RayKind::Primary, 0, 1.0f, nullptr, &first);
           } else {
             Pcg32 rng = root.split(uint64_t(y) * uint64_t(w) + uint64_t(x));
             for (int j = 0; j < grid.y; ++j)
               for (int i = 0; i < grid.x; ++i) {
                 const double sx = x + (i + rng.uniform_double()) / grid.x;
                 const double sy = y + (j + rng.uniform_double()) / grid.y;
-                c += tracer.trace(camera_ray(s.camera, w, h, sx, sy), RayKind::Primary, 0, 1.0f, nullptr, nullptr);
+                c += tracer.trace(camera_ray(sx, sy), RayKind::Primary, 0, 1.0f, nullptr, nullptr);
               }
             c /= float(grid.x * grid.y);
-            // The AOVs are the pixel center's (no extra rays counted).
-            RayStats keep = tracer.stats;
-            tracer.trace(camera_ray(s.camera, w, h, x + 0.5, y + 0.5), RayKind::Primary, opt.max_depth, 1.0f,
-                         nullptr, &first);
-            tracer.stats = keep;
+            // The AOVs are the pixel center's (its first hit only: no extra rays counted or shaded).
+            tracer.first_hit(camera_ray(x + 0.5, y + 0.5), first);
           }
           float* px = out.color.pixel(x, y);
           px[0] = c.r, px[1] = c.g, px[2] = c.b;

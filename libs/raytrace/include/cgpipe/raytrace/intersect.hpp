@@ -47,6 +47,14 @@ bool intersect(const scene::Plane& p, glm::dvec3 o, glm::dvec3 d, double t_min, 
 bool intersect(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit);
 bool intersect(const scene::Cylinder& c, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit);
 bool intersect(const scene::Torus& t, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit);
+// The same with the primitive's frame (primitive_frame of its normal or axis) computed once by
+// the caller: identical results, without re-deriving the frame on every ray.
+bool intersect(const scene::Plane& p, const glm::dmat3& frame, glm::dvec3 o, glm::dvec3 d, double t_min,
+               double t_max, SurfaceHit& hit);
+bool intersect(const scene::Cylinder& c, const glm::dmat3& frame, glm::dvec3 o, glm::dvec3 d, double t_min,
+               double t_max, SurfaceHit& hit);
+bool intersect(const scene::Torus& t, const glm::dmat3& frame, glm::dvec3 o, glm::dvec3 d, double t_min,
+               double t_max, SurfaceHit& hit);
 
 // The derivatives dp/du and dp/dv (object space, not normalized) of the uv parametrization
 // that intersect() reports, at surface point p with outward unit normal n of the primitive;

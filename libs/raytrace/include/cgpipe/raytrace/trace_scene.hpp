@@ -60,6 +60,7 @@ struct AnalyticObject {
   int material;
   std::shared_ptr<const CsgSolid> csg;  // CSG objects (shape holds the scene::Csg)
   bool mapped = false;                  // a bump- or normal-mapped material: hits get tangents
+  glm::dmat3 frame{1.0};                // primitive_frame of a plane's normal / cylinder's, torus's axis
 };
 
 // One object that uses a mesh several objects share (instancing): the ray is moved into the
@@ -151,5 +152,19 @@ glm::vec3 mapped_normal(const scene::Material& m, const Hit& hit);
 // row 0 at the bottom) of a width x height image. Perspective rays start at the eye;
 // orthographic rays on the plane through the eye, along the view direction.
 Ray camera_ray(const scene::Camera& camera, int width, int height, double x, double y);
+
+// camera_ray with its per-image constants (the inverse view matrix, the frustum's extent)
+// computed once: the renderers' ray generator; rays are bit-identical to camera_ray's.
+class CameraRays {
+ public:
+  CameraRays(const scene::Camera& camera, int width, int height);
+  Ray operator()(double x, double y) const;
+
+ private:
+  glm::dmat4 world_from_view_;
+  double width_, height_;
+  double half_w_, half_h_;  // perspective: aspect, tan(fov/2); orthographic: w/2, h/2
+  bool perspective_;
+};
 
 }  // namespace cgpipe::raytrace
