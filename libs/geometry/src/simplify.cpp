@@ -27,14 +27,16 @@ DecimationMesh::DecimationMesh(const mesh::IndexedMesh& input, const SimplifyOpt
     for (int64_t i = begin; i < end; ++i)
       if (VertexHandle v{uint32_t(i)}; !mesh.is_deleted(v)) classify(v);
   });
-  original_normal.assign(mesh.faces_size(), glm::vec3(0.0f));
-  parallel_for(mesh.faces_size(), 8192, [&](int64_t begin, int64_t end) {
+  // Each vertex sums its faces' area vectors in its own fan order (any thread count, same sums).
+  region_normal.assign(mesh.vertices_size(), glm::vec3(0.0f));
+  parallel_for(mesh.vertices_size(), 8192, [&](int64_t begin, int64_t end) {
     for (int64_t i = begin; i < end; ++i) {
-      FaceHandle f{uint32_t(i)};
-      if (mesh.is_deleted(f)) continue;
-      glm::dvec3 n = face_area_vector(f);
-      double len = glm::length(n);
-      if (len > 0) original_normal[f.idx] = glm::vec3(n / len);
+      VertexHandle v{uint32_t(i)};
+      if (mesh.is_deleted(v) || mesh.is_isolated(v)) continue;
+      glm::dvec3 sum(0.0);
+      for (HalfedgeHandle h : mesh.outgoing_halfedges(v))
+        if (FaceHandle f = mesh.face(h); f.valid()) sum += face_area_vector(f);
+      region_normal[v.idx] = glm::vec3(0.5 * sum);
     }
   });
 }

@@ -54,7 +54,7 @@ class QemDecimator {
   bool evaluate(mesh::EdgeHandle e, Candidate& c) const;
   bool normals_ok(HalfedgeHandle h, const glm::dvec3& p) const;
   bool normals_ok_around(VertexHandle v, FaceHandle skip0, FaceHandle skip1,
-                         const glm::dvec3& p) const;
+                         const glm::dvec3& p, const glm::dvec3& region) const;
   void carry_attributes(HalfedgeHandle h, const glm::dvec3& p);
 
   DecimationMesh& dm_;
@@ -171,28 +171,32 @@ bool QemDecimator::evaluate(mesh::EdgeHandle e, Candidate& c) const {
 }
 
 bool QemDecimator::normals_ok_around(VertexHandle v, FaceHandle skip0, FaceHandle skip1,
-                                     const glm::dvec3& p) const {
+                                     const glm::dvec3& p, const glm::dvec3& region) const {
   for (HalfedgeHandle g : m_.outgoing_halfedges(v)) {
     FaceHandle f = m_.face(g);
     if (!f.valid() || f == skip0 || f == skip1) continue;
-    glm::dvec3 b = pos(m_.to_vertex(g)), c = pos(m_.to_vertex(m_.next(g)));
+    VertexHandle vb = m_.to_vertex(g), vc = m_.to_vertex(m_.next(g));
+    glm::dvec3 b = pos(vb), c = pos(vc);
     glm::dvec3 n_old = area_vector(pos(v), b, c);
-    // triangle_ok(p, b, c, n_old, min_cos_) && triangle_ok(p, b, c, original, 1e-3), with the
-    // new triangle's normal and area test shared (same arithmetic, done once).
+    // triangle_ok(p, b, c, n_old, min_cos_) and region_ok against the merged region's normal,
+    // with the new triangle's normal and area test shared (same arithmetic, done once).
     glm::dvec3 n = area_vector(p, b, c);
     double n2 = glm::dot(n, n);
     double longest = std::max({glm::dot(b - p, b - p), glm::dot(c - b, c - b), glm::dot(p - c, p - c)});
     if (!(n2 > 1e-10 * longest * longest)) return false;
     if (!turns_at_most(n, n2, n_old, min_cos_)) return false;
-    if (!turns_at_most(n, n2, glm::dvec3(dm_.original_normal[f.idx]), 1e-3)) return false;
+    glm::dvec3 ref = region + glm::dvec3(dm_.region_normal[vb.idx]) +
+                     glm::dvec3(dm_.region_normal[vc.idx]);
+    if (!region_ok(n, ref)) return false;
   }
   return true;
 }
 
 bool QemDecimator::normals_ok(HalfedgeHandle h, const glm::dvec3& p) const {
   FaceHandle f0 = m_.face(h), f1 = m_.face(HalfEdgeMesh::twin(h));
-  return normals_ok_around(m_.from_vertex(h), f0, f1, p) &&
-         normals_ok_around(m_.to_vertex(h), f0, f1, p);
+  VertexHandle v0 = m_.from_vertex(h), v1 = m_.to_vertex(h);
+  glm::dvec3 region = glm::dvec3(dm_.region_normal[v0.idx]) + glm::dvec3(dm_.region_normal[v1.idx]);
+  return normals_ok_around(v0, f0, f1, p, region) && normals_ok_around(v1, f0, f1, p, region);
 }
 
 void QemDecimator::carry_attributes(HalfedgeHandle h, const glm::dvec3& p) {
@@ -264,6 +268,7 @@ SimplifyResult QemDecimator::run(uint32_t target) {
     if (dm_.faces - removed < target) continue;
     if (!m_.is_collapse_ok(c.h) || !normals_ok(c.h, c.p)) continue;
     VertexHandle v1 = m_.to_vertex(c.h);
+    dm_.region_normal[v1.idx] += dm_.region_normal[m_.from_vertex(c.h).idx];
     carry_attributes(c.h, c.p);
     // The collapse merges one side edge into the other in each triangle next to the edge; the
     // merged-away ones leave the queue.

@@ -39,10 +39,14 @@ class DecimationMesh {
 
   HalfEdgeMesh mesh;
   std::vector<VertexKind> kind;
-  // Per face: the unit normal of the input surface it stands for (the input face's normal;
-  // for faces made by re-triangulation, the average of the ones they replace). A step must
-  // keep every changed face on the same side as it: no fold-over builds up step by step.
-  std::vector<glm::vec3> original_normal;
+  // Per vertex: the area-weighted normal sum of the input surface the vertex stands for (its
+  // input faces' area vectors, summed as vertices merge: a collapse adds the removed vertex's
+  // sum to the kept one, a removal shares it among the ring). A face's reference normal is the
+  // sum over its three corners: the mean input normal of the region under it, smooth where
+  // the input is noisy. Every face a step makes or moves must face within 90 degrees of its
+  // reference (region_ok), so no face turns against the input surface, whatever number of
+  // steps built it (the test against the face's current normal alone lets folds accumulate).
+  std::vector<glm::vec3> region_normal;
   glm::dvec3 face_area_vector(FaceHandle f) const;
   uint32_t faces = 0;
 
@@ -110,6 +114,15 @@ inline glm::dvec3 area_vector(const glm::dvec3& a, const glm::dvec3& b, const gl
 // longest edge) and turns by at most acos(min_cos) from `reference`.
 bool triangle_ok(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
                  const glm::dvec3& reference, double min_cos);
+
+// The new triangle normal n faces the same side as the region reference `ref` (the sum of its
+// corners' region normals): strictly positive dot product, with a margin of kRegionCos of the
+// product of the lengths (about 89.9 degrees).
+constexpr double kRegionCos = 1e-3;
+inline bool region_ok(const glm::dvec3& n, const glm::dvec3& ref) {
+  double d = glm::dot(n, ref);
+  return d > 0 && d * d >= kRegionCos * kRegionCos * glm::dot(n, n) * glm::dot(ref, ref);
+}
 
 SimplifyResult simplify_qem(DecimationMesh& dm, uint32_t target, const SimplifyOptions& opt);
 SimplifyResult simplify_vertex_removal(DecimationMesh& dm, uint32_t target,

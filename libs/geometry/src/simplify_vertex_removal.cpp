@@ -4,13 +4,18 @@
 // error its neighbourhood has already accumulated. The hole is re-triangulated by dynamic
 // programming over the ring polygon (Klincsek's minimum-weight scheme) maximizing the smallest
 // triangle quality 4√3·area / Σ edge² (then their sum), among triangulations whose triangles
-// keep a normal within max_normal_change_deg of the average plane and use no diagonal that is
-// already an edge of the mesh. The chosen triangulation is realized with Euler operators: one
+// keep a normal within max_normal_change_deg of the average plane, face the same side as the
+// input they stand for (region_ok against the corners' region normals and against the star
+// faces whose ring edges they keep) and use no diagonal that is already an edge of the mesh. The chosen triangulation is realized with Euler operators: one
 // edge flip per ear of the triangulation (cutting that ear off the vertex's star), then a
 // final collapse of the vertex into a ring vertex.
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include "cgpipe/geometry/aabb_tree.hpp"
 
 #include "simplify_support.hpp"
 
@@ -26,8 +31,10 @@ struct Ring {
   bool boundary = false;
   VertexHandle v[kMaxRing];
   HalfedgeHandle corner[kMaxRing];  // a corner of ring vertex i inside the star
-  glm::dvec3 original[kMaxRing];     // original normals of the star faces
-  int faces = 0;
+  glm::dvec3 region[kMaxRing];       // region normals of the ring vertices
+  glm::dvec3 center_region{0.0};     // the removed vertex's region normal
+  glm::dvec3 face_ref[kMaxRing];     // reference of star face i = (v, ring i, ring i + 1)
+  glm::dvec3 total_ref{0.0};         // their sum
   glm::dvec3 p[kMaxRing];
 };
 
@@ -58,6 +65,9 @@ class VertexRemover {
   double min_cos_;
   std::vector<double> accumulated_;
   std::vector<uint32_t> version_;
+  // Per face: the area-weighted normal of the input it replaces (the input face's own area
+  // vector; a re-triangulated face takes those of the star faces whose ring edge it keeps).
+  std::vector<glm::vec3> face_ref_;
   LazyHeap heap_;
 };
 
@@ -69,13 +79,17 @@ bool VertexRemover::gather(VertexHandle v, Ring& r) const {
   // Boundary: halfedge(v) is the outgoing boundary half-edge; the chain starts one step ccw.
   HalfedgeHandle h = r.boundary ? m_.ccw_rotated(start) : start;
   r.n = 0;
-  r.faces = 0;
+  r.total_ref = glm::dvec3(0.0);
   HalfedgeHandle first = h;
   do {
     if (r.n == kMaxRing) return false;
     if (!m_.is_boundary(h) && m_.next(m_.next(m_.next(h))) != h) return false;
-    if (!m_.is_boundary(h)) r.original[r.faces++] = glm::dvec3(dm_.original_normal[m_.face(h).idx]);
+    if (!m_.is_boundary(h)) {
+      r.face_ref[r.n] = glm::dvec3(face_ref_[m_.face(h).idx]);
+      r.total_ref += r.face_ref[r.n];
+    }
     r.v[r.n] = m_.to_vertex(h);
+    r.region[r.n] = glm::dvec3(dm_.region_normal[r.v[r.n].idx]);
     r.p[r.n] = pos(r.v[r.n]);
     // The corner of the ring vertex inside the star: h points to it in face(h). The last
     // vertex of a boundary chain (to_vertex of the boundary half-edge) is fixed below.
@@ -88,6 +102,7 @@ bool VertexRemover::gather(VertexHandle v, Ring& r) const {
     // to ring[n-1].
     r.corner[r.n - 1] = m_.next(m_.cw_rotated(start));
   }
+  r.center_region = glm::dvec3(dm_.region_normal[v.idx]);
   return r.n >= (r.boundary ? 2 : 3);
 }
 
@@ -125,6 +140,18 @@ bool VertexRemover::criterion(VertexHandle v, const Ring& r, double& cost,
   return true;
 }
 
+// The star faces a new triangle (i, m, j) of the ring polygon stands for: those of the ring
+// edges it keeps ((i, m) when m = i + 1, (m, j) when j = m + 1, the closing edge (n - 1, 0) of an
+// interior ring), all of them when it keeps none.
+glm::dvec3 inherited_ref(const Ring& r, int i, int m, int j) {
+  glm::dvec3 ref(0.0);
+  bool any = false;
+  if (m == i + 1) ref += r.face_ref[i], any = true;
+  if (j == m + 1) ref += r.face_ref[m], any = true;
+  if (!r.boundary && i == 0 && j == r.n - 1) ref += r.face_ref[r.n - 1], any = true;
+  return any ? ref : r.total_ref;
+}
+
 bool VertexRemover::triangulate(const Ring& r, const glm::dvec3& normal, Triangulation& t) const {
   int n = r.n;
   t.count = 0;
@@ -160,10 +187,12 @@ bool VertexRemover::triangulate(const Ring& r, const glm::dvec3& normal, Triangu
         if (best_min[i][m] < 0 || best_min[m][j] < 0) continue;
         const glm::dvec3 &a = r.p[i], &b = r.p[m], &c = r.p[j];
         if (!triangle_ok(a, b, c, normal, min_cos_)) continue;
-        bool folds = false;
-        for (int f = 0; f < r.faces && !folds; ++f)
-          folds = !triangle_ok(a, b, c, r.original[f], 1e-3);
-        if (folds) continue;
+        // The triangle stands for the input under its corners and the removed vertex, and
+        // for the star faces whose ring edges it keeps (all of them when it keeps none).
+        glm::dvec3 an = area_vector(a, b, c);
+        if (!region_ok(an, r.center_region + r.region[i] + r.region[m] + r.region[j])) continue;
+        glm::dvec3 ref = inherited_ref(r, i, m, j);
+        if (!region_ok(an, ref)) continue;
         double e2 = glm::dot(b - a, b - a) + glm::dot(c - b, c - b) + glm::dot(a - c, a - c);
         double q = 4 * std::sqrt(3.0) * 0.5 * glm::length(area_vector(a, b, c)) / e2;
         double mn = std::min({q, best_min[i][m], best_min[m][j]});
@@ -243,14 +272,10 @@ void VertexRemover::remove(VertexHandle v, const Ring& r, const Triangulation& t
   HalfedgeHandle h = m_.find_halfedge(v, r.v[r.boundary ? 0 : cursor]);
   CGPIPE_CHECK(h.valid() && m_.is_collapse_ok(h));
   m_.collapse(h);
-  glm::dvec3 avg(0.0);
-  for (int f = 0; f < r.faces; ++f) avg += r.original[f];
-  double len = glm::length(avg);
-  glm::vec3 original = len > 0 ? glm::vec3(avg / len) : glm::vec3(0.0f);
   for (int k = 0; k < t.count; ++k) {
     HalfedgeHandle g = m_.find_halfedge(r.v[t.tris[k][0]], r.v[t.tris[k][1]]);
     CGPIPE_CHECK(g.valid() && m_.to_vertex(m_.next(g)) == r.v[t.tris[k][2]]);
-    dm_.original_normal[m_.face(g).idx] = original;
+    face_ref_[m_.face(g).idx] = glm::vec3(inherited_ref(r, t.tris[k][0], t.tris[k][1], t.tris[k][2]));
     if (!attrs) continue;
     dm_.set_corner(g, values[t.tris[k][1]]);
     dm_.set_corner(m_.next(g), values[t.tris[k][2]]);
@@ -270,6 +295,8 @@ SimplifyResult VertexRemover::run(uint32_t target) {
   SimplifyResult result;
   accumulated_.assign(m_.vertices_size(), 0.0);
   version_.assign(m_.vertices_size(), 0);
+  face_ref_.assign(m_.faces_size(), glm::vec3(0.0f));
+  for (FaceHandle f : m_.faces()) face_ref_[f.idx] = glm::vec3(0.5 * dm_.face_area_vector(f));
   heap_.reserve(size_t(m_.vertices_size()) * 4);
   for (VertexHandle v : m_.vertices()) push(v);
   Ring r;
@@ -295,6 +322,30 @@ SimplifyResult VertexRemover::run(uint32_t target) {
         if (g.valid() && !m_.is_boundary(g) && m_.to_vertex(m_.next(g)) == r.v[2]) continue;
       }
     }
+    // The removed vertex's share of the input goes to the corners of the new triangle nearest
+    // to it, by the barycentric weights of its closest point there (a boundary vertex of one
+    // face: to both neighbours).
+    float share[kMaxRing] = {};
+    if (r.n == 2) {
+      share[0] = share[1] = 0.5f;
+    } else {
+      glm::dvec3 x = pos(v);
+      double best = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < t.count; ++k) {
+        const glm::dvec3 &a = r.p[t.tris[k][0]], &b = r.p[t.tris[k][1]], &c = r.p[t.tris[k][2]];
+        glm::dvec3 q = closest_point_on_triangle(x, a, b, c);
+        double d2 = glm::dot(q - x, q - x);
+        if (!(d2 < best)) continue;
+        best = d2;
+        glm::dvec3 n = area_vector(a, b, c);
+        double n2 = glm::dot(n, n);
+        double wa = glm::dot(area_vector(q, b, c), n) / n2, wb = glm::dot(area_vector(a, q, c), n) / n2;
+        for (int i = 0; i < r.n; ++i) share[i] = 0;
+        share[t.tris[k][0]] = float(std::clamp(wa, 0.0, 1.0));
+        share[t.tris[k][1]] = float(std::clamp(wb, 0.0, 1.0));
+        share[t.tris[k][2]] = float(std::clamp(1 - wa - wb, 0.0, 1.0));
+      }
+    }
     if (r.n == 2)
       m_.collapse(m_.find_halfedge(v, r.v[0]));
     else
@@ -302,7 +353,9 @@ SimplifyResult VertexRemover::run(uint32_t target) {
     dm_.faces -= removed;
     ++result.steps;
     result.error = std::max(result.error, cost);
+    glm::vec3 center = glm::vec3(r.center_region);
     for (int i = 0; i < r.n; ++i) {
+      dm_.region_normal[r.v[i].idx] += share[i] * center;
       accumulated_[r.v[i].idx] = std::max(accumulated_[r.v[i].idx], cost);
       dm_.classify(r.v[i]);
     }

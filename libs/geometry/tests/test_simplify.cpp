@@ -26,34 +26,65 @@ using mesh::IndexedMesh;
 const SimplifyMethod kMethods[] = {SimplifyMethod::Qem, SimplifyMethod::VertexRemoval};
 const char* name(SimplifyMethod m) { return m == SimplifyMethod::Qem ? "qem" : "vr"; }
 
-// Every surviving face's normal against the original surface normal at the closest point of
-// its centroid: no face turned over.
-int flipped_faces(const IndexedMesh& original, const IndexedMesh& out, bool report) {
+// The flip check. "The original surface normal at a point" is the input's smooth normal
+// field: the area-weighted vertex normals interpolated by the barycentric coordinates of the
+// point (the normal a renderer shades the input with). Per-face normals are not used: on the
+// noisy inputs they are the noise itself (a face tilted by 70 degrees is not the surface's
+// direction), and keeping such an input face unchanged would count as a flip. An output face is
+// flipped when its normal turns by more than 90 degrees (dot <= 0) from that normal at the
+// closest input point of its centroid. That point is only the face's own place on the surface
+// when the face lies on the surface there: a face whose centroid is farther from the input
+// than a tenth of its longest edge spans input detail finer than itself (both sheets of a thin
+// ear within one face), where which sheet it follows is undefined. Those faces are counted as
+// `ambiguous` instead of judged (and bounded separately).
+struct FlipCount {
+  int flipped = 0, ambiguous = 0;
+};
+
+FlipCount flipped_faces(const IndexedMesh& original, const IndexedMesh& out, bool report) {
   AabbTree tree = build_aabb_tree(original);
-  int flipped = 0;
+  std::vector<glm::dvec3> vertex_normal(original.num_vertices(), glm::dvec3(0.0));
+  for (uint32_t f = 0; f < original.num_faces(); ++f) {
+    auto vs = original.face(mesh::FaceHandle(f));
+    for (int k = 0; k < 3; ++k) vertex_normal[vs[k]] += test::face_normal(original, f);
+  }
+  for (glm::dvec3& n : vertex_normal)
+    if (double len = glm::length(n); len > 0) n /= len;
+  FlipCount count;
   for (uint32_t f = 0; f < out.num_faces(); ++f) {
     auto vs = out.face(mesh::FaceHandle(f));
-    glm::dvec3 c = (glm::dvec3(out.positions[vs[0]]) + glm::dvec3(out.positions[vs[1]]) +
-                    glm::dvec3(out.positions[vs[2]])) / 3.0;
-    ClosestPoint cp = tree.closest_point(c);
-    glm::dvec3 n0 = test::face_normal(original, cp.triangle);
-    glm::dvec3 n1 = test::face_normal(out, f);
-    if (glm::dot(n0, n1) <= 0) {
-      ++flipped;
-      if (report)
-        ADD_FAILURE() << "face " << f << " centroid " << c.x << " " << c.y << " " << c.z
-                    << " cos " << glm::dot(glm::normalize(n0), glm::normalize(n1))
-                    << " dist " << std::sqrt(cp.distance2);
+    glm::dvec3 a(out.positions[vs[0]]), b(out.positions[vs[1]]), c(out.positions[vs[2]]);
+    glm::dvec3 centroid = (a + b + c) / 3.0;
+    ClosestPoint cp = tree.closest_point(centroid);
+    auto ws = original.face(mesh::FaceHandle(cp.triangle));
+    glm::dvec3 p0(original.positions[ws[0]]), p1(original.positions[ws[1]]),
+        p2(original.positions[ws[2]]);
+    glm::dvec3 area = glm::cross(p1 - p0, p2 - p0);
+    double area2 = glm::dot(area, area);
+    double l0 = glm::dot(glm::cross(p1 - cp.point, p2 - cp.point), area) / area2;
+    double l1 = glm::dot(glm::cross(p2 - cp.point, p0 - cp.point), area) / area2;
+    glm::dvec3 smooth = l0 * vertex_normal[ws[0]] + l1 * vertex_normal[ws[1]] +
+                        (1 - l0 - l1) * vertex_normal[ws[2]];
+    glm::dvec3 n = test::face_normal(out, f);
+    if (glm::dot(smooth, n) > 0) continue;
+    double longest = std::sqrt(std::max({glm::dot(b - a, b - a), glm::dot(c - b, c - b),
+                                         glm::dot(a - c, a - c)}));
+    if (std::sqrt(cp.distance2) > 0.1 * longest) {
+      ++count.ambiguous;
+      continue;
     }
+    ++count.flipped;
+    if (report)
+      ADD_FAILURE() << "face " << f << " centroid " << centroid.x << " " << centroid.y << " "
+                    << centroid.z << " cos "
+                    << glm::dot(glm::normalize(smooth), glm::normalize(n)) << " dist "
+                    << std::sqrt(cp.distance2);
   }
-  return flipped;
+  return count;
 }
 
-// max_flipped: the fraction of faces allowed to oppose the nearest input face (0 on smooth
-// input; noisy or thin input at coarse levels can put a face's nearest input point on a
-// different sheet, see the report).
-void expect_invariants(const IndexedMesh& in, const SimplifyResult& r, const char* what,
-                       double max_flipped = 0) {
+// Manifold, topology kept, no degenerate or duplicate faces.
+void expect_topology(const IndexedMesh& in, const SimplifyResult& r, const char* what) {
   SCOPED_TRACE(what);
   const IndexedMesh& out = r.mesh;
   ASSERT_NO_THROW(out.check());
@@ -80,14 +111,23 @@ void expect_invariants(const IndexedMesh& in, const SimplifyResult& r, const cha
     std::sort(k.begin(), k.end());
     EXPECT_TRUE(seen.insert(k).second) << "duplicate face " << f;
   }
-  int flipped = flipped_faces(in, out, max_flipped == 0);
-  EXPECT_LE(flipped, max_flipped * out.num_faces());
+}
+
+// The topology invariants and no flipped face. max_ambiguous: the fraction of faces allowed
+// to face against the input at a closest point farther than a tenth of their size (thin parts
+// at coarse levels).
+void expect_invariants(const IndexedMesh& in, const SimplifyResult& r, const char* what,
+                       double max_ambiguous = 0) {
+  expect_topology(in, r, what);
+  SCOPED_TRACE(what);
+  FlipCount flips = flipped_faces(in, r.mesh, true);
+  EXPECT_EQ(flips.flipped, 0);
+  EXPECT_LE(flips.ambiguous, max_ambiguous * r.mesh.num_faces());
 }
 
 TEST(Simplify, ClosedSurfacesKeepTopologyAndReachTargets) {
   IndexedMesh shapes[] = {test::icosphere(4), test::torus(60, 24),
                           test::noisy_sphere(4, 0.02f, 3)};
-  const double max_flipped[] = {0, 0, 0.005};
   int shape = 0;
   for (const IndexedMesh& s : shapes) {
     ++shape;
@@ -96,7 +136,7 @@ TEST(Simplify, ClosedSurfacesKeepTopologyAndReachTargets) {
         SimplifyResult r = simplify(s, {.target_faces = target, .method = method});
         std::string what = "shape " + std::to_string(shape) + " " + name(method) + " -> " +
                            std::to_string(target);
-        expect_invariants(s, r, what.c_str(), max_flipped[shape - 1]);
+        expect_invariants(s, r, what.c_str());
         EXPECT_EQ(r.faces_out, target) << what;  // even targets on closed meshes: exact
         EXPECT_EQ(r.faces_in, s.num_faces());
       }
@@ -104,17 +144,42 @@ TEST(Simplify, ClosedSurfacesKeepTopologyAndReachTargets) {
   }
 }
 
+TEST(Simplify, IrregularNoisyInputReachesTenAndOnePercent) {
+  // The benchmark's noisy sphere in small (see irregular_noisy_sphere): vertex removal used to
+  // stall at 84% of the faces here (the hole triangulation had to face within 90 degrees of
+  // every star face's input normal, which tilt up to 80 degrees in all directions). The input
+  // disagrees with its own smooth normal field on a few percent of its faces (spikes and pits
+  // steeper than 90 degrees against it), so the flip count is bounded by that fraction (QEM,
+  // and vertex removal at 1%); vertex removal keeps input vertices, spikes included, and at 10%
+  // stays within three times it.
+  IndexedMesh s = test::irregular_noisy_sphere(5, 0.016f, 0.08f, 7);
+  FlipCount own = flipped_faces(s, s, false);
+  double own_fraction = double(own.flipped + own.ambiguous) / s.num_faces();
+  EXPECT_GT(own_fraction, 0.01);  // the case is as noisy as meant
+  for (SimplifyMethod method : kMethods)
+    for (double ratio : {0.1, 0.01}) {
+      SimplifyResult r = simplify(s, {.ratio = ratio, .method = method});
+      std::string what = std::string(name(method)) + " ratio " + std::to_string(ratio);
+      expect_topology(s, r, what.c_str());
+      uint32_t target = simplify_target_faces(s.num_faces(), {.ratio = ratio});
+      EXPECT_LE(r.faces_out, target + 1) << what;  // closed: an odd target stops one above
+      EXPECT_GE(r.faces_out, target) << what;
+      FlipCount flips = flipped_faces(s, r.mesh, false);
+      double bound = method == SimplifyMethod::VertexRemoval && ratio > 0.05 ? 3 * own_fraction
+                                                                               : own_fraction;
+      EXPECT_LE(flips.flipped + flips.ambiguous, bound * r.mesh.num_faces()) << what;
+    }
+}
+
 TEST(Simplify, BunnyTenAndOnePercent) {
   IndexedMesh bunny = mesh::read_mesh(std::string(CGPIPE_DATA_DIR) + "/bunny.obj");
   for (SimplifyMethod method : kMethods)
     for (double ratio : {0.5, 0.1, 0.02}) {
-      // Vertex removal stalls above 2% of this bunny (its guarantees refuse the remaining
-      // removals near the ears): a known weakness, see the report.
-      if (method == SimplifyMethod::VertexRemoval && ratio < 0.1) continue;
       SimplifyResult r = simplify(bunny, {.ratio = ratio, .method = method});
       std::string what = std::string(name(method)) + " ratio " + std::to_string(ratio);
-      // Thin ears: at 10% and 2% a few faces' nearest input point lies on the other sheet.
-      double allowed = ratio >= 0.5 ? 0 : method == SimplifyMethod::Qem ? 0.01 : 0.05;
+      // Thin ears: vertex removal keeps input vertices, so at 10% and 2% a few faces span both
+      // sheets of an ear (ambiguous, see flipped_faces); QEM has none.
+      double allowed = method == SimplifyMethod::Qem || ratio >= 0.5 ? 0 : 0.02;
       expect_invariants(bunny, r, what.c_str(), allowed);
       uint32_t target = simplify_target_faces(bunny.num_faces(), {.ratio = ratio});
       EXPECT_LE(r.faces_out, target + 1) << what;
@@ -248,7 +313,7 @@ TEST(Simplify, MaxErrorBoundsEveryStep) {
       SimplifyResult r = simplify(s, {.max_error = e, .method = method});
       EXPECT_LE(r.error, e) << name(method);
       EXPECT_LT(r.faces_out, s.num_faces()) << name(method);
-      expect_invariants(s, r, name(method), 0.005);
+      expect_invariants(s, r, name(method));
     }
     // A target and a tight error: the error wins.
     SimplifyResult tight = simplify(s, {.target_faces = 50, .max_error = 1e-4, .method = method});

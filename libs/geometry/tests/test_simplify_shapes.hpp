@@ -116,6 +116,22 @@ inline IndexedMesh noisy_sphere(int levels, float noise, uint64_t seed) {
   return m;
 }
 
+// The decimation benchmark's irregular noisy sphere at a smaller size: an icosphere whose
+// vertices are jittered tangentially (irregular triangles) by `jitter` and radially by
+// `radial` (relative, uniform in [-radial, radial]). The benchmark's 1.3M-triangle mesh is
+// levels 8, jitter 0.002, radial 0.01; levels 5 with 8x the noise has the same shape relative
+// to its triangles (faces tilted by up to ~80 degrees, many vertices spikes or pits).
+inline IndexedMesh irregular_noisy_sphere(int levels, float jitter, float radial, uint64_t seed) {
+  IndexedMesh m = icosphere(levels);
+  Pcg32 rng(seed);
+  for (auto& p : m.positions) {
+    glm::vec3 j(rng.uniform_float() - 0.5f, rng.uniform_float() - 0.5f, rng.uniform_float() - 0.5f);
+    p = glm::normalize(p + 2 * jitter * j);
+    p *= 1.0f + radial * (2 * rng.uniform_float() - 1);
+  }
+  return m;
+}
+
 inline glm::dvec3 face_normal(const IndexedMesh& m, uint32_t f) {
   auto vs = m.face(mesh::FaceHandle(f));
   glm::dvec3 a(m.positions[vs[0]]), b(m.positions[vs[1]]), c(m.positions[vs[2]]);

@@ -5,8 +5,9 @@
 //
 // Guarantees of both methods: the output is a manifold triangle mesh with the input's
 // topology (link condition: genus, boundary loops and components kept), no face turns by
-// more than `max_normal_change_deg` in one step (no flips), no zero-area faces, no duplicate
-// faces or edges. Boundaries are preserved: QEM lets boundary vertices slide only along
+// more than `max_normal_change_deg` in one step, and none faces against the input surface it
+// stands for (the area-weighted mean input normal of the region merged into its corners: no
+// flips accumulate over steps), no zero-area faces, no duplicate faces or edges. Boundaries are preserved: QEM lets boundary vertices slide only along
 // boundary edges, held to the boundary's shape by constraint planes (perpendicular to the
 // face through each boundary edge, weighted `boundary_weight` times the edge length squared);
 // `keep_boundary` locks every boundary vertex exactly. Attribute seams (per-corner UVs,
