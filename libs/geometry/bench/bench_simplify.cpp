@@ -3,10 +3,11 @@
 // sphere, at 10% and 1%: ours (qem, vertex-removal), meshoptimizer's meshopt_simplify and
 // OpenMesh's Decimater with ModQuadric (pass --openmesh: it takes ~30 s per case). One line per
 // method per case: time (simplification only), Hausdorff, mean and RMS from mesh_distance
-// (relative to the input's bounding-box diagonal), manifold flag, flipped faces (output faces
-// facing away from the input surface at their centroid's closest input point), and ratios
+// (relative to the input's bounding-box diagonal), manifold flag, flipped faces (FlipCheck),
+// and ratios
 // against ours (qem). Filters: --case bunny|noisy, --ratio R, --methods qem,vr,meshopt,openmesh,
-// --samples N (mesh_distance samples per side), --repeat N (best of N timings).
+// --samples N (mesh_distance samples per side), --repeat N (best of N timings), --small (a
+// quarter of the size: 235k and 328k triangles, for profiling).
 #include <glm/geometric.hpp>
 
 #include <algorithm>
@@ -122,40 +123,55 @@ struct Config {
   }
 };
 
-// Output faces facing away from the input surface around them: the input's unit normals at
-// the closest points of the face's centroid and of three points toward its corners are
-// summed (a local average, so the noisy sphere's input triangles, tilted by noise comparable to
-// their size, do not count as flips on their own), and the face is flipped when its normal
-// has a negative dot product with that sum. Folds the simplifier let through.
-uint32_t count_flipped(const geometry::AabbTree& tree, const IndexedMesh& in,
-                       const IndexedMesh& out) {
-  auto unit_normal = [&](uint32_t t) {
-    auto w = in.face(mesh::FaceHandle(t));
-    glm::dvec3 p(in.positions[w[0]]), q(in.positions[w[1]]), r(in.positions[w[2]]);
-    glm::dvec3 n = glm::cross(q - p, r - p);
-    double len = glm::length(n);
-    return len > 0 ? n / len : n;
-  };
-  uint32_t flipped = 0;
-  for (uint32_t f = 0; f < out.num_faces(); ++f) {
-    auto v = out.face(mesh::FaceHandle(f));
-    glm::dvec3 a(out.positions[v[0]]), b(out.positions[v[1]]), c(out.positions[v[2]]);
-    glm::dvec3 n = glm::cross(b - a, c - a), g = (a + b + c) / 3.0, ref(0.0);
-    for (glm::dvec3 x : {g, 0.5 * (g + a), 0.5 * (g + b), 0.5 * (g + c)})
-      ref += unit_normal(tree.closest_point(x).triangle);
-    if (glm::dot(n, ref) < 0) ++flipped;
+// Output faces facing against the input surface: the face normal turns by more than 90
+// degrees from the input's smooth normal field (area-weighted vertex normals interpolated at
+// the closest input point of the face's centroid), the check of the decimation tests
+// (test_simplify.cpp, which also explains why not per-face normals). The noisy sphere's input
+// disagrees with its own field on part of its faces; that count is printed for reference.
+struct FlipCheck {
+  const geometry::AabbTree& tree;
+  const IndexedMesh& in;
+  std::vector<glm::dvec3> vertex_normal;
+  FlipCheck(const geometry::AabbTree& t, const IndexedMesh& m) : tree(t), in(m) {
+    vertex_normal.assign(in.num_vertices(), glm::dvec3(0.0));
+    for (uint32_t f = 0; f < in.num_faces(); ++f) {
+      auto v = in.face(mesh::FaceHandle(f));
+      glm::dvec3 a(in.positions[v[0]]), b(in.positions[v[1]]), c(in.positions[v[2]]);
+      glm::dvec3 n = glm::cross(b - a, c - a);
+      for (int k = 0; k < 3; ++k) vertex_normal[v[k]] += n;
+    }
+    for (glm::dvec3& n : vertex_normal)
+      if (double len = glm::length(n); len > 0) n /= len;
   }
-  return flipped;
-}
+  uint32_t count(const IndexedMesh& out) const {
+    uint32_t flipped = 0;
+    for (uint32_t f = 0; f < out.num_faces(); ++f) {
+      auto v = out.face(mesh::FaceHandle(f));
+      glm::dvec3 a(out.positions[v[0]]), b(out.positions[v[1]]), c(out.positions[v[2]]);
+      geometry::ClosestPoint cp = tree.closest_point((a + b + c) / 3.0);
+      auto w = in.face(mesh::FaceHandle(cp.triangle));
+      glm::dvec3 p(in.positions[w[0]]), q(in.positions[w[1]]), r(in.positions[w[2]]);
+      glm::dvec3 area = glm::cross(q - p, r - p);
+      double area2 = glm::dot(area, area);
+      if (!(area2 > 0)) continue;
+      double l0 = glm::dot(glm::cross(q - cp.point, r - cp.point), area) / area2;
+      double l1 = glm::dot(glm::cross(r - cp.point, p - cp.point), area) / area2;
+      glm::dvec3 smooth = l0 * vertex_normal[w[0]] + l1 * vertex_normal[w[1]] +
+                          (1 - l0 - l1) * vertex_normal[w[2]];
+      if (glm::dot(glm::cross(b - a, c - a), smooth) <= 0) ++flipped;
+    }
+    return flipped;
+  }
+};
 
-Row measure(const std::string& method, const IndexedMesh& in, const geometry::AabbTree& tree,
+Row measure(const std::string& method, const IndexedMesh& in, const FlipCheck& flips,
             const IndexedMesh& out, double ms, const Config& cfg) {
   geometry::MeshDistance d = geometry::mesh_distance(in, out, {.samples = cfg.samples});
   mesh::MeshInfo info = mesh::mesh_info(out);
   double n = double(d.a_to_b.samples + d.b_to_a.samples);
   double mean = n > 0 ? (d.a_to_b.mean * double(d.a_to_b.samples) + d.b_to_a.mean * double(d.b_to_a.samples)) / n : 0;
   return {method, out.num_faces(), ms, d.hausdorff_relative(), d.diagonal > 0 ? mean / d.diagonal : 0,
-          d.rms_relative(), info.manifold && info.degenerate_faces == 0, count_flipped(tree, in, out)};
+          d.rms_relative(), info.manifold && info.degenerate_faces == 0, flips.count(out)};
 }
 
 // Best of cfg.repeat runs of `run` (which returns its own time in ms).
@@ -169,6 +185,7 @@ double best_of(const Config& cfg, F&& run) {
 void run_case(const char* name, const IndexedMesh& in, double ratio, bool openmesh, const Config& cfg) {
   uint32_t target = uint32_t(std::lround(ratio * in.num_faces()));
   geometry::AabbTree tree = geometry::build_aabb_tree(in);
+  FlipCheck flips(tree, in);
   std::vector<Row> rows;
   for (auto method : {geometry::SimplifyMethod::Qem, geometry::SimplifyMethod::VertexRemoval}) {
     bool qem = method == geometry::SimplifyMethod::Qem;
@@ -179,7 +196,7 @@ void run_case(const char* name, const IndexedMesh& in, double ratio, bool openme
       r = geometry::simplify(in, {.target_faces = target, .method = method});
       return now_ms() - t0;
     });
-    rows.push_back(measure(qem ? "qem" : "vertex-removal", in, tree, r.mesh, ms, cfg));
+    rows.push_back(measure(qem ? "qem" : "vertex-removal", in, flips, r.mesh, ms, cfg));
   }
 #ifdef CGPIPE_HAVE_MESHOPTIMIZER
   if (cfg.wants("meshopt")) {
@@ -196,7 +213,7 @@ void run_case(const char* name, const IndexedMesh& in, double ratio, bool openme
     out.positions = in.positions;
     for (size_t i = 0; i < n; i += 3) out.add_face({dst[i], dst[i + 1], dst[i + 2]});
     mesh::remove_unreferenced_vertices(out);
-    rows.push_back(measure("meshoptimizer", in, tree, out, ms, cfg));
+    rows.push_back(measure("meshoptimizer", in, flips, out, ms, cfg));
   }
 #endif
 #ifdef CGPIPE_HAVE_OPENMESH
@@ -228,11 +245,13 @@ void run_case(const char* name, const IndexedMesh& in, double ratio, bool openme
       for (auto v : om.fv_range(f)) fv.push_back(uint32_t(v.idx()));
       out.add_face(fv);
     }
-    rows.push_back(measure("openmesh", in, tree, out, t1 - t0, cfg));
+    rows.push_back(measure("openmesh", in, flips, out, t1 - t0, cfg));
   }
 #endif
   (void)openmesh;
   if (rows.empty()) return;
+  std::printf("%s %.0f%%: input faces against the input's own smooth normal field: %u\n", name,
+              100 * ratio, flips.count(in));
   const Row& ours = rows[0];
   for (const Row& r : rows)
     std::printf("%s %.0f%%: %-15s %u -> %u tris, %8.1f ms, Hausdorff %.4f%%, mean %.5f%%, RMS %.5f%% "
@@ -246,11 +265,12 @@ void run_case(const char* name, const IndexedMesh& in, double ratio, bool openme
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool openmesh = false;
+  bool openmesh = false, small = false;
   Config cfg;
   for (int i = 1; i < argc; ++i) {
     auto arg = [&](const char* flag) { return std::strcmp(argv[i], flag) == 0 && i + 1 < argc; };
     if (std::strcmp(argv[i], "--openmesh") == 0) openmesh = true;
+    else if (std::strcmp(argv[i], "--small") == 0) small = true;
     else if (arg("--case")) cfg.only_case = argv[++i];
     else if (arg("--ratio")) cfg.only_ratio = std::atof(argv[++i]);
     else if (arg("--methods")) cfg.methods = argv[++i];
@@ -263,11 +283,11 @@ int main(int argc, char** argv) {
   }
   if (openmesh) cfg.methods += ",openmesh";
   IndexedMesh bunny = mesh::read_mesh(std::string(CGPIPE_DATA_DIR) + "/bunny.obj");
-  for (int l = 0; l < 4; ++l) {
+  for (int l = 0; l < (small ? 3 : 4); ++l) {
     bunny = midpoint_subdivide(bunny);
     smooth(bunny, 2);
   }
-  IndexedMesh noisy = noisy_sphere(8, 42);
+  IndexedMesh noisy = noisy_sphere(small ? 7 : 8, 42);
   std::printf("refined bunny: %u triangles; noisy sphere: %u triangles\n", bunny.num_faces(),
               noisy.num_faces());
   for (double ratio : {0.1, 0.01}) {

@@ -1,7 +1,12 @@
 // Entry point of decimation and the shared half-edge machinery (simplify_support.hpp).
 #include "cgpipe/geometry/simplify.hpp"
 
+#include <glm/common.hpp>
+
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include "cgpipe/core/error.hpp"
 #include "cgpipe/core/parallel.hpp"
@@ -152,6 +157,89 @@ bool triangle_ok(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
 
 }  // namespace detail
 
+namespace {
+
+// Spreads the low 10 bits of x to every third bit (Morton code interleave).
+uint32_t spread_bits(uint32_t x) {
+  x &= 0x3ff;
+  x = (x | (x << 16)) & 0x030000ff;
+  x = (x | (x << 8)) & 0x0300f00f;
+  x = (x | (x << 4)) & 0x030c30c3;
+  x = (x | (x << 2)) & 0x09249249;
+  return x;
+}
+
+// Renumbers the vertices of a triangle mesh along a Morton (Z-order) curve of their positions
+// and orders the faces by their first vertex's new number, so that the elements of one
+// neighbourhood (its positions, quadrics, half-edges) share cache lines. Decimation pops its
+// collapses in cost order, all over the surface; each one then touches one neighbourhood, and
+// in the input's own order (a scan, or subdivision's appended midpoints) that is a dozen
+// scattered cache lines. Ties keep the input order (a stable sort), so the result depends on
+// the input alone. Attributes follow their vertices and corners.
+mesh::IndexedMesh spatial_order(const mesh::IndexedMesh& in) {
+  uint32_t nv = in.num_vertices(), nf = in.num_faces();
+  glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+  for (const glm::vec3& p : in.positions) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  glm::vec3 extent = hi - lo;
+  float scale = std::max({extent.x, extent.y, extent.z});
+  float to_grid = scale > 0 ? 1023.0f / scale : 0.0f;
+  std::vector<uint64_t> keys(nv);
+  for (uint32_t v = 0; v < nv; ++v) {
+    glm::vec3 g = (in.positions[v] - lo) * to_grid;
+    auto cell = [](float x) { return x >= 0 ? (x <= 1023 ? uint32_t(x) : 1023u) : 0u; };
+    uint32_t code = spread_bits(cell(g.x)) | spread_bits(cell(g.y)) << 1 | spread_bits(cell(g.z)) << 2;
+    keys[v] = uint64_t(code) << 32 | v;  // unique keys: the sort is stable by construction
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<uint32_t> new_of(nv);
+  mesh::IndexedMesh out;
+  out.positions.resize(nv);
+  for (uint32_t i = 0; i < nv; ++i) {
+    uint32_t v = uint32_t(keys[i]);
+    new_of[v] = i;
+    out.positions[i] = in.positions[v];
+  }
+  std::vector<uint64_t> face_keys(nf);
+  for (uint32_t f = 0; f < nf; ++f)
+    face_keys[f] = uint64_t(new_of[in.face_vertices[in.face_offsets[f]]]) << 32 | f;
+  std::sort(face_keys.begin(), face_keys.end());
+  out.face_offsets.resize(size_t(nf) + 1);
+  out.face_vertices.resize(in.face_vertices.size());
+  for (uint32_t i = 0; i <= nf; ++i) out.face_offsets[i] = 3 * i;
+  auto reorder_attribute = [&](const auto& a, auto& b) {
+    b.binding = a.binding;
+    if (a.binding == mesh::Binding::PerVertex) {
+      b.values.resize(a.values.size());
+      for (uint32_t v = 0; v < nv; ++v) b.values[new_of[v]] = a.values[v];
+    } else if (a.binding == mesh::Binding::PerCorner) {
+      b.values = a.values;
+      b.indices.resize(a.indices.size());
+    }
+  };
+  reorder_attribute(in.normals, out.normals);
+  reorder_attribute(in.uvs, out.uvs);
+  reorder_attribute(in.colors, out.colors);
+  out.materials = in.materials;
+  if (!in.face_materials.empty()) out.face_materials.resize(nf);
+  for (uint32_t i = 0; i < nf; ++i) {
+    uint32_t f = uint32_t(face_keys[i]);
+    for (uint32_t k = 0; k < 3; ++k) {
+      uint32_t c = in.face_offsets[f] + k, d = 3 * i + k;
+      out.face_vertices[d] = new_of[in.face_vertices[c]];
+      if (in.normals.binding == mesh::Binding::PerCorner) out.normals.indices[d] = in.normals.indices[c];
+      if (in.uvs.binding == mesh::Binding::PerCorner) out.uvs.indices[d] = in.uvs.indices[c];
+      if (in.colors.binding == mesh::Binding::PerCorner) out.colors.indices[d] = in.colors.indices[c];
+    }
+    if (!in.face_materials.empty()) out.face_materials[i] = in.face_materials[f];
+  }
+  return out;
+}
+
+}  // namespace
+
 uint32_t simplify_target_faces(uint32_t faces, const SimplifyOptions& opt) {
   if (opt.target_faces > 0) return opt.target_faces;
   if (opt.ratio > 0) return uint32_t(std::lround(opt.ratio * double(faces)));
@@ -169,7 +257,9 @@ SimplifyResult simplify(const mesh::IndexedMesh& input, const SimplifyOptions& o
   if (!(opt.boundary_weight >= 0) || !(opt.max_normal_change_deg > 0) ||
       !(opt.max_normal_change_deg <= 180))
     throw Error("simplify: boundary weight must be >= 0 and the normal change in (0, 180]");
-  mesh::IndexedMesh tri = input.is_triangle_mesh() ? input : mesh::triangulate(input);
+  input.check();  // indices in range before they are renumbered
+  mesh::IndexedMesh tri =
+      spatial_order(input.is_triangle_mesh() ? input : mesh::triangulate(input));
   detail::DecimationMesh dm(tri, opt);
   uint32_t target = simplify_target_faces(dm.faces, opt);
   SimplifyResult r = opt.method == SimplifyMethod::Qem

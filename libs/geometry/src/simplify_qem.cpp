@@ -2,7 +2,9 @@
 // of (cost, edge) keys holding each edge once (simplify_edge_queue.hpp): re-queuing an edge
 // moves its entry, collapsed-away edges leave. Every popped candidate is re-evaluated from the
 // current mesh (so validity is never stale) and checked for the link condition, the allowed
-// direction (boundary / seam rules) and the normals of the faces that move. The initial
+// direction (boundary / seam rules) and the normals of the faces that move. (Lazy key
+// refreshing -- re-evaluating only popped edges -- was measured: 12% fewer instructions but
+// 30% more L1 misses from the extra pops, no gain in simulated cycles; not taken.) The initial
 // quadrics and costs are computed in parallel, each written by its own index in a fixed
 // summation order, and the heap is built from them in edge order, so the output is the same
 // for any thread count. Nothing is allocated per collapse.
@@ -14,6 +16,7 @@
 #include "cgpipe/core/parallel.hpp"
 #include "cgpipe/geometry/quadric.hpp"
 #include "simplify_edge_queue.hpp"
+#include "simplify_link.hpp"
 #include "simplify_support.hpp"
 
 namespace cgpipe::geometry::detail {
@@ -42,7 +45,7 @@ class QemDecimator {
  public:
   QemDecimator(DecimationMesh& dm, const SimplifyOptions& opt)
       : dm_(dm), m_(dm.mesh), opt_(opt),
-        min_cos_(std::cos(opt.max_normal_change_deg * kPi / 180.0)) {}
+        min_cos_(std::cos(opt.max_normal_change_deg * kPi / 180.0)), link_(m_.vertices_size()) {}
 
   SimplifyResult run(uint32_t target);
 
@@ -63,6 +66,7 @@ class QemDecimator {
   double min_cos_;
   std::vector<Quadric> quadrics_;
   EdgeQueue heap_;
+  LinkTest link_;  // the link condition by vertex tags (simplify_link.hpp)
   // Keys of the edges re-queued after a collapse; kDrop | edge: the edge leaves the queue (no
   // real key has the cost bits all set: that pattern is a NaN).
   static constexpr uint64_t kDrop = 0xffffffff00000000ull;
@@ -147,9 +151,12 @@ bool QemDecimator::evaluate(mesh::EdgeHandle e, Candidate& c) const {
   VertexHandle a = m_.from_vertex(h0), b = m_.to_vertex(h0);
   glm::dvec3 pa = pos(a), pb = pos(b);
   c.q = quadrics_[a.idx] + quadrics_[b.idx];
-  if (ok0 && !ok1 && dm_.kind[b.idx] == VertexKind::Locked) {
+  // One direction only: the kept end is locked, or on a boundary / seam that the edge leaves
+  // (an interior vertex going into it); it stays where it is, so a boundary or seam vertex
+  // only ever moves along its own boundary or seam (and its attributes stay exact).
+  if (ok0 && !ok1) {
     c.p = pb;
-  } else if (ok1 && !ok0 && dm_.kind[a.idx] == VertexKind::Locked) {
+  } else if (ok1 && !ok0) {
     c.p = pa;
   } else {
     glm::dvec3 mid = 0.5 * (pa + pb);
@@ -266,7 +273,7 @@ SimplifyResult QemDecimator::run(uint32_t target) {
     uint32_t removed = (m_.is_boundary(c.h) ? 0u : 1u) +
                        (m_.is_boundary(HalfEdgeMesh::twin(c.h)) ? 0u : 1u);
     if (dm_.faces - removed < target) continue;
-    if (!m_.is_collapse_ok(c.h) || !normals_ok(c.h, c.p)) continue;
+    if (!link_.ok(m_, c.h) || !normals_ok(c.h, c.p)) continue;
     VertexHandle v1 = m_.to_vertex(c.h);
     dm_.region_normal[v1.idx] += dm_.region_normal[m_.from_vertex(c.h).idx];
     carry_attributes(c.h, c.p);
