@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "cgpipe/core/error.hpp"
@@ -260,7 +261,17 @@ SimplifyResult simplify(const mesh::IndexedMesh& input, const SimplifyOptions& o
   input.check();  // indices in range before they are renumbered
   mesh::IndexedMesh tri =
       spatial_order(input.is_triangle_mesh() ? input : mesh::triangulate(input));
-  detail::DecimationMesh dm(tri, opt);
+  std::optional<detail::DecimationMesh> built;
+  try {
+    built.emplace(tri, opt);
+  } catch (const Error&) {
+    // Refused (non-manifold): the message names vertices, so it is made again on the input's
+    // own numbering (the same mesh, so the same refusal).
+    mesh::IndexedMesh own = input.is_triangle_mesh() ? input : mesh::triangulate(input);
+    mesh::HalfEdgeMesh::from_indexed(own, {.repair = opt.repair});
+    throw;
+  }
+  detail::DecimationMesh& dm = *built;
   uint32_t target = simplify_target_faces(dm.faces, opt);
   SimplifyResult r = opt.method == SimplifyMethod::Qem
                          ? detail::simplify_qem(dm, target, opt)

@@ -413,6 +413,20 @@ TEST(Simplify, PolygonsAreTriangulatedAndBadInputRefused) {
   fin.add_face({0, 1, 4});
   EXPECT_THROW(simplify(fin, {.target_faces = 1}), Error);
   EXPECT_NO_THROW(simplify(fin, {.target_faces = 1, .repair = true}));
+  // The refusal names the input's own vertices (simplify renumbers them internally).
+  std::string expect, got;
+  try {
+    mesh::HalfEdgeMesh::from_indexed(fin);
+  } catch (const Error& e) {
+    expect = e.what();
+  }
+  try {
+    simplify(fin, {.target_faces = 1});
+  } catch (const Error& e) {
+    got = e.what();
+  }
+  EXPECT_FALSE(expect.empty());
+  EXPECT_EQ(got, expect);
 }
 
 }  // namespace
