@@ -22,7 +22,7 @@ measure() {
   echo "$r $(echo "$u + $s" | bc -l)"
 }
 
-for threads in 1 2; do
+for threads in ${THREADS:-1 2}; do
   read -r cw cc < <(measure "$cgpipe" --threads "$threads" render "$root/examples/40-raytrace/scene.json" \
     -o "$out/cgpipe.png" --width "$w" --height "$h")
   read -r pw pc < <(measure povray "+I$here/whitted_scene.pov" "+O$out/povray.png" "+W$w" "+H$h" \

@@ -77,12 +77,20 @@ Bbox3f transform_box(const Bbox3f& b, const glm::dmat4& m) {
   return r;
 }
 
-// The analytic hit of one object, in world space, with pbrt-style error bounds.
-bool hit_analytic(const AnalyticObject& a, const Ray& ray, float t_max, Hit& hit) {
+// An analytic object's hit in its own space: found first for every candidate along a ray,
+// made a world-space Hit (finish_analytic) only for the one that stays nearest.
+struct AnalyticCandidate {
+  SurfaceHit sh;
+  SurfaceDerivatives sd;  // CSG hits carry theirs; primitives derive them when finished
+  int material = 0;
+  float t = 0;  // sh.t rounded to float, in (0, t_max)
+};
+
+bool analytic_candidate(const AnalyticObject& a, const Ray& ray, float t_max, AnalyticCandidate& c) {
+  SurfaceHit& sh = c.sh;
+  SurfaceDerivatives& sd = c.sd;
   const glm::dvec3 o = glm::dvec3(a.object_from_world * glm::dvec4(glm::dvec3(ray.origin), 1.0));
   const glm::dvec3 d = glm::dvec3(a.object_from_world * glm::dvec4(glm::dvec3(ray.direction), 0.0));
-  SurfaceHit sh;
-  SurfaceDerivatives sd;
   const double tm = std::isinf(t_max) ? std::numeric_limits<double>::infinity() : double(t_max);
   int material = a.material;
   bool ok;
@@ -108,17 +116,25 @@ bool hit_analytic(const AnalyticObject& a, const Ray& ray, float t_max, Hit& hit
         a.shape);
   }
   if (!ok) return false;
+  c.t = float(sh.t);
+  c.material = material;
+  return c.t > 0 && c.t < t_max;
+}
+
+// The world-space hit of a candidate, with pbrt-style error bounds.
+void finish_analytic(const AnalyticObject& a, const AnalyticCandidate& c, Hit& hit) {
+  const SurfaceHit& sh = c.sh;
+  SurfaceDerivatives sd = c.sd;
   const glm::dvec3 pw = glm::dvec3(a.world_from_object * glm::dvec4(sh.point, 1.0));
-  hit.t = float(sh.t);
-  if (!(hit.t > 0 && hit.t < t_max)) return false;
+  hit.t = c.t;
   hit.object = a.object;
-  hit.material = material;
+  hit.material = c.material;
   hit.point = glm::vec3(pw);
   // The surface point is exact to ~1e-15 relative in double; the error is the rounding to
   // float of the world point plus the transform's rounding, bounded by gamma(4)|M||p|.
   glm::dvec3 mag(0);
-  for (int c = 0; c < 3; ++c)
-    for (int r = 0; r < 3; ++r) mag[r] += std::abs(a.world_from_object[c][r] * sh.point[c]);
+  for (int col = 0; col < 3; ++col)
+    for (int r = 0; r < 3; ++r) mag[r] += std::abs(a.world_from_object[col][r] * sh.point[col]);
   mag += glm::abs(glm::dvec3(a.world_from_object[3]));
   hit.p_error = glm::vec3(mag) * gamma_bound(4) + glm::abs(hit.point) * gamma_bound(1);
   glm::vec3 n = glm::vec3(glm::normalize(a.normal_from_object * sh.normal));
@@ -137,6 +153,12 @@ bool hit_analytic(const AnalyticObject& a, const Ray& ray, float t_max, Hit& hit
           a.shape);
     hit.tangent = tangent_frame(glm::dmat3(a.world_from_object), sd, n);
   }
+}
+
+bool hit_analytic(const AnalyticObject& a, const Ray& ray, float t_max, Hit& hit) {
+  AnalyticCandidate c;
+  if (!analytic_candidate(a, ray, t_max, c)) return false;
+  finish_analytic(a, c, hit);
   return true;
 }
 
@@ -321,26 +343,37 @@ bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
   bool found = false;
   float best = t_max;
   const WatertightRay wr(ray.origin, ray.direction);
+  // Triangle and analytic hits keep what they found and fill `hit` once at the end, for the
+  // nearest; instance hits fill it directly.
+  const AnalyticObject* best_a = nullptr;
+  AnalyticCandidate c, best_c;
   for (const AnalyticObject& p : planes_)
-    if (hit_analytic(p, ray, best, hit)) found = true, best = hit.t;
-  // Triangle hits keep (prim, barycentrics) and fill `hit` once at the end.
+    if (analytic_candidate(p, ray, best, c)) found = true, best = c.t, best_a = &p, best_c = c;
   uint32_t best_tri = kNoPrim;
   TriangleHit best_th{};
   const detail::Ray4 r4(ray.origin, ray.direction, wr);
+  const size_t num_tris = triangles_.size(), analytic_end = num_tris + analytic_.size();
   detail::traverse_nearest(bvh4_, r4, best, [&](const PrimPack4& pack, float& t) {
     for (int mask = detail::triangle_candidates(pack, r4, t) | int(pack.flags & 0xf); mask; mask &= mask - 1) {
       const int lane = detail::first_lane(mask);
       const uint32_t prim = pack.prim[lane];
       if (pack.flags & (1u << lane)) {  // analytic or instance
-        if (hit_primitive(prim, ray, &wr, t, hit)) found = true, t = hit.t, best_tri = kNoPrim;
+        if (prim >= num_tris && prim < analytic_end) {
+          const AnalyticObject& a = analytic_[prim - num_tris];
+          if (analytic_candidate(a, ray, t, c)) found = true, t = c.t, best_tri = kNoPrim, best_a = &a, best_c = c;
+        } else if (hit_primitive(prim, ray, &wr, t, hit)) {
+          found = true, t = hit.t, best_tri = kNoPrim, best_a = nullptr;
+        }
         continue;
       }
       TriangleHit th;
       auto v = [&](int k) { return glm::vec3(pack.v[k][0][lane], pack.v[k][1][lane], pack.v[k][2][lane]); };
-      if (intersect_triangle(wr, v(0), v(1), v(2), t, th)) found = true, t = th.t, best_tri = prim, best_th = th;
+      if (intersect_triangle(wr, v(0), v(1), v(2), t, th))
+        found = true, t = th.t, best_tri = prim, best_th = th, best_a = nullptr;
     }
   });
   if (best_tri != kNoPrim) fill_triangle_hit(triangles_[best_tri], best_th.t, best_th.b0, best_th.b1, best_th.b2, hit);
+  else if (best_a) finish_analytic(*best_a, best_c, hit);
   return found;
 }
 
@@ -434,16 +467,16 @@ float TraceScene::transmittance(const Ray& ray, float t_max, std::vector<int>& s
     x.s *= x.ts->scene_->materials[size_t(material)].transmit;
     return x.s > 0;
   };
-  Hit h;
+  AnalyticCandidate c;
   for (const AnalyticObject& p : planes_)
-    if (hit_analytic(p, ray, t_max, h) && !cross(&ctx, h.object, h.material)) return 0;
+    if (analytic_candidate(p, ray, t_max, c) && !cross(&ctx, p.object, c.material)) return 0;
   return visit_hits(ray, t_max, {cross, &ctx}) ? ctx.s : 0.0f;
 }
 
 bool TraceScene::visit_hits(const Ray& ray, float t_max, HitVisitor visit) const {
   const WatertightRay wr(ray.origin, ray.direction);
   const detail::Ray4 r4(ray.origin, ray.direction, wr);
-  Hit h;
+  AnalyticCandidate c;
   return detail::traverse_any(bvh4_, r4, t_max, [&](const PrimPack4& pack) {
     for (int mask = detail::triangle_candidates(pack, r4, t_max) | int(pack.flags & 0xf); mask; mask &= mask - 1) {
       const uint32_t prim = pack.prim[detail::first_lane(mask)];
@@ -455,9 +488,10 @@ bool TraceScene::visit_hits(const Ray& ray, float t_max, HitVisitor visit) const
         object = tri.object;
         material = tri.material;
       } else if (prim < triangles_.size() + analytic_.size()) {
-        if (!hit_analytic(analytic_[prim - triangles_.size()], ray, t_max, h)) continue;
-        object = h.object;
-        material = h.material;
+        const AnalyticObject& a = analytic_[prim - triangles_.size()];
+        if (!analytic_candidate(a, ray, t_max, c)) continue;
+        object = a.object;
+        material = c.material;
       } else {
         if (!visit_instance(uint32_t(prim - triangles_.size() - analytic_.size()), ray, t_max, visit)) return false;
         continue;
