@@ -25,6 +25,7 @@
 #include "cgpipe/core/parallel.hpp"
 #include "cgpipe/raster/pipeline.hpp"
 #include "cgpipe/scene/scene_loader.hpp"
+#include "bench_scenes.hpp"
 
 #ifdef CGPIPE_HAVE_OSMESA
 #include <GL/osmesa.h>
@@ -34,32 +35,9 @@ namespace {
 
 using namespace cgpipe;
 
-constexpr int kWidth = 1920, kHeight = 1080, kWarmup = 3;
-
-mesh::IndexedMesh quad(float z) {
-  mesh::IndexedMesh m;
-  m.positions = {{-50, -50, z}, {50, -50, z}, {50, 50, z}, {-50, 50, z}};
-  m.add_face({0, 1, 2});
-  m.add_face({0, 2, 3});
-  m.normals.binding = mesh::Binding::PerVertex;
-  m.normals.values.assign(4, glm::vec3(0, 0, 1));
-  return m;
-}
-
-scene::Scene fill_scene(bool back_to_front) {
-  scene::Scene s;
-  s.image.width = kWidth;
-  s.image.height = kHeight;
-  s.camera.eye = {0, 0, 1};
-  s.camera.target = {0, 0, 0};
-  s.lights.push_back({.type = scene::LightType::Directional, .direction = {0, 0, -1}});
-  for (int i = 0; i < 64; ++i) {
-    scene::Object o;
-    o.mesh = quad(back_to_front ? -10.0f + 0.1f * float(i) : -3.7f - 0.1f * float(i));
-    s.objects.push_back(std::move(o));
-  }
-  return s;
-}
+using bench::kHeight;
+using bench::kWidth;
+constexpr int kWarmup = 3;
 
 struct Case {
   std::string name;
@@ -250,17 +228,10 @@ std::vector<Timing> llvmpipe_series(const std::vector<Case>& cases, int threads,
 int main(int argc, char** argv) {
   const int min_frames = argc > 1 ? std::max(1, std::atoi(argv[1])) : 15;
   std::vector<Case> cases;
-  cases.push_back({"a fill back-to-front", fill_scene(true)});
-  cases.push_back({"a fill front-to-back", fill_scene(false)});
-  const std::vector<std::string> sphere{"image.width=1920", "image.height=1080", "render.shading=gouraud",
-                                        "render.aa.method=none",
-                                        "objects=[{\"sphere\": {\"radius\": 1.5}, \"tessellation\": 1000}]"};
-  cases.push_back({"b 1M-tri Gouraud", scene::showcase_scene(sphere)});
-  const std::string bunny = std::string(CGPIPE_DATA_DIR) + "/bunny.obj";
-  if (std::filesystem::exists(bunny))
-    cases.push_back({"e bunny Gouraud", scene::scene_from_mesh(
-                                            bunny, std::vector<std::string>{"image.width=1920", "image.height=1080",
-                                                                            "render.shading=gouraud"})});
+  cases.push_back({"a fill back-to-front", bench::fill_scene(true)});
+  cases.push_back({"a fill front-to-back", bench::fill_scene(false)});
+  cases.push_back({"b 1M-tri Gouraud", bench::sphere_scene()});
+  if (std::filesystem::exists(bench::bunny_path())) cases.push_back({"e bunny Gouraud", bench::bunny_scene()});
   if (argc > 2) {
     const std::string keep = argv[2];
     std::erase_if(cases, [&](const Case& c) { return keep.find(c.name[0]) == std::string::npos; });

@@ -6,6 +6,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -289,6 +290,18 @@ struct VertexStream {
   std::vector<LightingResult> terms_front, terms_back;
   std::vector<glm::vec4> tangent;  // world-space tangent frames (bump-mapped materials)
   std::vector<uint8_t> outcode;  // clip_outcode of each vertex (shared by its triangles)
+  // Window position of each vertex inside the view volume with a finite w (kWinOk in
+  // win_ok): what the front end computes for an unclipped triangle, done once per vertex.
+  struct Win {
+    int32_t x, y;  // fixed point
+    float z;       // window depth clamped to [0, 1]
+    float inv_w;
+  };
+  std::vector<Win> win;
+  std::vector<uint8_t> win_ok;
+  // Set by the front end (relaxed atomic byte stores: every writer stores 1) for the
+  // vertices of the triangles it keeps; vertex_shading computes only those.
+  std::vector<uint8_t> used;
 };
 
 // A triangle after clipping, the divide, the viewport, culling and setup: window space,
@@ -302,6 +315,7 @@ struct TriRecord {
   int32_t bary;     // -1: vertex k is source vertex k; else index into Chunk::bary
   int32_t flat;     // flat shading: index into Chunk::flat
   uint32_t back;    // 1 when back-facing (drawn with the flipped normal)
+  int32_t xmin, ymin, xmax, ymax;  // pixel box tightened to the samples (tighten_to_samples)
 };
 
 struct Chunk {
@@ -311,6 +325,7 @@ struct Chunk {
   std::vector<LightingResult> flat_terms;  // with shadows: per flat slot, one per shadowing light
   std::vector<glm::vec3> flat_normal;
   std::vector<uint64_t> bins;  // (tile << 32) | triangle, sorted
+  std::vector<uint32_t> tile_start;  // bins of tile t: [tile_start[t], tile_start[t + 1])
   RasterStats stats;
 };
 
@@ -318,11 +333,24 @@ inline SurfaceMaterial surface_of(const scene::Material& m) {
   return {m.ka, m.kd, m.ks, m.emission, m.shininess};
 }
 
+// What a mesh's material asks of the back end, found once per frame (not per triangle).
+struct MeshState {
+  const RasterMesh* mesh = nullptr;
+  const scene::Material* material = nullptr;
+  SurfaceMaterial surface;
+  const scene::Texture* bump = nullptr;  // the height or normal map
+  bool normal_map = false, env = false, rich = false, textured = false;
+  bool need_pos = false, need_nrm = false, need_uv = false;
+  float env_weight = 1.0f;
+  uint32_t object = 0;
+};
+
 struct Frame {
   const RasterScene* scene;
   RasterOptions opt;
   int width, height, samples;
   std::vector<glm::ivec2> sample_pos;
+  glm::ivec2 sample_lo, sample_hi;  // the range of sample_pos per axis
   glm::mat4 view_from_world, clip_from_world;
   glm::vec3 eye;
   Viewport viewport;
@@ -348,6 +376,7 @@ struct Frame {
   std::vector<uint32_t> masks;  // volume, planar: per pixel
 
   std::vector<VertexStream> streams;
+  std::vector<MeshState> mesh_state;
   std::vector<DrawPrimitive> order;
   std::vector<Piece> pieces;
   std::vector<Chunk> chunks;
@@ -359,7 +388,10 @@ struct Frame {
   uint64_t fragments = 0;
 };
 
-// -- vertex stage: model, view, projection; per-vertex lighting for Gouraud
+// -- vertex stage: model, view, projection (vertex_stage, before the front end); normals and
+// per-vertex lighting for Gouraud (vertex_shading, after it, only for the vertices of
+// triangles the front end kept: back faces culled and triangles covering no sample cost no
+// lighting). The values of a vertex do not depend on when they are computed.
 void vertex_stage(Frame& f) {
   const RasterScene& s = *f.scene;
   f.streams.resize(s.meshes.size());
@@ -369,9 +401,36 @@ void vertex_stage(Frame& f) {
     const size_t n = mesh.positions.size();
     vs.clip.resize(n);
     vs.world.resize(n);
-    vs.normal.resize(n);
     vs.outcode.resize(n);
-    const bool gouraud = f.opt.shading == scene::Shading::Gouraud && !f.depth_only;
+    vs.win.resize(n);
+    vs.win_ok.resize(n);
+    vs.used.assign(f.depth_only ? 0 : n, 0);
+    parallel_for(int64_t(n), 4096, [&](int64_t b, int64_t e) {
+      for (int64_t i = b; i < e; ++i) {
+        glm::vec4 w = mesh.world_from_object * glm::vec4(mesh.positions[size_t(i)], 1.0f);
+        glm::vec3 world = glm::vec3(w) / w.w;
+        vs.world[size_t(i)] = world;
+        const glm::vec4 cv = f.clip_from_world * glm::vec4(world, 1.0f);
+        vs.clip[size_t(i)] = cv;
+        vs.outcode[size_t(i)] = uint8_t(clip_outcode(cv, f.volume));
+        vs.win_ok[size_t(i)] = vs.outcode[size_t(i)] == 0 && std::isfinite(cv.w);
+        if (vs.win_ok[size_t(i)]) {
+          const glm::vec3 win = window_from_clip(f.viewport, cv);  // perspective divide + viewport
+          vs.win[size_t(i)] = {to_fixed(win.x), to_fixed(win.y), std::clamp(win.z, 0.0f, 1.0f), 1.0f / cv.w};
+        }
+      }
+    });
+  }
+}
+
+void vertex_shading(Frame& f) {
+  const RasterScene& s = *f.scene;
+  for (size_t m = 0; m < s.meshes.size(); ++m) {
+    const RasterMesh& mesh = s.meshes[m];
+    VertexStream& vs = f.streams[m];
+    const size_t n = mesh.positions.size();
+    vs.normal.resize(n);
+    const bool gouraud = f.opt.shading == scene::Shading::Gouraud;
     vs.lit_front.resize(gouraud ? n : 0);
     vs.lit_back.resize(gouraud && !f.opt.cull_backfaces ? n : 0);
     const SurfaceMaterial mat = surface_of(s.materials[size_t(mesh.material)]);
@@ -381,18 +440,14 @@ void vertex_stage(Frame& f) {
     vs.terms_back.resize(terms && !f.opt.cull_backfaces ? n * L : 0);
     SurfaceMaterial mat_terms = mat;
     mat_terms.ke = glm::vec3(0.0f);  // a single non-ambient light's term: no ke, no ka·La
-    const bool tangents = !f.depth_only && !mesh.tangents.empty();
+    const bool tangents = !mesh.tangents.empty();
     vs.tangent.resize(tangents ? n : 0);
     const glm::mat3 tangent_from_object(mesh.world_from_object);
     const float handedness = glm::determinant(tangent_from_object) < 0 ? -1.0f : 1.0f;
     parallel_for(int64_t(n), 4096, [&](int64_t b, int64_t e) {
       for (int64_t i = b; i < e; ++i) {
-        glm::vec4 w = mesh.world_from_object * glm::vec4(mesh.positions[size_t(i)], 1.0f);
-        glm::vec3 world = glm::vec3(w) / w.w;
-        vs.world[size_t(i)] = world;
-        vs.clip[size_t(i)] = f.clip_from_world * glm::vec4(world, 1.0f);
-        vs.outcode[size_t(i)] = uint8_t(clip_outcode(vs.clip[size_t(i)], f.volume));
-        if (f.depth_only) continue;
+        if (!vs.used[size_t(i)]) continue;
+        const glm::vec3 world = vs.world[size_t(i)];
         glm::vec3 nrm = mesh.normal_from_object * mesh.normals[size_t(i)];
         float len = glm::length(nrm);
         nrm = len > 0 ? nrm / len : glm::vec3(0);
@@ -444,44 +499,58 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
     const DrawPrimitive& prim = f.order[size_t(p)];
     const RasterMesh& mesh = s.meshes[prim.mesh];
     const VertexStream& vs = f.streams[prim.mesh];
+    uint8_t* const used = f.streams[prim.mesh].used.data();
     const uint32_t* idx = &mesh.indices[3 * size_t(prim.triangle)];
     const Piece& B = prim.piece >= 0 ? f.pieces[size_t(prim.piece)] : identity;
     glm::vec4 c[3];
-    for (int k = 0; k < 3; ++k) {
-      if (prim.piece < 0) {
-        c[k] = vs.clip[idx[k]];
-      } else {
-        c[k] = B[k].x * vs.clip[idx[0]] + B[k].y * vs.clip[idx[1]] + B[k].z * vs.clip[idx[2]];
-      }
-    }
     ++ch.stats.primitives;
     // Outcodes once: a triangle inside every plane (and finite) is clip_triangle's trivial
     // accept, taken here without the call.
-    const unsigned codes = prim.piece < 0 ? unsigned(vs.outcode[idx[0]] | vs.outcode[idx[1]] | vs.outcode[idx[2]])
-                                          : clip_outcode(c[0], f.volume) | clip_outcode(c[1], f.volume) |
-                                                clip_outcode(c[2], f.volume);
-    const bool clipped = codes != 0;
-    int n;
-    if (!clipped && std::isfinite(c[0].w) && std::isfinite(c[1].w) && std::isfinite(c[2].w)) {
-      for (int k = 0; k < 3; ++k) poly[k] = {c[k], identity[k]};
-      n = 3;
+    unsigned codes;
+    if (prim.piece < 0) {
+      codes = unsigned(vs.outcode[idx[0]] | vs.outcode[idx[1]] | vs.outcode[idx[2]]);
     } else {
-      n = clip_triangle(c, f.volume, poly);
+      for (int k = 0; k < 3; ++k)
+        c[k] = B[k].x * vs.clip[idx[0]] + B[k].y * vs.clip[idx[1]] + B[k].z * vs.clip[idx[2]];
+      codes = clip_outcode(c[0], f.volume) | clip_outcode(c[1], f.volume) | clip_outcode(c[2], f.volume);
     }
-    if (n == 0) continue;
-    ch.stats.clipped += clipped ? 1 : 0;
+    const bool clipped = codes != 0;
     int32_t wx[kMaxClippedVertices], wy[kMaxClippedVertices];
     float wz[kMaxClippedVertices], iw[kMaxClippedVertices];
     glm::vec3 src_bary[kMaxClippedVertices];
-    for (int v = 0; v < n; ++v) {
-      glm::vec3 win = window_from_clip(f.viewport, poly[v].clip);  // perspective divide + viewport
-      wx[v] = to_fixed(win.x);
-      wy[v] = to_fixed(win.y);
-      wz[v] = std::clamp(win.z, 0.0f, 1.0f);
-      iw[v] = 1.0f / poly[v].clip.w;
-      const glm::vec3& b = poly[v].bary;
-      src_bary[v] = b.x * B[0] + b.y * B[1] + b.z * B[2];
+    int n;
+    if (!clipped && prim.piece < 0 && vs.win_ok[idx[0]] && vs.win_ok[idx[1]] && vs.win_ok[idx[2]]) {
+      // Trivially accepted whole triangle: the vertex stage's window positions.
+      for (int k = 0; k < 3; ++k) {
+        const VertexStream::Win& w = vs.win[idx[k]];
+        wx[k] = w.x;
+        wy[k] = w.y;
+        wz[k] = w.z;
+        iw[k] = w.inv_w;
+        src_bary[k] = identity[k];
+      }
+      n = 3;
+    } else {
+      if (prim.piece < 0)
+        for (int k = 0; k < 3; ++k) c[k] = vs.clip[idx[k]];
+      if (!clipped && std::isfinite(c[0].w) && std::isfinite(c[1].w) && std::isfinite(c[2].w)) {
+        for (int k = 0; k < 3; ++k) poly[k] = {c[k], identity[k]};
+        n = 3;
+      } else {
+        n = clip_triangle(c, f.volume, poly);
+      }
+      for (int v = 0; v < n; ++v) {
+        glm::vec3 win = window_from_clip(f.viewport, poly[v].clip);  // perspective divide + viewport
+        wx[v] = to_fixed(win.x);
+        wy[v] = to_fixed(win.y);
+        wz[v] = std::clamp(win.z, 0.0f, 1.0f);
+        iw[v] = 1.0f / poly[v].clip.w;
+        const glm::vec3& b = poly[v].bary;
+        src_bary[v] = b.x * B[0] + b.y * B[1] + b.z * B[2];
+      }
     }
+    if (n == 0) continue;
+    ch.stats.clipped += clipped ? 1 : 0;
     int32_t flat_front = -1, flat_back = -1;
     for (int k = 1; k + 1 < n; ++k) {
       int sv[3] = {0, k, k + 1};
@@ -500,7 +569,13 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
       }
       EdgeSetup e;
       if (!setup_edges(tx, ty, f.width, f.height, e)) continue;
+      // Small-triangle culling: a triangle whose box holds no sample is dropped here.
+      if (!tighten_to_samples(e, f.sample_lo, f.sample_hi)) continue;
       TriRecord r;
+      r.xmin = e.xmin;
+      r.ymin = e.ymin;
+      r.xmax = e.xmax;
+      r.ymax = e.ymax;
       for (int j = 0; j < 3; ++j) {
         r.x[j] = tx[j];
         r.y[j] = ty[j];
@@ -557,6 +632,8 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
         }
         r.flat = slot;
       }
+      if (!f.depth_only)
+        for (int j = 0; j < 3; ++j) std::atomic_ref<uint8_t>(used[idx[j]]).store(1, std::memory_order_relaxed);
       const uint32_t ti = uint32_t(ch.tris.size());
       ch.tris.push_back(r);
       ++ch.stats.setup;
@@ -577,6 +654,7 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
     for (uint64_t b : ch.bins) ++start[size_t(b >> 32) + 1];
     for (size_t t = 0; t < tiles; ++t) start[t + 1] += start[t];
     std::vector<uint64_t> sorted(ch.bins.size());
+    ch.tile_start.assign(start.begin(), start.end());
     for (uint64_t b : ch.bins) sorted[start[size_t(b >> 32)]++] = b;
     ch.bins.swap(sorted);
   }
@@ -757,66 +835,78 @@ struct TileRaster {
   }
 
   void prepare(const Chunk& ch, const TriRecord& r) {
-    const RasterMesh& mesh = f.scene->meshes[r.mesh];
+    const MeshState& ms = f.mesh_state[r.mesh];
+    const RasterMesh& mesh = *ms.mesh;
     const VertexStream& vs = f.streams[r.mesh];
     const uint32_t* idx = &mesh.indices[3 * size_t(r.triangle)];
-    material = &f.scene->materials[size_t(mesh.material)];
-    surface = surface_of(*material);
+    material = ms.material;
+    surface = ms.surface;
     order = r.order;
-    const Piece identity{glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)};
-    const Piece& B = r.bary >= 0 ? ch.bary[size_t(r.bary)] : identity;
+    object = ms.object;
+    bump = ms.bump;
+    normal_map = ms.normal_map;
+    env = ms.env;
+    env_weight = ms.env_weight;
+    rich = ms.rich;
     const bool gouraud = f.opt.shading == scene::Shading::Gouraud;
     const float sign = r.back ? -1.0f : 1.0f;
-    // Only the attributes this state reads (positions: Phong and the depth AOV; normals:
-    // Phong and the normal AOV; uvs: textures).
-    const bool phong = f.opt.shading == scene::Shading::Phong;
-    object = mesh.object;
-    bump = nullptr;
-    normal_map = false;
-    if (material->normal_map && !material->normal_map->empty() && !vs.tangent.empty()) {
-      bump = material->normal_map.get();
-      normal_map = true;
-    } else if (material->bump_map && !material->bump_map->empty() && !vs.tangent.empty()) {
-      bump = material->bump_map.get();
-    }
-    env = material->environment && f.scene->environment.has_value();
-    env_weight = material->reflect > 0.0f ? material->reflect : 1.0f;
-    rich = f.shadows != scene::Shadows::None || bump || env;
-    const bool need_pos = phong || rich || (f.aovs & kAovDepth), need_nrm = phong || rich || (f.aovs & kAovNormal);
-    const bool need_uv = (material->kd_map && !material->kd_map->empty()) || bump;
+    const bool need_pos = ms.need_pos, need_nrm = ms.need_nrm, need_uv = ms.need_uv;
     const size_t L = f.shadow_light.size();
     const bool terms = gouraud && rich && L > 0;
     if (shadow_buf.size() != f.scene->lights.size()) shadow_buf.assign(f.scene->lights.size(), 1.0f);
-    for (int k = 0; k < 3; ++k) {
-      z[k] = r.z[k];
-      inv_w[k] = r.inv_w[k];
-      pos[k] = nrm[k] = mod[k] = unmod[k] = glm::vec3(0);
-      uv[k] = glm::vec2(0);
-      tan[k] = glm::vec4(0);
-      for (size_t j = 0; terms && j < L; ++j) term[k][j] = LightingResult{};
-      for (int j = 0; j < 3; ++j) {
-        float w = B[k][j];
-        if (w == 0.0f) continue;
-        uint32_t v = idx[j];
-        if (need_pos) pos[k] += w * vs.world[v];
-        if (need_nrm) nrm[k] += w * vs.normal[v];
-        if (need_uv) uv[k] += w * mesh.uvs[v];
-        if (bump) tan[k] += w * vs.tangent[v];
-        for (size_t i = 0; terms && i < L; ++i) {
-          const LightingResult& t = r.back ? vs.terms_back[v * L + i] : vs.terms_front[v * L + i];
-          term[k][i].modulated += w * t.modulated;
-          term[k][i].unmodulated += w * t.unmodulated;
-        }
+    const LightingResult* lit = gouraud ? (r.back ? vs.lit_back.data() : vs.lit_front.data()) : nullptr;
+    if (r.bary < 0 && !bump && !terms) {
+      // Vertex k is source vertex idx[k] (weight 1): the general sums below reduce to 0 + value.
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t v = idx[k];
+        z[k] = r.z[k];
+        inv_w[k] = r.inv_w[k];
+        pos[k] = need_pos ? glm::vec3(0.0f) + vs.world[v] : glm::vec3(0.0f);
+        nrm[k] = (need_nrm ? glm::vec3(0.0f) + vs.normal[v] : glm::vec3(0.0f)) * sign;
+        uv[k] = need_uv ? glm::vec2(0.0f) + mesh.uvs[v] : glm::vec2(0.0f);
+        tan[k] = glm::vec4(0.0f);
         if (gouraud) {
-          const LightingResult& lr = r.back ? vs.lit_back[v] : vs.lit_front[v];
-          mod[k] += w * lr.modulated;
-          unmod[k] += w * lr.unmodulated;
+          mod[k] = glm::vec3(0.0f) + lit[v].modulated;
+          unmod[k] = glm::vec3(0.0f) + lit[v].unmodulated;
+        } else {
+          mod[k] = unmod[k] = glm::vec3(0.0f);
         }
+        if (need_pos) zv[k] = -(f.view_from_world * glm::vec4(pos[k], 1.0f)).z;
       }
-      nrm[k] *= sign;
-      if (need_pos) {
-        glm::vec4 pv = f.view_from_world * glm::vec4(pos[k], 1.0f);
-        zv[k] = -pv.z;
+    } else {
+      const Piece identity{glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)};
+      const Piece& B = r.bary >= 0 ? ch.bary[size_t(r.bary)] : identity;
+      for (int k = 0; k < 3; ++k) {
+        z[k] = r.z[k];
+        inv_w[k] = r.inv_w[k];
+        pos[k] = nrm[k] = mod[k] = unmod[k] = glm::vec3(0);
+        uv[k] = glm::vec2(0);
+        tan[k] = glm::vec4(0);
+        for (size_t j = 0; terms && j < L; ++j) term[k][j] = LightingResult{};
+        for (int j = 0; j < 3; ++j) {
+          float w = B[k][j];
+          if (w == 0.0f) continue;
+          uint32_t v = idx[j];
+          if (need_pos) pos[k] += w * vs.world[v];
+          if (need_nrm) nrm[k] += w * vs.normal[v];
+          if (need_uv) uv[k] += w * mesh.uvs[v];
+          if (bump) tan[k] += w * vs.tangent[v];
+          for (size_t i = 0; terms && i < L; ++i) {
+            const LightingResult& t = r.back ? vs.terms_back[v * L + i] : vs.terms_front[v * L + i];
+            term[k][i].modulated += w * t.modulated;
+            term[k][i].unmodulated += w * t.unmodulated;
+          }
+          if (gouraud) {
+            const LightingResult& lr = lit[v];
+            mod[k] += w * lr.modulated;
+            unmod[k] += w * lr.unmodulated;
+          }
+        }
+        nrm[k] *= sign;
+        if (need_pos) {
+          glm::vec4 pv = f.view_from_world * glm::vec4(pos[k], 1.0f);
+          zv[k] = -pv.z;
+        }
       }
     }
     if (r.flat >= 0) {
@@ -1243,6 +1333,7 @@ struct TileRaster {
   bool use_hiz = false;
   float hiz = 1.0f;
   static constexpr float kHizMargin = 1e-5f;
+  static constexpr int64_t kHizMinBox = 64;  // pixels of the triangle's box in the tile
 
   // -1: occluded over the tile (skip); 0: draw; 1: draw, and it covers the whole tile with
   // depths at most *zmax.
@@ -1268,12 +1359,19 @@ struct TileRaster {
   }
 
   void run(const Chunk& ch, const TriRecord& r) {
-    bool ok = setup_edges(r.x, r.y, f.width, f.height, e);
-    CGPIPE_CHECK(ok);
+    setup_edge_functions(r.x, r.y, e);
+    e.xmin = r.xmin;
+    e.ymin = r.ymin;
+    e.xmax = r.xmax;
+    e.ymax = r.ymax;
     inv_area = float(1.0 / double(e.area2));
     float zmax = 1.0f;
     int h = 0;
-    if (use_hiz) {
+    // Small boxes are cheaper to rasterize than to test (and never cover the whole tile):
+    // skipping the test draws the same pixels.
+    const int64_t box = int64_t(std::min(e.xmax, tx1 - 1) - std::max(e.xmin, tx0) + 1) *
+                        int64_t(std::min(e.ymax, ty1 - 1) - std::max(e.ymin, ty0) + 1);
+    if (use_hiz && box >= kHizMinBox) {
       h = hiz_test(r, &zmax);
       if (h < 0) return;
     }
@@ -1281,7 +1379,7 @@ struct TileRaster {
       run_depth_only(r);
     } else {
       prepare(ch, r);
-      const bool textured = material->kd_map && !material->kd_map->empty();
+      const bool textured = f.mesh_state[r.mesh].textured;
       if (f.samples > 1)
         dispatch_shading<true>(textured);
       else
@@ -1297,10 +1395,9 @@ void back_end_tile(Frame& f, int tile_index, uint64_t& fragments) {
   // Skipping occluded triangles changes nothing but the overdraw count (fragments before the
   // depth test), so hierarchical z is off when that is asked, and without a depth test.
   tr.use_hiz = f.opt.visibility == scene::Visibility::ZBuffer && !(f.aovs & kAovOverdraw);
-  const uint64_t key_lo = uint64_t(tile_index) << 32, key_hi = uint64_t(tile_index + 1) << 32;
   for (const Chunk& ch : f.chunks) {
-    auto it = std::lower_bound(ch.bins.begin(), ch.bins.end(), key_lo);
-    for (; it != ch.bins.end() && *it < key_hi; ++it) tr.run(ch, ch.tris[uint32_t(*it & 0xffffffffu)]);
+    const uint32_t b = ch.tile_start[size_t(tile_index)], e = ch.tile_start[size_t(tile_index) + 1];
+    for (uint32_t i = b; i < e; ++i) tr.run(ch, ch.tris[uint32_t(ch.bins[i] & 0xffffffffu)]);
   }
   fragments = tr.fragments;
 }
@@ -1322,6 +1419,11 @@ void render_frame(Frame& f) {
   f.tiles_x = (f.width + f.tile - 1) / f.tile;
   f.tiles_y = (f.height + f.tile - 1) / f.tile;
   f.sample_pos = msaa_sample_positions(f.samples);
+  f.sample_lo = f.sample_hi = f.sample_pos[0];
+  for (const glm::ivec2& sp : f.sample_pos) {
+    f.sample_lo = glm::min(f.sample_lo, sp);
+    f.sample_hi = glm::max(f.sample_hi, sp);
+  }
 
   if (!f.depth_only && f.shadows != scene::Shadows::None) {
     f.shadow_light = shadow_lights(s);
@@ -1345,6 +1447,35 @@ void render_frame(Frame& f) {
   parallel_for(num_chunks, 1, [&](int64_t b, int64_t e) {
     for (int64_t c = b; c < e; ++c) front_end_chunk(f, c);
   });
+  if (!f.depth_only) {
+    vertex_shading(f);
+    f.mesh_state.resize(s.meshes.size());
+    for (size_t m = 0; m < s.meshes.size(); ++m) {
+      MeshState& ms = f.mesh_state[m];
+      const RasterMesh& mesh = s.meshes[m];
+      const bool has_tangents = !f.streams[m].tangent.empty();
+      ms.mesh = &mesh;
+      ms.material = &s.materials[size_t(mesh.material)];
+      ms.surface = surface_of(*ms.material);
+      ms.object = mesh.object;
+      if (ms.material->normal_map && !ms.material->normal_map->empty() && has_tangents) {
+        ms.bump = ms.material->normal_map.get();
+        ms.normal_map = true;
+      } else if (ms.material->bump_map && !ms.material->bump_map->empty() && has_tangents) {
+        ms.bump = ms.material->bump_map.get();
+      }
+      ms.env = ms.material->environment && s.environment.has_value();
+      ms.env_weight = ms.material->reflect > 0.0f ? ms.material->reflect : 1.0f;
+      ms.rich = f.shadows != scene::Shadows::None || ms.bump || ms.env;
+      // Only the attributes this state reads (positions: Phong and the depth AOV; normals:
+      // Phong and the normal AOV; uvs: textures).
+      const bool phong = f.opt.shading == scene::Shading::Phong;
+      ms.need_pos = phong || ms.rich || (f.aovs & kAovDepth);
+      ms.need_nrm = phong || ms.rich || (f.aovs & kAovNormal);
+      ms.textured = ms.material->kd_map && !ms.material->kd_map->empty();
+      ms.need_uv = ms.textured || ms.bump;
+    }
+  }
 
   const size_t npix = size_t(f.width) * size_t(f.height);
   const glm::vec3 bg = s.image.background;

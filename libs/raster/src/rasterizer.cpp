@@ -9,32 +9,33 @@
 namespace cgpipe::raster {
 
 bool setup_edges(const int32_t x[3], const int32_t y[3], int screen_w, int screen_h, EdgeSetup& e) {
-  e.area2 = signed_area2(x, y);
-  if (e.area2 <= 0) return false;
-  for (int i = 0; i < 3; ++i) {
-    e.x[i] = x[i];
-    e.y[i] = y[i];
+  if (signed_area2(x, y) <= 0) {
+    e.area2 = signed_area2(x, y);
+    return false;
   }
-  for (int i = 0; i < 3; ++i) {
-    int j = (i + 1) % 3, k = (i + 2) % 3;  // edge i: vertex j -> vertex k
-    int64_t dx = int64_t(x[k]) - x[j], dy = int64_t(y[k]) - y[j];
-    // E(p) = dx·(py - yj) - dy·(px - xj)
-    e.a[i] = -dy;
-    e.b[i] = dx;
-    e.c[i] = dy * x[j] - dx * y[j];
-    // Counter-clockwise in y-up: left edges go down (dy < 0); top edges are horizontal
-    // running toward -x (the interior, on their left, is below them).
-    bool top_left = dy < 0 || (dy == 0 && dx < 0);
-    e.bias[i] = top_left ? 0 : 1;
-  }
+  setup_edge_functions(x, y, e);
   int32_t fx0 = std::min({x[0], x[1], x[2]}), fx1 = std::max({x[0], x[1], x[2]});
   int32_t fy0 = std::min({y[0], y[1], y[2]}), fy1 = std::max({y[0], y[1], y[2]});
-  // Pixels whose square [i, i+1) meets [fx0, fx1] (conservative for any sample offset).
-  auto floor_div = [](int32_t v) { return int(v >= 0 ? v / kSubpixelOne : -((-v + kSubpixelOne - 1) / kSubpixelOne)); };
-  e.xmin = std::max(0, floor_div(fx0));
-  e.ymin = std::max(0, floor_div(fy0));
-  e.xmax = std::min(screen_w - 1, floor_div(fx1));
-  e.ymax = std::min(screen_h - 1, floor_div(fy1));
+  // Pixels whose square [i, i+1) meets [fx0, fx1] (conservative for any sample offset):
+  // an arithmetic shift is the floor division by 256.
+  e.xmin = std::max(0, int(fx0 >> kSubpixelBits));
+  e.ymin = std::max(0, int(fy0 >> kSubpixelBits));
+  e.xmax = std::min(screen_w - 1, int(fx1 >> kSubpixelBits));
+  e.ymax = std::min(screen_h - 1, int(fy1 >> kSubpixelBits));
+  return e.xmin <= e.xmax && e.ymin <= e.ymax;
+}
+
+bool tighten_to_samples(EdgeSetup& e, glm::ivec2 lo, glm::ivec2 hi) {
+  // Pixel i has samples at i·256 + [lo, hi]; it can own one inside [f0, f1] when
+  // i·256 + hi >= f0 and i·256 + lo <= f1, i.e. ceil((f0 - hi) / 256) <= i <= floor((f1 - lo) / 256).
+  auto axis = [](int32_t f0, int32_t f1, int32_t l, int32_t h, int& imin, int& imax) {
+    const int64_t first = -((-(int64_t(f0) - h)) >> kSubpixelBits);  // ceil division by 256
+    const int64_t last = (int64_t(f1) - l) >> kSubpixelBits;          // floor division
+    imin = int(std::max<int64_t>(imin, first));
+    imax = int(std::min<int64_t>(imax, last));
+  };
+  axis(std::min({e.x[0], e.x[1], e.x[2]}), std::max({e.x[0], e.x[1], e.x[2]}), lo.x, hi.x, e.xmin, e.xmax);
+  axis(std::min({e.y[0], e.y[1], e.y[2]}), std::max({e.y[0], e.y[1], e.y[2]}), lo.y, hi.y, e.ymin, e.ymax);
   return e.xmin <= e.xmax && e.ymin <= e.ymax;
 }
 

@@ -72,6 +72,46 @@ TEST(Rasterizer, EdgeFunctionsMatchBruteForceTopLeftRule) {
   EXPECT_GT(covered_total, 10000);
 }
 
+// Small-triangle culling keeps every covered sample: against the brute-force definition over
+// the whole screen, for tiny triangles (mostly covering nothing) and sample offsets in a range.
+TEST(Rasterizer, TightenedBoxKeepsEveryCoveredSample) {
+  Pcg32 rng(4242);
+  const int W = 24, H = 20;
+  const int32_t ranges[][4] = {{128, 128, 128, 128}, {16, 240, 32, 224}, {0, 0, 255, 255}, {200, 40, 210, 60}};
+  int culled = 0, kept_samples = 0;
+  for (int iter = 0; iter < 20000; ++iter) {
+    int32_t x[3], y[3];
+    do {  // triangles of up to ~2 pixels, on and off the screen
+      const int32_t cx = int32_t(rng.uniform_int(-512, W * 256 + 512)), cy = int32_t(rng.uniform_int(-512, H * 256 + 512));
+      for (int i = 0; i < 3; ++i) {
+        x[i] = cx + int32_t(rng.uniform_int(0, 520)) - 260;
+        y[i] = cy + int32_t(rng.uniform_int(0, 520)) - 260;
+      }
+      if (signed_area2(x, y) < 0) {
+        std::swap(x[1], x[2]);
+        std::swap(y[1], y[2]);
+      }
+    } while (signed_area2(x, y) == 0);
+    const auto& r = ranges[iter % 4];
+    const glm::ivec2 lo(std::min(r[0], r[1]), std::min(r[2], r[3])), hi(std::max(r[0], r[1]), std::max(r[2], r[3]));
+    EdgeSetup e;
+    const bool on_screen = setup_edges(x, y, W, H, e);
+    const bool kept = on_screen && tighten_to_samples(e, lo, hi);
+    culled += on_screen && !kept;
+    for (int py = 0; py < H; ++py)
+      for (int px = 0; px < W; ++px)
+        for (int64_t oy : {lo.y, hi.y, (lo.y + hi.y) / 2})
+          for (int64_t ox : {lo.x, hi.x, (lo.x + hi.x) / 2}) {
+            if (!covered_by_definition(x, y, int64_t(px) * 256 + ox, int64_t(py) * 256 + oy)) continue;
+            ASSERT_TRUE(kept) << "triangle " << iter << " covers (" << px << ", " << py << ") but was culled";
+            ASSERT_TRUE(px >= e.xmin && px <= e.xmax && py >= e.ymin && py <= e.ymax) << "triangle " << iter;
+            ++kept_samples;
+          }
+  }
+  EXPECT_GT(culled, 1000);
+  EXPECT_GT(kept_samples, 1000);
+}
+
 TEST(Rasterizer, ScanlineGivesTheSameCoverage) {
   Pcg32 rng(77);
   const int W = 96, H = 80;

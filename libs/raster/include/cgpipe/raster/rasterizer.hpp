@@ -44,10 +44,37 @@ struct EdgeSetup {
   int xmin, ymin, xmax, ymax;  // pixel bounding box (inclusive), clamped to the screen
 };
 
+// The edge functions, bias and area2 of a counter-clockwise fixed-point triangle (the box is
+// left alone): setup_edges without the box, for callers that keep the box themselves.
+inline void setup_edge_functions(const int32_t x[3], const int32_t y[3], EdgeSetup& e) {
+  for (int i = 0; i < 3; ++i) {
+    e.x[i] = x[i];
+    e.y[i] = y[i];
+  }
+  for (int i = 0; i < 3; ++i) {
+    const int j = i == 2 ? 0 : i + 1, k = i == 0 ? 2 : i - 1;  // edge i: vertex j -> vertex k
+    const int64_t dx = int64_t(x[k]) - x[j], dy = int64_t(y[k]) - y[j];
+    // E(p) = dx·(py - yj) - dy·(px - xj)
+    e.a[i] = -dy;
+    e.b[i] = dx;
+    e.c[i] = dy * x[j] - dx * y[j];
+    // Counter-clockwise in y-up: left edges go down (dy < 0); top edges are horizontal
+    // running toward -x (the interior, on their left, is below them).
+    e.bias[i] = dy < 0 || (dy == 0 && dx < 0) ? 0 : 1;
+  }
+  e.area2 = int64_t(x[1] - x[0]) * int64_t(y[2] - y[0]) - int64_t(y[1] - y[0]) * int64_t(x[2] - x[0]);
+}
+
 // Sets up a triangle given in fixed point. Clockwise triangles are not accepted: returns
 // false for clockwise or zero-area triangles (the caller culls or swaps), or when the
 // clamped box is empty. screen_w/h clamp the box to [0, w) x [0, h).
 bool setup_edges(const int32_t x[3], const int32_t y[3], int screen_w, int screen_h, EdgeSetup& e);
+
+// Shrinks e's pixel box to the pixels owning a sample inside the triangle's fixed-point
+// bounding box, for samples at fixed-point offsets within [lo, hi] of their pixel (per axis;
+// lo = hi = (128, 128): pixel centers). Returns false when no pixel is left: the triangle
+// covers no sample (small-triangle culling). The coverage inside the box is unchanged.
+bool tighten_to_samples(EdgeSetup& e, glm::ivec2 lo, glm::ivec2 hi);
 
 // Twice the signed area (fixed point) of (x, y): > 0 counter-clockwise.
 inline int64_t signed_area2(const int32_t x[3], const int32_t y[3]) {
