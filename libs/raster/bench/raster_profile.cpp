@@ -3,6 +3,7 @@
 // a few times and prints a hash of the float colour image, so an optimisation can be checked
 // to leave the output bit for bit unchanged.
 //   bench_raster_profile CASE [frames (1) [threads (1) [width height]]]
+//   (CGPIPE_DEFERRED=never|always overrides RasterOptions::deferred)
 //   CASE: a (fill back to front), f (fill front to back), b (1M-tri sphere), e (bunny),
 //         d (depth-only 2048² pass of the sphere through an orthographic light view)
 #include <glm/gtc/matrix_transform.hpp>
@@ -53,6 +54,8 @@ int main(int argc, char** argv) {
     } else {
       raster::RasterOptions opt;
       opt.shading = scene::Shading::Gouraud;
+      if (const char* d = std::getenv("CGPIPE_DEFERRED"))
+        opt.deferred = std::string(d) == "never" ? raster::DeferredTiles::Never : raster::DeferredTiles::Always;
       raster::RasterImage img = raster::render_raster(rs, opt, width, height);
       h = fnv1a(img.color.data(), size_t(img.color.width()) * size_t(img.color.height()) * 3 * sizeof(float));
       st = img.stats;

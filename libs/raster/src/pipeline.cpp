@@ -279,6 +279,7 @@ namespace {
 
 constexpr int64_t kChunk = 4096;        // primitives per front-end chunk (fixed: determinism)
 constexpr float kGuardBandPixels = float(1 << 20);
+constexpr double kDeferredOverdraw = 2.0;  // layers of a tile's area above which it is shaded deferred
 
 // Output of the vertex stage for one mesh.
 struct VertexStream {
@@ -341,6 +342,7 @@ struct MeshState {
   const scene::Texture* bump = nullptr;  // the height or normal map
   bool normal_map = false, env = false, rich = false, textured = false;
   bool need_pos = false, need_nrm = false, need_uv = false;
+  bool fast = false;  // draw_span_fast's state (neither rich nor textured)
   float env_weight = 1.0f;
   uint32_t object = 0;
 };
@@ -377,6 +379,7 @@ struct Frame {
 
   std::vector<VertexStream> streams;
   std::vector<MeshState> mesh_state;
+  std::vector<uint32_t> tri_ids;  // deferred tiles: per pixel the slot of its visible triangle
   std::vector<DrawPrimitive> order;
   std::vector<Piece> pieces;
   std::vector<Chunk> chunks;
@@ -696,6 +699,69 @@ __attribute__((always_inline)) inline F4 next_depths4(D4 ed[3], const D4 sd[3], 
   return zf;
 }
 
+// The colors of four pixels from their screen-space barycentrics l_i (Gouraud: made
+// perspective-correct, then the per-vertex lighting interpolated; flat: the constant).
+__attribute__((always_inline)) inline void span_colors(const SpanInput& in, F4 l0, F4 l1, F4 l2, F4 c[3]) {
+  if (in.gouraud) {
+    const F4 q0 = l0 * in.inv_w[0], q1 = l1 * in.inv_w[1], q2 = l2 * in.inv_w[2];
+    const F4 sinv = 1.0f / (q0 + q1 + q2);
+    const F4 b0 = q0 * sinv, b1 = q1 * sinv, b2 = q2 * sinv;
+    for (int ch = 0; ch < 3; ++ch) {
+      const F4 m = b0 * in.mod[0][ch] + b1 * in.mod[1][ch] + b2 * in.mod[2][ch];
+      const F4 u = b0 * in.unmod[0][ch] + b1 * in.unmod[1][ch] + b2 * in.unmod[2][ch];
+      c[ch] = u + m;
+    }
+  } else {
+    for (int ch = 0; ch < 3; ++ch) c[ch] = F4{in.flat[ch], in.flat[ch], in.flat[ch], in.flat[ch]};
+  }
+}
+
+// Deferred tiles (back_end_tile): the colors of the pixels in `covered` (any subset of
+// [first, last], their depth test already decided), the same operations as shade_span.
+__attribute__((target_clones("avx2", "default")))
+void color_span(const SpanInput& in) {
+  D4 ed[3];
+  D4 sd[3];
+  for (int i = 0; i < 3; ++i) {
+    const double e0 = double(in.e[i]), s0 = double(in.s[i]);
+    ed[i] = D4{e0, e0 + s0, e0 + 2 * s0, e0 + 3 * s0};
+    sd[i] = D4{s0, s0, s0, s0} * 4.0;
+  }
+  const float ia = in.inv_area;
+  for (int k = in.first; k <= in.last; k += 4) {
+    const uint64_t lanes = (in.covered >> k) & 0xF;
+    if (lanes == 0) {
+      ed[0] += sd[0];
+      ed[1] += sd[1];
+      ed[2] += sd[2];
+      continue;
+    }
+    const F4 l0 = __builtin_convertvector(ed[0], F4) * ia;
+    const F4 l1 = __builtin_convertvector(ed[1], F4) * ia;
+    const F4 l2 = __builtin_convertvector(ed[2], F4) * ia;
+    ed[0] += sd[0];
+    ed[1] += sd[1];
+    ed[2] += sd[2];
+    F4 c[3];
+    span_colors(in, l0, l1, l2, c);
+    float* dst = in.color + 3 * size_t(k);
+    if (lanes == 0xF && k + 3 <= in.last) {
+      for (int j = 0; j < 4; ++j) {
+        dst[3 * j] = c[0][j];
+        dst[3 * j + 1] = c[1][j];
+        dst[3 * j + 2] = c[2][j];
+      }
+      continue;
+    }
+    for (int j = 0; j < 4; ++j) {
+      if (!((lanes >> j) & 1) || k + j > in.last) continue;
+      dst[3 * j] = c[0][j];
+      dst[3 * j + 1] = c[1][j];
+      dst[3 * j + 2] = c[2][j];
+    }
+  }
+}
+
 __attribute__((target_clones("avx2", "default")))
 void shade_span(const SpanInput& in) {
   const double step = 4.0;
@@ -730,18 +796,7 @@ void shade_span(const SpanInput& in) {
     const M4 pass = (zf < d) & live;
     if (!(pass[0] | pass[1] | pass[2] | pass[3])) continue;
     F4 c[3];
-    if (in.gouraud) {
-      const F4 q0 = l0 * in.inv_w[0], q1 = l1 * in.inv_w[1], q2 = l2 * in.inv_w[2];
-      const F4 sinv = 1.0f / (q0 + q1 + q2);
-      const F4 b0 = q0 * sinv, b1 = q1 * sinv, b2 = q2 * sinv;
-      for (int ch = 0; ch < 3; ++ch) {
-        const F4 m = b0 * in.mod[0][ch] + b1 * in.mod[1][ch] + b2 * in.mod[2][ch];
-        const F4 u = b0 * in.unmod[0][ch] + b1 * in.unmod[1][ch] + b2 * in.unmod[2][ch];
-        c[ch] = u + m;
-      }
-    } else {
-      for (int ch = 0; ch < 3; ++ch) c[ch] = F4{in.flat[ch], in.flat[ch], in.flat[ch], in.flat[ch]};
-    }
+    span_colors(in, l0, l1, l2, c);
     if (full && (pass[0] & pass[1] & pass[2] & pass[3])) {  // all four written: no per-lane tests
       std::memcpy(in.depth + k, &zf, sizeof(zf));
       float* dst = in.color + 3 * size_t(k);
@@ -765,24 +820,61 @@ void shade_span(const SpanInput& in) {
 
 // -- back end, depth passes: the depth test and store of one row span [0, n), four at a
 // time, the same float operations as the scalar loop (so the same depths); ids when asked.
-__attribute__((target_clones("avx2", "default")))
-void depth_span(const int64_t e[3], const int64_t step[3], float ia, const float z[3], int n, float* depth,
-                uint32_t* ids, uint32_t id) {
+// kReverse (deferred tiles drawn last triangle first, back_end_tile): a fragment also wins a
+// tie with a depth some triangle wrote (ids[k] != kNoId), so that the first triangle in
+// drawing order reaching the least depth wins, as in a forward pass with a strict less test.
+inline constexpr uint32_t kNoId = ~uint32_t(0);
+
+template <bool kReverse>
+__attribute__((always_inline)) inline void depth_span_body(const int64_t e[3], const int64_t step[3], float ia,
+                                                           const float z[3], int n, float* depth, uint32_t* ids,
+                                                           uint32_t id) {
   D4 ed[3], sd[3];
   for (int i = 0; i < 3; ++i) {
     const double e0 = double(e[i]), s0 = double(step[i]);
     ed[i] = D4{e0, e0 + s0, e0 + 2 * s0, e0 + 3 * s0};
     sd[i] = D4{s0, s0, s0, s0} * 4.0;
   }
-  for (int k = 0; k < n; k += 4) {
+  const M4 idv = M4{int32_t(id), int32_t(id), int32_t(id), int32_t(id)};
+  const M4 none = M4{-1, -1, -1, -1};
+  int k = 0;
+  for (; k + 4 <= n; k += 4) {  // four pixels: a vector test, blend and store
     const F4 zf = next_depths4(ed, sd, ia, z);
-    const int m = std::min(4, n - k);
-    for (int j = 0; j < m; ++j) {
-      if (!(zf[j] < depth[k + j])) continue;
+    F4 d;
+    std::memcpy(&d, depth + k, sizeof(d));
+    M4 pass = zf < d;
+    M4 cur{};
+    if (ids) std::memcpy(&cur, ids + k, sizeof(cur));
+    if constexpr (kReverse) pass |= (zf == d) & (cur != none);
+    if (!(pass[0] | pass[1] | pass[2] | pass[3])) continue;
+    d = pass ? zf : d;
+    std::memcpy(depth + k, &d, sizeof(d));
+    if (ids) {
+      cur = pass ? idv : cur;
+      std::memcpy(ids + k, &cur, sizeof(cur));
+    }
+  }
+  if (k < n) {
+    const F4 zf = next_depths4(ed, sd, ia, z);
+    for (int j = 0; j < n - k; ++j) {
+      const bool pass = zf[j] < depth[k + j] || (kReverse && zf[j] == depth[k + j] && ids[k + j] != kNoId);
+      if (!pass) continue;
       depth[k + j] = zf[j];
       if (ids) ids[k + j] = id;
     }
   }
+}
+
+__attribute__((target_clones("avx2", "default")))
+void depth_span(const int64_t e[3], const int64_t step[3], float ia, const float z[3], int n, float* depth,
+                uint32_t* ids, uint32_t id) {
+  depth_span_body<false>(e, step, ia, z, n, depth, ids, id);
+}
+
+__attribute__((target_clones("avx2", "default")))
+void depth_span_reverse(const int64_t e[3], const int64_t step[3], float ia, const float z[3], int n, float* depth,
+                        uint32_t* ids, uint32_t id) {
+  depth_span_body<true>(e, step, ia, z, n, depth, ids, id);
 }
 
 // -- back end: one triangle over one tile
@@ -1261,16 +1353,15 @@ struct TileRaster {
     }
   }
 
-  // Depth passes: coverage, depth test (strict less) and the object id; nothing else.
-  void run_depth_only(const TriRecord& r) {
+  // Depth passes: coverage, depth test (strict less) and an id per pixel (ids may be null);
+  // nothing else. Also the visibility pass of deferred tiles (ids: the triangle's slot).
+  void run_depth_only(const TriRecord& r, uint32_t* const ids, const uint32_t id, const bool reverse = false) {
     const float z0 = r.z[0], z1 = r.z[1], z2 = r.z[2];
-    const uint32_t id = f.scene->meshes[r.mesh].object + 1;
     const int x0 = std::max(e.xmin, tx0), x1 = std::min(e.xmax, tx1 - 1);
     const int y0 = std::max(e.ymin, ty0), y1 = std::min(e.ymax, ty1 - 1);
     if (x0 > x1 || y0 > y1) return;
     const int n = x1 - x0 + 1;
     float* const depth = f.depth.data();
-    uint32_t* const ids = f.object_out ? f.object_out->data() : nullptr;
     constexpr int64_t kExact = int64_t(1) << 52;
     const float zz[3] = {z0, z1, z2};
     const int64_t step[3] = {e.a[0] * kSubpixelOne, e.a[1] * kSubpixelOne, e.a[2] * kSubpixelOne};
@@ -1304,7 +1395,7 @@ struct TileRaster {
       if (exact) {
         fragments += uint64_t(len);
         const size_t row = size_t(y) * size_t(f.width) + size_t(xb);
-        depth_span(ev, step, inv_area, zz, len, depth + row, ids ? ids + row : nullptr, id);
+        (reverse ? depth_span_reverse : depth_span)(ev, step, inv_area, zz, len, depth + row, ids ? ids + row : nullptr, id);
         continue;
       }
       uint64_t covered = row_mask(x0, y, n, kSubpixelOne / 2, kSubpixelOne / 2);
@@ -1318,7 +1409,7 @@ struct TileRaster {
         lambdas(int64_t(x0 + k) * kSubpixelOne + kSubpixelOne / 2, int64_t(y) * kSubpixelOne + kSubpixelOne / 2, l);
         const float zf = std::clamp(l[0] * z0 + l[1] * z1 + l[2] * z2, 0.0f, 1.0f);
         const size_t pix = row + size_t(k);
-        if (!(zf < depth[pix])) continue;
+        if (!(zf < depth[pix] || (reverse && zf == depth[pix] && ids[pix] != kNoId))) continue;
         depth[pix] = zf;
         if (ids) ids[pix] = id;
       }
@@ -1358,25 +1449,34 @@ struct TileRaster {
     return full ? 1 : 0;
   }
 
-  void run(const Chunk& ch, const TriRecord& r) {
+  // The triangle's edge functions and box from its record.
+  void set_edges(const TriRecord& r) {
     setup_edge_functions(r.x, r.y, e);
     e.xmin = r.xmin;
     e.ymin = r.ymin;
     e.xmax = r.xmax;
     e.ymax = r.ymax;
     inv_area = float(1.0 / double(e.area2));
-    float zmax = 1.0f;
-    int h = 0;
+  }
+
+  // set_edges and the hierarchical-z test: -1 occluded over the tile (skip), else hiz_test's
+  // answer (0 when not tested).
+  int begin(const TriRecord& r, float* zmax) {
+    set_edges(r);
+    *zmax = 1.0f;
     // Small boxes are cheaper to rasterize than to test (and never cover the whole tile):
     // skipping the test draws the same pixels.
     const int64_t box = int64_t(std::min(e.xmax, tx1 - 1) - std::max(e.xmin, tx0) + 1) *
                         int64_t(std::min(e.ymax, ty1 - 1) - std::max(e.ymin, ty0) + 1);
-    if (use_hiz && box >= kHizMinBox) {
-      h = hiz_test(r, &zmax);
-      if (h < 0) return;
-    }
+    return use_hiz && box >= kHizMinBox ? hiz_test(r, zmax) : 0;
+  }
+
+  void run(const Chunk& ch, const TriRecord& r) {
+    float zmax;
+    const int h = begin(r, &zmax);
+    if (h < 0) return;
     if (f.depth_only) {
-      run_depth_only(r);
+      run_depth_only(r, f.object_out ? f.object_out->data() : nullptr, f.scene->meshes[r.mesh].object + 1);
     } else {
       prepare(ch, r);
       const bool textured = f.mesh_state[r.mesh].textured;
@@ -1387,6 +1487,117 @@ struct TileRaster {
     }
     if (h > 0) hiz = std::min(hiz, zmax);
   }
+
+  // -- deferred tiles (tile-based deferred shading, as PowerVR's hidden surface removal):
+  // first every triangle's depth test, keeping per pixel the slot (index in the tile's list)
+  // of the last triangle that passed it; then each surviving triangle shades only the pixels
+  // it kept. In the fast state a fragment's color depends only on its triangle and pixel, and
+  // the last fragment passing the depth test is the one whose color a forward pass leaves, so
+  // the image is bit-identical to shading every fragment (same depths, same fragment counts).
+  struct Slot {
+    const Chunk* ch;
+    const TriRecord* r;
+  };
+  static constexpr uint32_t kNoSlot = kNoId;
+
+  template <scene::Shading kShade>
+  void shade_kept(uint32_t slot, const uint32_t* ids) {
+    const int x0 = std::max(e.xmin, tx0), x1 = std::min(e.xmax, tx1 - 1);
+    const int y0 = std::max(e.ymin, ty0), y1 = std::min(e.ymax, ty1 - 1);
+    if (x0 > x1 || y0 > y1) return;
+    const int n = x1 - x0 + 1;
+    SpanInput in;
+    glm::vec3 flat_color(0);
+    if constexpr (kShade == scene::Shading::Flat) flat_color = flat.total(glm::vec3(1.0f));
+    for (int i = 0; i < 3; ++i) {
+      in.s[i] = e.a[i] * kSubpixelOne;
+      in.z[i] = z[i];
+      in.inv_w[i] = inv_w[i];
+      for (int c = 0; c < 3; ++c) {
+        in.mod[i][c] = mod[i][c];
+        in.unmod[i][c] = unmod[i][c];
+      }
+      in.flat[i] = flat_color[i];
+    }
+    in.inv_area = inv_area;
+    in.gouraud = kShade == scene::Shading::Gouraud;
+    float* const color = f.color.data();
+    constexpr int64_t kExact = int64_t(1) << 52;
+    for (int y = y0; y <= y1; ++y) {
+      const uint32_t* row_ids = ids + size_t(y) * size_t(f.width) + size_t(x0);
+      uint64_t kept = 0;
+      for (int k = 0; k < n; ++k) kept |= uint64_t(row_ids[k] == slot) << k;
+      if (!kept) continue;
+      const int first = std::countr_zero(kept), last = 63 - std::countl_zero(kept);
+      const int64_t px = int64_t(x0 + first) * kSubpixelOne + kSubpixelOne / 2;
+      const int64_t py = int64_t(y) * kSubpixelOne + kSubpixelOne / 2;
+      const size_t row = size_t(y) * size_t(f.width) + size_t(x0);
+      bool exact = true;
+      const int64_t n4 = ((last - first) / 4 + 1) * 4;
+      for (int i = 0; i < 3; ++i) {
+        in.e[i] = e.a[i] * px + e.b[i] * py + e.c[i];
+        const int64_t end = in.e[i] + in.s[i] * n4;
+        exact = exact && in.e[i] > -kExact && in.e[i] < kExact && end > -kExact && end < kExact;
+      }
+      if (exact) {
+        in.covered = kept;
+        in.first = first;
+        in.last = last;
+        in.color = color + 3 * row;
+        color_span(in);
+        continue;
+      }
+      for (int k = first; k <= last; ++k) {  // the scalar loop of draw_span_fast
+        if (!((kept >> k) & 1)) continue;
+        float l[3], b[3];
+        lambdas(int64_t(x0 + k) * kSubpixelOne + kSubpixelOne / 2, py, l);
+        glm::vec3 c;
+        if constexpr (kShade == scene::Shading::Flat) {
+          c = flat_color;
+        } else {
+          perspective(l, b);
+          glm::vec3 m = b[0] * mod[0] + b[1] * mod[1] + b[2] * mod[2];
+          glm::vec3 u = b[0] * unmod[0] + b[1] * unmod[1] + b[2] * unmod[2];
+          c = u + glm::vec3(1.0f) * m;
+        }
+        float* dst = color + 3 * (row + size_t(k));
+        dst[0] = c.r;
+        dst[1] = c.g;
+        dst[2] = c.b;
+      }
+    }
+  }
+
+  // reverse: the visibility pass takes the triangles last first (a back-to-front bin then
+  // meets its nearest triangles first, and hierarchical z skips the rest); ties go to the
+  // earlier triangle (depth_span_reverse), so the kept slots are those of the forward order.
+  void run_deferred(const std::vector<Slot>& slots, uint32_t* ids, std::vector<uint8_t>& alive, bool reverse) {
+    for (int y = ty0; y < ty1; ++y) std::fill_n(ids + size_t(y) * size_t(f.width) + size_t(tx0), tx1 - tx0, kNoSlot);
+    const uint32_t ns = uint32_t(slots.size());
+    for (uint32_t j = 0; j < ns; ++j) {
+      const uint32_t i = reverse ? ns - 1 - j : j;
+      float zmax;
+      const int h = begin(*slots[i].r, &zmax);
+      if (h < 0) continue;
+      run_depth_only(*slots[i].r, ids, i, reverse);
+      if (h > 0) hiz = std::min(hiz, zmax);
+    }
+    alive.assign(slots.size(), 0);
+    for (int y = ty0; y < ty1; ++y) {
+      const uint32_t* row = ids + size_t(y) * size_t(f.width);
+      for (int x = tx0; x < tx1; ++x)
+        if (row[x] != kNoSlot) alive[row[x]] = 1;
+    }
+    for (uint32_t i = 0; i < uint32_t(slots.size()); ++i) {
+      if (!alive[i]) continue;
+      set_edges(*slots[i].r);
+      prepare(*slots[i].ch, *slots[i].r);
+      if (f.opt.shading == scene::Shading::Flat)
+        shade_kept<scene::Shading::Flat>(i, ids);
+      else
+        shade_kept<scene::Shading::Gouraud>(i, ids);
+    }
+  }
 };
 
 void back_end_tile(Frame& f, int tile_index, uint64_t& fragments) {
@@ -1395,6 +1606,40 @@ void back_end_tile(Frame& f, int tile_index, uint64_t& fragments) {
   // Skipping occluded triangles changes nothing but the overdraw count (fragments before the
   // depth test), so hierarchical z is off when that is asked, and without a depth test.
   tr.use_hiz = f.opt.visibility == scene::Visibility::ZBuffer && !(f.aovs & kAovOverdraw);
+  if (!f.tri_ids.empty()) {
+    // Deferred when every triangle is in the fast state and their areas add up to more than
+    // kDeferredOverdraw layers of the tile (else shading as they come is cheaper). Either way
+    // the image is the same; only the speed differs.
+    std::vector<TileRaster::Slot> slots;
+    bool all_fast = true;
+    double area = 0;  // pixels, each triangle's area capped at the tile's
+    double trend = 0;  // Σ (index - mean) · nearest depth: < 0 when later triangles lie nearer
+    const double tile_px = double(tr.tx1 - tr.tx0) * double(tr.ty1 - tr.ty0);
+    for (const Chunk& ch : f.chunks) {
+      const uint32_t b = ch.tile_start[size_t(tile_index)], e = ch.tile_start[size_t(tile_index) + 1];
+      for (uint32_t i = b; i < e; ++i) {
+        const TriRecord& r = ch.tris[uint32_t(ch.bins[i] & 0xffffffffu)];
+        slots.push_back({&ch, &r});
+        all_fast = all_fast && f.mesh_state[r.mesh].fast;
+        area += std::min(tile_px, double(signed_area2(r.x, r.y)) * (0.5 / double(kSubpixelOne * kSubpixelOne)));
+      }
+    }
+    const bool deferred = f.opt.deferred == DeferredTiles::Always ||
+                          (f.opt.deferred == DeferredTiles::Auto && area > kDeferredOverdraw * tile_px);
+    if (all_fast && deferred && !slots.empty()) {
+      const double mid = 0.5 * double(slots.size() - 1);
+      for (size_t i = 0; i < slots.size(); ++i) {
+        const TriRecord& r = *slots[i].r;
+        trend += (double(i) - mid) * double(std::min({r.z[0], r.z[1], r.z[2]}));
+      }
+      std::vector<uint8_t> alive;
+      tr.run_deferred(slots, f.tri_ids.data(), alive, trend < 0);
+    } else {
+      for (const TileRaster::Slot& sl : slots) tr.run(*sl.ch, *sl.r);
+    }
+    fragments = tr.fragments;
+    return;
+  }
   for (const Chunk& ch : f.chunks) {
     const uint32_t b = ch.tile_start[size_t(tile_index)], e = ch.tile_start[size_t(tile_index) + 1];
     for (uint32_t i = b; i < e; ++i) tr.run(ch, ch.tris[uint32_t(ch.bins[i] & 0xffffffffu)]);
@@ -1474,6 +1719,7 @@ void render_frame(Frame& f) {
       ms.need_nrm = phong || ms.rich || (f.aovs & kAovNormal);
       ms.textured = ms.material->kd_map && !ms.material->kd_map->empty();
       ms.need_uv = ms.textured || ms.bump;
+      ms.fast = !ms.rich && !ms.textured;
     }
   }
 
@@ -1516,6 +1762,12 @@ void render_frame(Frame& f) {
   if (f.aovs & kAovOverdraw) f.aov_overdraw.reset(f.width, f.height, 1, 0.0f);
   if (f.aovs & kAovOrder) f.aov_order.reset(f.width, f.height, 1, -1.0f);
   if (f.object_out) f.object_out->assign(npix, 0u);
+  // Deferred tiles need the fast state frame-wide (one sample, color only, z-buffer, flat or
+  // Gouraud); back_end_tile decides per tile.
+  const bool deferred = f.opt.deferred != DeferredTiles::Never && !f.depth_only && f.samples == 1 && f.aovs == 0 && f.want_color &&
+                        f.opt.visibility == scene::Visibility::ZBuffer && f.opt.shading != scene::Shading::Phong &&
+                        std::any_of(f.mesh_state.begin(), f.mesh_state.end(), [](const MeshState& m) { return m.fast; });
+  if (deferred) f.tri_ids.resize(npix);
 
   const int num_tiles = f.tiles_x * f.tiles_y;
   std::vector<uint64_t> tile_fragments(size_t(num_tiles), 0);

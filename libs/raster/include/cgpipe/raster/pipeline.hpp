@@ -105,6 +105,12 @@ enum AovFlags : unsigned {
   kAovShadowMap = 32,  // the first shadowing light's depth map (shadows.hpp)
 };
 
+// Tile-based deferred shading of opaque tiles in the fast state (one sample, z-buffer, flat or
+// Gouraud without textures, shadows, bump or environment, no AOVs): visibility of every
+// triangle first, then one shading per pixel. The image is the same either way; Auto takes it
+// where a tile's triangles add up to more than two layers (overdraw), Always wherever allowed.
+enum class DeferredTiles { Auto, Never, Always };
+
 struct RasterOptions {
   scene::Shading shading = scene::Shading::Gouraud;
   scene::Reflection reflection = scene::Reflection::BlinnPhong;
@@ -115,6 +121,7 @@ struct RasterOptions {
   scene::AntiAliasing aa;
   unsigned aovs = 0;       // AovFlags wanted
   int tile_size = 64;      // 8..64
+  DeferredTiles deferred = DeferredTiles::Auto;
   Progress* progress = nullptr;  // advanced once per tile, may be null
 
   static RasterOptions from_settings(const scene::RenderSettings& r);
