@@ -317,6 +317,7 @@ struct TriRecord {
   int32_t flat;     // flat shading: index into Chunk::flat
   uint32_t back;    // 1 when back-facing (drawn with the flipped normal)
   int32_t xmin, ymin, xmax, ymax;  // pixel box tightened to the samples (tighten_to_samples)
+  float area;  // in pixels
 };
 
 struct Chunk {
@@ -358,6 +359,7 @@ struct Frame {
   Viewport viewport;
   ClipVolume volume;
   int tile, tiles_x, tiles_y;
+  int tile_shift = -1;  // log2(tile) when a power of two
   Reflection reflection;
   bool want_color = true;
   unsigned aovs = 0;
@@ -379,7 +381,12 @@ struct Frame {
 
   std::vector<VertexStream> streams;
   std::vector<MeshState> mesh_state;
-  std::vector<uint32_t> tri_ids;  // deferred tiles: per pixel the slot of its visible triangle
+  // draw_span_fast's frame-wide conditions (one sample, color only, z-buffer, flat or
+  // Gouraud); with MeshState::fast a triangle takes the fast loops.
+  bool fast_state = false;
+  // Deferred tiles: per pixel the slot of its visible triangle (uninitialized; each deferred
+  // tile clears its own pixels).
+  std::unique_ptr<uint32_t[]> tri_ids;
   std::vector<DrawPrimitive> order;
   std::vector<Piece> pieces;
   std::vector<Chunk> chunks;
@@ -579,6 +586,7 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
       r.ymin = e.ymin;
       r.xmax = e.xmax;
       r.ymax = e.ymax;
+      r.area = float(double(e.area2) * (0.5 / double(kSubpixelOne * kSubpixelOne)));
       for (int j = 0; j < 3; ++j) {
         r.x[j] = tx[j];
         r.y[j] = ty[j];
@@ -640,7 +648,11 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
       const uint32_t ti = uint32_t(ch.tris.size());
       ch.tris.push_back(r);
       ++ch.stats.setup;
-      const int tx0 = e.xmin / f.tile, tx1 = e.xmax / f.tile, ty0 = e.ymin / f.tile, ty1 = e.ymax / f.tile;
+      // (Boxes are non-negative: a shift divides by a power-of-two tile size.)
+      const int tx0 = f.tile_shift >= 0 ? e.xmin >> f.tile_shift : e.xmin / f.tile;
+      const int tx1 = f.tile_shift >= 0 ? e.xmax >> f.tile_shift : e.xmax / f.tile;
+      const int ty0 = f.tile_shift >= 0 ? e.ymin >> f.tile_shift : e.ymin / f.tile;
+      const int ty1 = f.tile_shift >= 0 ? e.ymax >> f.tile_shift : e.ymax / f.tile;
       const bool single = tx0 == tx1 && ty0 == ty1;
       for (int ty_ = ty0; ty_ <= ty1; ++ty_)
         for (int tx_ = tx0; tx_ <= tx1; ++tx_) {
@@ -1471,10 +1483,75 @@ struct TileRaster {
     return use_hiz && box >= kHizMinBox ? hiz_test(r, zmax) : 0;
   }
 
+  // A triangle whose box in the tile has at most kTinyBox pixels, in the fast state: its
+  // samples tested one by one, and prepare() only when one is covered (most such triangles of
+  // a dense mesh cover none). The fragments are those of draw_span_fast's scalar loop.
+  static constexpr int kTinyBox = 16;
+  template <scene::Shading kShade>
+  void run_tiny(const Chunk& ch, const TriRecord& r, int x0, int y0, int x1, int y1) {
+    struct Hit {
+      int x, y;
+      int64_t e[3];
+    } hits[kTinyBox];
+    int nh = 0;
+    for (int y = y0; y <= y1; ++y) {
+      const int64_t py = int64_t(y) * kSubpixelOne + kSubpixelOne / 2;
+      for (int x = x0; x <= x1; ++x) {
+        const int64_t px = int64_t(x) * kSubpixelOne + kSubpixelOne / 2;
+        const int64_t e0 = e.a[0] * px + e.b[0] * py + e.c[0], e1 = e.a[1] * px + e.b[1] * py + e.c[1],
+                      e2 = e.a[2] * px + e.b[2] * py + e.c[2];
+        if (((e0 - e.bias[0]) | (e1 - e.bias[1]) | (e2 - e.bias[2])) < 0) continue;
+        hits[nh++] = {x, y, {e0, e1, e2}};
+      }
+    }
+    if (nh == 0) return;
+    fragments += uint64_t(nh);
+    prepare(ch, r);
+    float* const depth = f.depth.data();
+    float* const color = f.color.data();
+    const float ia = inv_area;
+    glm::vec3 flat_color(0);
+    if constexpr (kShade == scene::Shading::Flat) flat_color = flat.total(glm::vec3(1.0f));
+    for (int i = 0; i < nh; ++i) {
+      const size_t pix = size_t(hits[i].y) * size_t(f.width) + size_t(hits[i].x);
+      const float l0 = float(hits[i].e[0]) * ia, l1 = float(hits[i].e[1]) * ia, l2 = float(hits[i].e[2]) * ia;
+      const float zf = std::clamp(l0 * z[0] + l1 * z[1] + l2 * z[2], 0.0f, 1.0f);
+      if (!(zf < depth[pix])) continue;
+      depth[pix] = zf;
+      glm::vec3 c;
+      if constexpr (kShade == scene::Shading::Flat) {
+        c = flat_color;
+      } else {
+        const float q0 = l0 * inv_w[0], q1 = l1 * inv_w[1], q2 = l2 * inv_w[2];
+        const float sinv = 1.0f / (q0 + q1 + q2);
+        const float b[3] = {q0 * sinv, q1 * sinv, q2 * sinv};
+        glm::vec3 m = b[0] * mod[0] + b[1] * mod[1] + b[2] * mod[2];
+        glm::vec3 u = b[0] * unmod[0] + b[1] * unmod[1] + b[2] * unmod[2];
+        c = u + glm::vec3(1.0f) * m;
+      }
+      float* dst = color + 3 * pix;
+      dst[0] = c.r;
+      dst[1] = c.g;
+      dst[2] = c.b;
+    }
+  }
+
   void run(const Chunk& ch, const TriRecord& r) {
     float zmax;
     const int h = begin(r, &zmax);
     if (h < 0) return;
+    if (f.fast_state && f.mesh_state[r.mesh].fast) {
+      const int x0 = std::max(e.xmin, tx0), x1 = std::min(e.xmax, tx1 - 1);
+      const int y0 = std::max(e.ymin, ty0), y1 = std::min(e.ymax, ty1 - 1);
+      if (x0 > x1 || y0 > y1) return;
+      if ((x1 - x0 + 1) * (y1 - y0 + 1) <= kTinyBox) {
+        if (f.opt.shading == scene::Shading::Flat)
+          run_tiny<scene::Shading::Flat>(ch, r, x0, y0, x1, y1);
+        else
+          run_tiny<scene::Shading::Gouraud>(ch, r, x0, y0, x1, y1);
+        return;  // never covers the whole tile: no hierarchical-z update
+      }
+    }
     if (f.depth_only) {
       run_depth_only(r, f.object_out ? f.object_out->data() : nullptr, f.scene->meshes[r.mesh].object + 1);
     } else {
@@ -1606,39 +1683,44 @@ void back_end_tile(Frame& f, int tile_index, uint64_t& fragments) {
   // Skipping occluded triangles changes nothing but the overdraw count (fragments before the
   // depth test), so hierarchical z is off when that is asked, and without a depth test.
   tr.use_hiz = f.opt.visibility == scene::Visibility::ZBuffer && !(f.aovs & kAovOverdraw);
-  if (!f.tri_ids.empty()) {
+  if (f.tri_ids) {
     // Deferred when every triangle is in the fast state and their areas add up to more than
     // kDeferredOverdraw layers of the tile (else shading as they come is cheaper). Either way
     // the image is the same; only the speed differs.
-    std::vector<TileRaster::Slot> slots;
-    bool all_fast = true;
-    double area = 0;  // pixels, each triangle's area capped at the tile's
-    double trend = 0;  // Σ (index - mean) · nearest depth: < 0 when later triangles lie nearer
     const double tile_px = double(tr.tx1 - tr.tx0) * double(tr.ty1 - tr.ty0);
+    const float enough = f.opt.deferred == DeferredTiles::Always ? -1.0f : float(kDeferredOverdraw * tile_px);
+    float area = 0;  // pixels, each triangle's area capped at its box's part in the tile
+    bool all_fast = true;
+    size_t count = 0;
     for (const Chunk& ch : f.chunks) {
       const uint32_t b = ch.tile_start[size_t(tile_index)], e = ch.tile_start[size_t(tile_index) + 1];
-      for (uint32_t i = b; i < e; ++i) {
+      count += e - b;
+      for (uint32_t i = b; i < e && all_fast; ++i) {
         const TriRecord& r = ch.tris[uint32_t(ch.bins[i] & 0xffffffffu)];
-        slots.push_back({&ch, &r});
-        all_fast = all_fast && f.mesh_state[r.mesh].fast;
-        area += std::min(tile_px, double(signed_area2(r.x, r.y)) * (0.5 / double(kSubpixelOne * kSubpixelOne)));
+        all_fast = f.mesh_state[r.mesh].fast;
+        const int box = (std::min(r.xmax + 1, tr.tx1) - std::max(r.xmin, tr.tx0)) *
+                        (std::min(r.ymax + 1, tr.ty1) - std::max(r.ymin, tr.ty0));
+        area += std::min(float(box), r.area);
       }
     }
-    const bool deferred = f.opt.deferred == DeferredTiles::Always ||
-                          (f.opt.deferred == DeferredTiles::Auto && area > kDeferredOverdraw * tile_px);
-    if (all_fast && deferred && !slots.empty()) {
+    if (all_fast && count > 0 && area > enough) {
+      std::vector<TileRaster::Slot> slots;
+      slots.reserve(count);
+      for (const Chunk& ch : f.chunks) {
+        const uint32_t b = ch.tile_start[size_t(tile_index)], e = ch.tile_start[size_t(tile_index) + 1];
+        for (uint32_t i = b; i < e; ++i) slots.push_back({&ch, &ch.tris[uint32_t(ch.bins[i] & 0xffffffffu)]});
+      }
+      double trend = 0;  // Σ (index - mean) · nearest depth: < 0 when later triangles lie nearer
       const double mid = 0.5 * double(slots.size() - 1);
       for (size_t i = 0; i < slots.size(); ++i) {
         const TriRecord& r = *slots[i].r;
         trend += (double(i) - mid) * double(std::min({r.z[0], r.z[1], r.z[2]}));
       }
       std::vector<uint8_t> alive;
-      tr.run_deferred(slots, f.tri_ids.data(), alive, trend < 0);
-    } else {
-      for (const TileRaster::Slot& sl : slots) tr.run(*sl.ch, *sl.r);
+      tr.run_deferred(slots, f.tri_ids.get(), alive, trend < 0);
+      fragments = tr.fragments;
+      return;
     }
-    fragments = tr.fragments;
-    return;
   }
   for (const Chunk& ch : f.chunks) {
     const uint32_t b = ch.tile_start[size_t(tile_index)], e = ch.tile_start[size_t(tile_index) + 1];
@@ -1661,6 +1743,7 @@ void render_frame(Frame& f) {
   f.volume.guard_x = 1.0f + 2.0f * kGuardBandPixels / float(f.width);
   f.volume.guard_y = 1.0f + 2.0f * kGuardBandPixels / float(f.height);
   f.tile = f.opt.tile_size;
+  f.tile_shift = std::has_single_bit(unsigned(f.tile)) ? std::countr_zero(unsigned(f.tile)) : -1;
   f.tiles_x = (f.width + f.tile - 1) / f.tile;
   f.tiles_y = (f.height + f.tile - 1) / f.tile;
   f.sample_pos = msaa_sample_positions(f.samples);
@@ -1764,10 +1847,12 @@ void render_frame(Frame& f) {
   if (f.object_out) f.object_out->assign(npix, 0u);
   // Deferred tiles need the fast state frame-wide (one sample, color only, z-buffer, flat or
   // Gouraud); back_end_tile decides per tile.
-  const bool deferred = f.opt.deferred != DeferredTiles::Never && !f.depth_only && f.samples == 1 && f.aovs == 0 && f.want_color &&
-                        f.opt.visibility == scene::Visibility::ZBuffer && f.opt.shading != scene::Shading::Phong &&
-                        std::any_of(f.mesh_state.begin(), f.mesh_state.end(), [](const MeshState& m) { return m.fast; });
-  if (deferred) f.tri_ids.resize(npix);
+  f.fast_state = !f.depth_only && f.samples == 1 && f.aovs == 0 && f.want_color &&
+                 f.opt.visibility == scene::Visibility::ZBuffer && f.opt.shading != scene::Shading::Phong;
+  const bool deferred =
+      f.fast_state && f.opt.deferred != DeferredTiles::Never &&
+      std::any_of(f.mesh_state.begin(), f.mesh_state.end(), [](const MeshState& m) { return m.fast; });
+  if (deferred) f.tri_ids.reset(new uint32_t[npix]);
 
   const int num_tiles = f.tiles_x * f.tiles_y;
   std::vector<uint64_t> tile_fragments(size_t(num_tiles), 0);

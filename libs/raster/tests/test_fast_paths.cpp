@@ -1,4 +1,9 @@
-// Deferred tiles (RasterOptions::deferred) against the forward pipeline as the reference:
+// The pipeline's fast paths against independent definitions. The tiny-triangle loop against
+// the brute-force top-left rule (an orthographic pixel-exact camera, vertices on the half-pixel
+// lattice so that samples on edges and vertices are common). Deferred tiles
+// (RasterOptions::deferred) against the forward pipeline as the reference (two
+// independent paths: the forward pass's span and tiny-triangle loops, the deferred one's depth
+// spans and color spans):
 // bit-identical colors for stacks of quads drawn back to front and front to back, coincident
 // surfaces (depth ties: the first drawn must win, as with a strict-less depth test),
 // interpenetrating tilted triangles, a sphere, flat and Gouraud, one and two threads; and the
@@ -55,7 +60,82 @@ scene::Scene layered_scene(bool back_to_front, uint64_t seed) {
   }
   s.objects.push_back(object_of(geodesic_sphere(3, 0.4f), material({0.9f, 0.8f, 0.2f}),
                                 xform3d::translate({0.3f, -0.2f, -0.9f})));
+  // and a dense one (sub-pixel triangles: the forward pass's tiny-triangle path)
+  s.objects.push_back(object_of(geodesic_sphere(6, 0.35f), material({0.2f, 0.8f, 0.9f}),
+                                xform3d::translate({-0.6f, 0.3f, -0.7f})));
   return s;
+}
+
+// SPEC.md section 1's coverage rule, written out (as in test_rasterizer.cpp): every edge
+// function > 0, or = 0 on a left or top edge, for a counter-clockwise triangle.
+bool covered_by_definition(const int64_t x[3], const int64_t y[3], int64_t sx, int64_t sy) {
+  for (int i = 0; i < 3; ++i) {
+    const int64_t ax = x[i], ay = y[i], bx = x[(i + 1) % 3], by = y[(i + 1) % 3];
+    const int64_t cross = (bx - ax) * (sy - ay) - (by - ay) * (sx - ax);
+    if (cross > 0) continue;
+    if (cross < 0) return false;
+    const int64_t nx = -(by - ay), ny = bx - ax;  // inward normal
+    if (!(nx > 0 || (nx == 0 && ny < 0))) return false;
+  }
+  return true;
+}
+
+TEST(FastPaths, TinyTrianglesFollowTheTopLeftRule) {
+  // World units are pixels: a 64x64 image seen orthographically, all of it exact in floats.
+  scene::Scene s = base_scene(64, 64);
+  s.camera.projection = scene::Projection::Orthographic;
+  s.camera.ortho_height = 64;
+  s.camera.eye = {32, 32, 5};
+  s.camera.target = {32, 32, 0};
+  Pcg32 rng(8080);
+  int covered_total = 0, on_edge = 0;
+  for (int iter = 0; iter < 400; ++iter) {
+    const int64_t cx = rng.uniform_int(2, 60) * 2, cy = rng.uniform_int(2, 60) * 2;  // half pixels
+    int64_t hx[3], hy[3];
+    do {
+      for (int k = 0; k < 3; ++k) {
+        hx[k] = cx + rng.uniform_int(-3, 3);
+        hy[k] = cy + rng.uniform_int(-3, 3);
+      }
+    } while ((hx[1] - hx[0]) * (hy[2] - hy[0]) - (hy[1] - hy[0]) * (hx[2] - hx[0]) == 0);
+    mesh::IndexedMesh m;
+    for (int k = 0; k < 3; ++k) m.positions.push_back({0.5f * float(hx[k]), 0.5f * float(hy[k]), 0.0f});
+    m.add_face({0, 1, 2});
+    m.normals.binding = mesh::Binding::PerVertex;
+    m.normals.values.assign(3, glm::vec3(0, 0, 1));
+    s.objects.assign(1, object_of(m));
+    for (auto shading : {scene::Shading::Flat, scene::Shading::Gouraud}) {
+      RasterOptions opt;
+      opt.shading = shading;
+      opt.cull_backfaces = false;
+      opt.deferred = DeferredTiles::Never;
+      const RasterImage img = render(s, opt);
+      int64_t x[3], y[3];  // fixed point, counter-clockwise
+      for (int k = 0; k < 3; ++k) {
+        x[k] = hx[k] * 128;
+        y[k] = hy[k] * 128;
+      }
+      if ((x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]) < 0) {
+        std::swap(x[1], x[2]);
+        std::swap(y[1], y[2]);
+      }
+      for (int py = 0; py < 64; ++py)
+        for (int px = 0; px < 64; ++px) {
+          const bool want = covered_by_definition(x, y, px * 256 + 128, py * 256 + 128);
+          const bool got = img.color.at(px, py, 0) > 0 || img.color.at(px, py, 1) > 0 || img.color.at(px, py, 2) > 0;
+          ASSERT_EQ(want, got) << "triangle " << iter << " pixel " << px << "," << py;
+          covered_total += want;
+          bool edge = false;
+          for (int i = 0; i < 3; ++i) {
+            const int64_t ax = x[i], ay = y[i], bx = x[(i + 1) % 3], by = y[(i + 1) % 3];
+            edge = edge || (bx - ax) * (py * 256 + 128 - ay) - (by - ay) * (px * 256 + 128 - ax) == 0;
+          }
+          on_edge += edge;
+        }
+    }
+  }
+  EXPECT_GT(covered_total, 500);
+  EXPECT_GT(on_edge, 500);  // the rule's cases were exercised
 }
 
 TEST(DeferredTiles, SameImageAsForwardShading) {
