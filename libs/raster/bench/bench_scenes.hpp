@@ -1,5 +1,6 @@
-// The scenes of bench_raster (issue 4's cases a, b, e), shared with raster_profile (the
-// callgrind driver), so the profiled frames are the benchmarked ones.
+// The scenes of bench_raster (issue 4's cases a, b, e) and bench_shadows' textured scene
+// (c, s0, s1), shared with raster_profile (the callgrind driver), so the profiled frames are
+// the benchmarked ones.
 #pragma once
 
 #include <filesystem>
@@ -7,6 +8,7 @@
 #include <vector>
 
 #include "cgpipe/scene/scene_loader.hpp"
+#include "cgpipe/scene/texture.hpp"
 
 namespace cgpipe::bench {
 
@@ -53,5 +55,48 @@ inline scene::Scene bunny_scene() {
   return scene::scene_from_mesh(bunny_path(),
                                 std::vector<std::string>{"image.width=1920", "image.height=1080", "render.shading=gouraud"});
 }
+
+// bench_shadows (c), (s0), (s1): // Four textured primitives and a box and cylinder on a textured floor; lights in the order
+// ambient, directional, point (so the directional light is the first shadowing light).
+inline constexpr const char* kTexturedScene = R"({
+  "image": {"width": 1920, "height": 1080, "background": [0.06, 0.07, 0.1]},
+  "camera": {"eye": [0.6, 3.2, 8.5], "target": [0, 0.8, 0], "up": [0, 1, 0],
+             "projection": "perspective", "fov_y": 42, "near": 0.1, "far": 30},
+  "render": {"shading": "phong", "reflection": "blinn-phong", "aa": {"method": "none"}},
+  "lights": [
+    {"type": "ambient", "color": [0.1, 0.1, 0.12]},
+    {"type": "directional", "direction": [-0.4, -1, -0.3], "color": [0.55, 0.55, 0.6]},
+    {"type": "point", "position": [3, 5, 4], "color": [1.0, 0.92, 0.8], "attenuation": [1, 0.02, 0.005]}
+  ],
+  "materials": {
+    "floor": {"ka": [0.8, 0.8, 0.8], "kd": [0.8, 0.8, 0.8], "ks": [0.25, 0.25, 0.25], "shininess": 24},
+    "red":   {"ka": [0.8, 0.3, 0.25], "kd": [0.85, 0.3, 0.25], "ks": [0.7, 0.7, 0.7], "shininess": 80},
+    "gold":  {"ka": [0.7, 0.6, 0.3], "kd": [0.85, 0.7, 0.3], "ks": [0.9, 0.8, 0.5], "shininess": 48},
+    "blue":  {"ka": [0.3, 0.4, 0.8], "kd": [0.3, 0.45, 0.85], "ks": [0.5, 0.5, 0.6], "shininess": 32}
+  },
+  "objects": [
+    {"plane": {"point": [0, 0, 0], "normal": [0, 1, 0]}, "material": "floor", "tessellation": 64},
+    {"sphere": {"center": [-2.3, 1.0, 0.2], "radius": 1.0}, "material": "red", "tessellation": 270},
+    {"torus": {"center": [0, 0, 0], "axis": [0, 0, 1], "major": 0.8, "minor": 0.28}, "material": "gold",
+     "tessellation": 270, "transform": [{"translate": [0.3, 1.08, 0.9]}, {"rotate": {"axis": [0, 1, 0], "angle": -30}}]},
+    {"sphere": {"center": [2.5, 0.9, -0.6], "radius": 0.9}, "material": "blue", "tessellation": 270},
+    {"box": {"min": [-0.6, 0, -0.6], "max": [0.6, 1.2, 0.6]}, "material": "gold", "tessellation": 128,
+     "transform": [{"translate": [0.2, 0, -2.2]}, {"rotate": {"axis": [0, 1, 0], "angle": 28}}]},
+    {"cylinder": {"base": [0, 0, 0], "axis": [0, 1, 0], "radius": 0.45, "height": 1.6}, "material": "blue",
+     "tessellation": 128, "transform": [{"translate": [-0.2, 0, 2.6]}]}
+  ]
+})";
+
+inline scene::Scene textured_scene() {
+  scene::Scene s = scene::load_scene_text(kTexturedScene, scene::LoadOptions{.path = "", .allow_files = false});
+  auto tex = std::make_shared<const scene::Texture>(
+      scene::checker_texture(1024, 64, glm::vec3(0.85f, 0.85f, 0.8f), glm::vec3(0.2f, 0.22f, 0.25f)));
+  for (scene::Material& m : s.materials) {
+    m.kd_map = tex;
+    m.sampler = {scene::Wrap::Repeat, scene::Filter::Trilinear};
+  }
+  return s;
+}
+
 
 }  // namespace cgpipe::bench

@@ -5,7 +5,9 @@
 //   bench_raster_profile CASE [frames (1) [threads (1) [width height]]]
 //   (CGPIPE_DEFERRED=never|always overrides RasterOptions::deferred)
 //   CASE: a (fill back to front), f (fill front to back), b (1M-tri sphere), e (bunny),
-//         d (depth-only 2048² pass of the sphere through an orthographic light view)
+//         d (depth-only 2048² pass of the sphere through an orthographic light view),
+//         c (bench_shadows' textured Phong scene), m (its shadow maps: ShadowMaps::build),
+//         p (that scene with shadow maps, PCF 3x3)
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <cstdio>
@@ -16,6 +18,7 @@
 #include "bench_scenes.hpp"
 #include "cgpipe/core/parallel.hpp"
 #include "cgpipe/raster/pipeline.hpp"
+#include "cgpipe/raster/shadows.hpp"
 
 namespace {
 
@@ -38,22 +41,29 @@ int main(int argc, char** argv) {
   const int threads = argc > 3 ? std::max(1, std::atoi(argv[3])) : 1;
   const int width = argc > 5 ? std::atoi(argv[4]) : bench::kWidth;
   const int height = argc > 5 ? std::atoi(argv[5]) : bench::kHeight;
-  scene::Scene s = which == 'a' || which == 'f' ? bench::fill_scene(which == 'a')
-                   : which == 'e'               ? bench::bunny_scene()
-                                                : bench::sphere_scene();
+  scene::Scene s = which == 'a' || which == 'f'              ? bench::fill_scene(which == 'a')
+                   : which == 'e'                            ? bench::bunny_scene()
+                   : which == 'c' || which == 'm' || which == 'p' ? bench::textured_scene()
+                                                             : bench::sphere_scene();
   ThreadLimit limit(threads);
   raster::RasterScene rs(s);
   uint64_t h = 0;
   raster::RasterStats st;
   for (int i = 0; i < frames; ++i) {
-    if (which == 'd') {
+    if (which == 'm') {
+      const raster::ShadowMaps maps =
+          raster::ShadowMaps::build(rs, rs.camera.clip_from_world(float(width) / float(height)), rs.shadow_map);
+      const ImageF dbg = maps.debug_image();
+      h = fnv1a(dbg.data(), size_t(dbg.width()) * size_t(dbg.height()) * size_t(dbg.channels()) * sizeof(float));
+    } else if (which == 'd') {
       const glm::mat4 light = glm::ortho(-2.f, 2.f, -2.f, 2.f, 0.1f, 10.f) *
                               glm::lookAt(glm::vec3(2, 3, 2), glm::vec3(0), glm::vec3(0, 1, 0));
       raster::DepthImage d = raster::render_depth(rs, light, 2048, 2048, {.offset_factor = 1.5f, .offset_units = 2});
       h = fnv1a(d.depth.data(), d.depth.size() * sizeof(float));
     } else {
       raster::RasterOptions opt;
-      opt.shading = scene::Shading::Gouraud;
+      opt.shading = which == 'c' || which == 'p' ? scene::Shading::Phong : scene::Shading::Gouraud;
+      if (which == 'p') opt.shadows = scene::Shadows::Map;
       if (const char* d = std::getenv("CGPIPE_DEFERRED"))
         opt.deferred = std::string(d) == "never" ? raster::DeferredTiles::Never : raster::DeferredTiles::Always;
       raster::RasterImage img = raster::render_raster(rs, opt, width, height);
