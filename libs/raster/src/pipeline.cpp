@@ -518,7 +518,9 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
     // accept, taken here without the call.
     unsigned codes;
     if (prim.piece < 0) {
-      codes = unsigned(vs.outcode[idx[0]] | vs.outcode[idx[1]] | vs.outcode[idx[2]]);
+      const unsigned o0 = vs.outcode[idx[0]], o1 = vs.outcode[idx[1]], o2 = vs.outcode[idx[2]];
+      if (o0 & o1 & o2) continue;  // all outside one plane: clip_triangle's trivial reject
+      codes = o0 | o1 | o2;
     } else {
       for (int k = 0; k < 3; ++k)
         c[k] = B[k].x * vs.clip[idx[0]] + B[k].y * vs.clip[idx[1]] + B[k].z * vs.clip[idx[2]];
@@ -578,7 +580,8 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
         std::swap(ty[1], ty[2]);
       }
       EdgeSetup e;
-      if (!setup_edges(tx, ty, f.width, f.height, e)) continue;
+      // The box first; the edge functions only for boxes over several tiles (binning tests them).
+      if (!setup_box(tx, ty, f.width, f.height, e)) continue;
       // Small-triangle culling: a triangle whose box holds no sample is dropped here.
       if (!tighten_to_samples(e, f.sample_lo, f.sample_hi)) continue;
       TriRecord r;
@@ -654,6 +657,7 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
       const int ty0 = f.tile_shift >= 0 ? e.ymin >> f.tile_shift : e.ymin / f.tile;
       const int ty1 = f.tile_shift >= 0 ? e.ymax >> f.tile_shift : e.ymax / f.tile;
       const bool single = tx0 == tx1 && ty0 == ty1;
+      if (!single) setup_edge_functions(tx, ty, e);
       for (int ty_ = ty0; ty_ <= ty1; ++ty_)
         for (int tx_ = tx0; tx_ <= tx1; ++tx_) {
           if (!single && !triangle_meets_tile(e, tx_ * f.tile, ty_ * f.tile, (tx_ + 1) * f.tile, (ty_ + 1) * f.tile))
@@ -875,6 +879,72 @@ __attribute__((always_inline)) inline void depth_span_body(const int64_t e[3], c
       if (ids) ids[k + j] = id;
     }
   }
+}
+
+// The fused coverage + depth test of the n <= 64 pixels [0, n) of a box row: a pixel is
+// covered when every exact edge value (in doubles) is >= its bias, i.e. E - bias >= 0 as in
+// edge_row_mask; returns the number covered.
+typedef int64_t L4 __attribute__((vector_size(32)));
+template <bool kReverse>
+__attribute__((always_inline)) inline int depth_row_body(const int64_t e[3], const int64_t step[3], const int64_t bias[3],
+                                                         float ia, const float z[3], int n, float* depth, uint32_t* ids,
+                                                         uint32_t id) {
+  D4 ed[3], sd[3], bd[3];
+  for (int i = 0; i < 3; ++i) {
+    const double e0 = double(e[i]), s0 = double(step[i]);
+    ed[i] = D4{e0, e0 + s0, e0 + 2 * s0, e0 + 3 * s0};
+    sd[i] = D4{s0, s0, s0, s0} * 4.0;
+    const double b = double(bias[i]);
+    bd[i] = D4{b, b, b, b};
+  }
+  const M4 idv = M4{int32_t(id), int32_t(id), int32_t(id), int32_t(id)};
+  const M4 none = M4{-1, -1, -1, -1};
+  int covered = 0;
+  for (int k = 0; k < n; k += 4) {
+    const L4 in4 = (ed[0] >= bd[0]) & (ed[1] >= bd[1]) & (ed[2] >= bd[2]);
+    const F4 zf = next_depths4(ed, sd, ia, z);
+    const M4 cov = __builtin_convertvector(in4, M4);
+    if (!(cov[0] | cov[1] | cov[2] | cov[3])) continue;
+    if (k + 4 <= n) {
+      covered += (cov[0] & 1) + (cov[1] & 1) + (cov[2] & 1) + (cov[3] & 1);
+      F4 d;
+      std::memcpy(&d, depth + k, sizeof(d));
+      M4 pass = zf < d;
+      M4 cur{};
+      if (ids) std::memcpy(&cur, ids + k, sizeof(cur));
+      if constexpr (kReverse) pass |= (zf == d) & (cur != none);
+      pass &= cov;
+      if (!(pass[0] | pass[1] | pass[2] | pass[3])) continue;
+      d = pass ? zf : d;
+      std::memcpy(depth + k, &d, sizeof(d));
+      if (ids) {
+        cur = pass ? idv : cur;
+        std::memcpy(ids + k, &cur, sizeof(cur));
+      }
+    } else {
+      for (int j = 0; j < n - k; ++j) {
+        if (!cov[j]) continue;
+        ++covered;
+        const bool pass = zf[j] < depth[k + j] || (kReverse && zf[j] == depth[k + j] && ids[k + j] != kNoId);
+        if (!pass) continue;
+        depth[k + j] = zf[j];
+        if (ids) ids[k + j] = id;
+      }
+    }
+  }
+  return covered;
+}
+
+__attribute__((target_clones("avx2", "default")))
+int depth_row(const int64_t e[3], const int64_t step[3], const int64_t bias[3], float ia, const float z[3], int n,
+              float* depth, uint32_t* ids, uint32_t id) {
+  return depth_row_body<false>(e, step, bias, ia, z, n, depth, ids, id);
+}
+
+__attribute__((target_clones("avx2", "default")))
+int depth_row_reverse(const int64_t e[3], const int64_t step[3], const int64_t bias[3], float ia, const float z[3], int n,
+                      float* depth, uint32_t* ids, uint32_t id) {
+  return depth_row_body<true>(e, step, bias, ia, z, n, depth, ids, id);
 }
 
 __attribute__((target_clones("avx2", "default")))
@@ -1374,9 +1444,51 @@ struct TileRaster {
     if (x0 > x1 || y0 > y1) return;
     const int n = x1 - x0 + 1;
     float* const depth = f.depth.data();
+    if (n * (y1 - y0 + 1) <= kTinyBox) {
+      // A few pixels: each sample tested on its own (the scalar loop's operations below).
+      for (int y = y0; y <= y1; ++y) {
+        const int64_t py = int64_t(y) * kSubpixelOne + kSubpixelOne / 2;
+        for (int x = x0; x <= x1; ++x) {
+          const int64_t px = int64_t(x) * kSubpixelOne + kSubpixelOne / 2;
+          const int64_t e0 = e.a[0] * px + e.b[0] * py + e.c[0], e1 = e.a[1] * px + e.b[1] * py + e.c[1],
+                        e2 = e.a[2] * px + e.b[2] * py + e.c[2];
+          if (((e0 - e.bias[0]) | (e1 - e.bias[1]) | (e2 - e.bias[2])) < 0) continue;
+          ++fragments;
+          const float zf =
+              std::clamp(float(e0) * inv_area * z0 + float(e1) * inv_area * z1 + float(e2) * inv_area * z2, 0.0f, 1.0f);
+          const size_t pix = size_t(y) * size_t(f.width) + size_t(x);
+          if (!(zf < depth[pix] || (reverse && zf == depth[pix] && ids[pix] != kNoId))) continue;
+          depth[pix] = zf;
+          if (ids) ids[pix] = id;
+        }
+      }
+      return;
+    }
     constexpr int64_t kExact = int64_t(1) << 52;
     const float zz[3] = {z0, z1, z2};
     const int64_t step[3] = {e.a[0] * kSubpixelOne, e.a[1] * kSubpixelOne, e.a[2] * kSubpixelOne};
+    // Exact everywhere when exact at the corners of the box widened by the vector loop's four
+    // lanes (the edge functions are linear): then no row needs the check below.
+    bool box_exact = true;
+    for (int64_t cy : {int64_t(y0), int64_t(y1)})
+      for (int64_t cx : {int64_t(x0), int64_t(x1) + 4})
+        for (int i = 0; i < 3; ++i) {
+          const int64_t v = e.a[i] * (cx * kSubpixelOne + kSubpixelOne / 2) + e.b[i] * (cy * kSubpixelOne + kSubpixelOne / 2) + e.c[i];
+          box_exact = box_exact && v > -kExact && v < kExact;
+        }
+    if (box_exact && n <= 32) {
+      // Narrow boxes: coverage and depth test fused over the box row.
+      const int64_t px = int64_t(x0) * kSubpixelOne + kSubpixelOne / 2;
+      for (int y = y0; y <= y1; ++y) {
+        const int64_t py = int64_t(y) * kSubpixelOne + kSubpixelOne / 2;
+        const int64_t ev[3] = {e.a[0] * px + e.b[0] * py + e.c[0], e.a[1] * px + e.b[1] * py + e.c[1],
+                               e.a[2] * px + e.b[2] * py + e.c[2]};
+        const size_t row = size_t(y) * size_t(f.width) + size_t(x0);
+        fragments += uint64_t((reverse ? depth_row_reverse : depth_row)(ev, step, e.bias, inv_area, zz, n, depth + row,
+                                                                        ids ? ids + row : nullptr, id));
+      }
+      return;
+    }
     for (int y = y0; y <= y1; ++y) {
       // The row's exact span (the scanline walk gives the edge functions' coverage), then the
       // depth test four pixels at a time while the edge values stay exact in doubles.
@@ -1399,8 +1511,8 @@ struct TileRaster {
       const int64_t py = int64_t(y) * kSubpixelOne + kSubpixelOne / 2;
       int64_t ev[3];
       bool exact = true;
-      for (int i = 0; i < 3; ++i) {
-        ev[i] = e.a[i] * px + e.b[i] * py + e.c[i];
+      for (int i = 0; i < 3; ++i) ev[i] = e.a[i] * px + e.b[i] * py + e.c[i];
+      for (int i = 0; i < 3 && !box_exact; ++i) {
         const int64_t end = ev[i] + step[i] * (int64_t(len) + 3);
         exact = exact && ev[i] > -kExact && ev[i] < kExact && end > -kExact && end < kExact;
       }

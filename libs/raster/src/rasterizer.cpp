@@ -9,20 +9,9 @@
 namespace cgpipe::raster {
 
 bool setup_edges(const int32_t x[3], const int32_t y[3], int screen_w, int screen_h, EdgeSetup& e) {
-  if (signed_area2(x, y) <= 0) {
-    e.area2 = signed_area2(x, y);
-    return false;
-  }
+  if (!setup_box(x, y, screen_w, screen_h, e)) return false;
   setup_edge_functions(x, y, e);
-  int32_t fx0 = std::min({x[0], x[1], x[2]}), fx1 = std::max({x[0], x[1], x[2]});
-  int32_t fy0 = std::min({y[0], y[1], y[2]}), fy1 = std::max({y[0], y[1], y[2]});
-  // Pixels whose square [i, i+1) meets [fx0, fx1] (conservative for any sample offset):
-  // an arithmetic shift is the floor division by 256.
-  e.xmin = std::max(0, int(fx0 >> kSubpixelBits));
-  e.ymin = std::max(0, int(fy0 >> kSubpixelBits));
-  e.xmax = std::min(screen_w - 1, int(fx1 >> kSubpixelBits));
-  e.ymax = std::min(screen_h - 1, int(fy1 >> kSubpixelBits));
-  return e.xmin <= e.xmax && e.ymin <= e.ymax;
+  return true;
 }
 
 bool tighten_to_samples(EdgeSetup& e, glm::ivec2 lo, glm::ivec2 hi) {

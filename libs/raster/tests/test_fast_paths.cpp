@@ -10,6 +10,8 @@
 // fragment count shows the deferred path (and its reversed visibility pass) was taken.
 #include <gtest/gtest.h>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "cgpipe/core/parallel.hpp"
 #include "cgpipe/core/rng.hpp"
 #include "cgpipe/core/transform3d.hpp"
@@ -136,6 +138,56 @@ TEST(FastPaths, TinyTrianglesFollowTheTopLeftRule) {
   }
   EXPECT_GT(covered_total, 500);
   EXPECT_GT(on_edge, 500);  // the rule's cases were exercised
+}
+
+// render_depth's three row loops (tiny boxes, narrow boxes with fused coverage, wide rows
+// from the scanline span) against the brute-force rule: depth < 1 exactly where covered.
+TEST(FastPaths, DepthPassCoverageFollowsTheTopLeftRule) {
+  const int W = 128;
+  const glm::mat4 clip_from_world = glm::ortho(0.0f, float(W), 0.0f, float(W), -1.0f, 1.0f);  // exact: pixels
+  Pcg32 rng(5151);
+  int covered_total = 0, on_edge = 0;
+  for (int iter = 0; iter < 300; ++iter) {
+    const int64_t size = iter % 3 == 0 ? 3 : iter % 3 == 1 ? 40 : 160;  // half pixels
+    int64_t hx[3], hy[3];
+    do {
+      for (int k = 0; k < 3; ++k) {
+        hx[k] = rng.uniform_int(-20, 2 * W + 20 - size) ;
+        hy[k] = rng.uniform_int(-20, 2 * W + 20 - size);
+      }
+      for (int k = 1; k < 3; ++k) {
+        hx[k] = hx[0] + rng.uniform_int(-size, size);
+        hy[k] = hy[0] + rng.uniform_int(-size, size);
+      }
+    } while ((hx[1] - hx[0]) * (hy[2] - hy[0]) - (hy[1] - hy[0]) * (hx[2] - hx[0]) == 0);
+    scene::Scene s = base_scene(W, W);
+    mesh::IndexedMesh m;
+    for (int k = 0; k < 3; ++k) m.positions.push_back({0.5f * float(hx[k]), 0.5f * float(hy[k]), 0.25f});
+    m.add_face({0, 1, 2});
+    s.objects.push_back(object_of(m));
+    const RasterScene rs(s);
+    const DepthImage d = render_depth(rs, clip_from_world, W, W, {});
+    int64_t x[3], y[3];  // fixed point, counter-clockwise
+    for (int k = 0; k < 3; ++k) {
+      x[k] = hx[k] * 128;
+      y[k] = hy[k] * 128;
+    }
+    if ((x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]) < 0) {
+      std::swap(x[1], x[2]);
+      std::swap(y[1], y[2]);
+    }
+    for (int py = 0; py < W; ++py)
+      for (int px = 0; px < W; ++px) {
+        const int64_t sx = px * 256 + 128, sy = py * 256 + 128;
+        const bool want = covered_by_definition(x, y, sx, sy);
+        ASSERT_EQ(want, d.at(px, py) < 1.0f) << "triangle " << iter << " pixel " << px << "," << py;
+        covered_total += want;
+        for (int i = 0; i < 3; ++i)
+          on_edge += (x[(i + 1) % 3] - x[i]) * (sy - y[i]) - (y[(i + 1) % 3] - y[i]) * (sx - x[i]) == 0;
+      }
+  }
+  EXPECT_GT(covered_total, 20000);
+  EXPECT_GT(on_edge, 1000);
 }
 
 TEST(DeferredTiles, SameImageAsForwardShading) {

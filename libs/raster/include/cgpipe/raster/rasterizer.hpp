@@ -65,6 +65,28 @@ inline void setup_edge_functions(const int32_t x[3], const int32_t y[3], EdgeSet
   e.area2 = int64_t(x[1] - x[0]) * int64_t(y[2] - y[0]) - int64_t(y[1] - y[0]) * int64_t(x[2] - x[0]);
 }
 
+// setup_edges' pixel box (and e.x, e.y, area2) without the edge functions: false when the
+// triangle is clockwise, degenerate or off the screen.
+inline bool setup_box(const int32_t x[3], const int32_t y[3], int screen_w, int screen_h, EdgeSetup& e) {
+  e.area2 = int64_t(x[1] - x[0]) * int64_t(y[2] - y[0]) - int64_t(y[1] - y[0]) * int64_t(x[2] - x[0]);
+  if (e.area2 <= 0) return false;
+  for (int i = 0; i < 3; ++i) {
+    e.x[i] = x[i];
+    e.y[i] = y[i];
+  }
+  auto lo = [](const int32_t* v) { return v[0] < v[1] ? (v[0] < v[2] ? v[0] : v[2]) : (v[1] < v[2] ? v[1] : v[2]); };
+  auto hi = [](const int32_t* v) { return v[0] > v[1] ? (v[0] > v[2] ? v[0] : v[2]) : (v[1] > v[2] ? v[1] : v[2]); };
+  // Pixels whose square [i, i+1) meets the fixed-point box (conservative for any sample
+  // offset): an arithmetic shift is the floor division by 256.
+  const int xmin = lo(x) >> kSubpixelBits, ymin = lo(y) >> kSubpixelBits;
+  const int xmax = hi(x) >> kSubpixelBits, ymax = hi(y) >> kSubpixelBits;
+  e.xmin = xmin > 0 ? xmin : 0;
+  e.ymin = ymin > 0 ? ymin : 0;
+  e.xmax = xmax < screen_w - 1 ? xmax : screen_w - 1;
+  e.ymax = ymax < screen_h - 1 ? ymax : screen_h - 1;
+  return e.xmin <= e.xmax && e.ymin <= e.ymax;
+}
+
 // Sets up a triangle given in fixed point. Clockwise triangles are not accepted: returns
 // false for clockwise or zero-area triangles (the caller culls or swaps), or when the
 // clamped box is empty. screen_w/h clamp the box to [0, w) x [0, h).
