@@ -41,7 +41,8 @@ scene::Scene layered_scene(bool back_to_front, uint64_t seed) {
   Pcg32 rng(seed);
   auto uni = [&](float lo = 0.0f, float hi = 1.0f) { return lo + (hi - lo) * rng.uniform_float(); };
   auto material = [&](glm::vec3 kd) {
-    s.materials.push_back({.name = "m" + std::to_string(s.materials.size()), .ka = kd, .kd = kd});
+    std::string name = std::to_string(s.materials.size());  // not "m" + ...: GCC 12 -Wrestrict false positive
+    s.materials.push_back({.name = name.insert(0, 1, 'm'), .ka = kd, .kd = kd});
     return int(s.materials.size() - 1);
   };
   const int n = 6;
@@ -218,7 +219,9 @@ TEST(DeferredTiles, SameImageAsForwardShading) {
         EXPECT_TRUE(a.color == c.color) << "b2f " << b2f << " shading " << int(shading) << " cull " << cull;
         // Back to front, the reversed visibility pass meets the nearest quads first and
         // hierarchical z skips the others: far fewer fragments rasterized.
-        if (b2f) EXPECT_LT(2 * b.stats.fragments, a.stats.fragments);
+        if (b2f) {
+          EXPECT_LT(2 * b.stats.fragments, a.stats.fragments);
+        }
       }
 }
 
