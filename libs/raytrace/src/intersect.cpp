@@ -132,7 +132,7 @@ bool intersect(const scene::Plane& p, glm::dvec3 o, glm::dvec3 d, double t_min, 
 
 bool intersect(const scene::Plane& p, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max,
                SurfaceHit& hit) {
-  const glm::dvec3 n = glm::normalize(glm::dvec3(p.normal)), q(p.point);
+  const glm::dvec3 n = f[2], q(p.point);  // primitive_frame's third column: normalize(dvec3(p.normal))
   const double denom = glm::dot(d, n);
   if (denom == 0) return false;
   const double t = glm::dot(q - o, n) / denom;

@@ -89,8 +89,11 @@ struct AnalyticCandidate {
 bool analytic_candidate(const AnalyticObject& a, const Ray& ray, float t_max, AnalyticCandidate& c) {
   SurfaceHit& sh = c.sh;
   SurfaceDerivatives& sd = c.sd;
-  const glm::dvec3 o = glm::dvec3(a.object_from_world * glm::dvec4(glm::dvec3(ray.origin), 1.0));
-  const glm::dvec3 d = glm::dvec3(a.object_from_world * glm::dvec4(glm::dvec3(ray.direction), 0.0));
+  // Objects placed without a transform (most scenes' primitives) skip the two matrix products.
+  const glm::dvec3 o = a.identity ? glm::dvec3(ray.origin)
+                                  : glm::dvec3(a.object_from_world * glm::dvec4(glm::dvec3(ray.origin), 1.0));
+  const glm::dvec3 d = a.identity ? glm::dvec3(ray.direction)
+                                  : glm::dvec3(a.object_from_world * glm::dvec4(glm::dvec3(ray.direction), 0.0));
   const double tm = std::isinf(t_max) ? std::numeric_limits<double>::infinity() : double(t_max);
   int material = a.material;
   bool ok;
@@ -255,6 +258,7 @@ TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene
       a.mapped = std::holds_alternative<scene::Csg>(ob.shape)
                      ? std::any_of(s.materials.begin(), s.materials.end(), bumps)
                      : bumps(s.materials[size_t(ob.material)]);
+      a.identity = w == glm::dmat4(1.0);
       if (const auto* pl = std::get_if<scene::Plane>(&ob.shape)) a.frame = primitive_frame(pl->normal);
       if (const auto* cy = std::get_if<scene::Cylinder>(&ob.shape)) a.frame = primitive_frame(cy->axis);
       if (const auto* to = std::get_if<scene::Torus>(&ob.shape)) a.frame = primitive_frame(to->axis);

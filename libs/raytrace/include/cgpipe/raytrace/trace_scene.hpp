@@ -61,6 +61,7 @@ struct AnalyticObject {
   std::shared_ptr<const CsgSolid> csg;  // CSG objects (shape holds the scene::Csg)
   bool mapped = false;                  // a bump- or normal-mapped material: hits get tangents
   glm::dmat3 frame{1.0};                // primitive_frame of a plane's normal / cylinder's, torus's axis
+  bool identity = false;                // world_from_object is the identity
 };
 
 // One object that uses a mesh several objects share (instancing): the ray is moved into the
