@@ -9,15 +9,29 @@
 
 namespace cgpipe::raster {
 
+namespace {
+
+// pow(b, e) with the exponents materials and spots use most taken exactly: pow(b, 0) = 1
+// for every b, pow(b, 1) = b.
+inline float pow_exact(float b, float e) {
+  if (e == 0.0f) return 1.0f;
+  if (e == 1.0f) return b;
+  return std::pow(b, e);
+}
+
+}  // namespace
+
 LightingResult evaluate_lighting(const LightingInput& in, const SurfaceMaterial& m,
                                  std::span<const LightSource> lights, Reflection reflection,
                                  std::span<const float> shadow) {
   LightingResult r;
   r.unmodulated = m.ke;
   const glm::vec3 n = in.normal;
-  glm::vec3 v = in.eye - in.position;
-  float vlen = glm::length(v);
-  v = vlen > 0 ? v / vlen : n;
+  // The specular term is k·ks·Ls·spec with spec in [0, 1]: zero without ks, so neither it
+  // nor the view vector it needs is computed then.
+  const bool specular = m.ks != glm::vec3(0.0f);
+  glm::vec3 v = n;
+  bool have_v = false;
   for (size_t i = 0; i < lights.size(); ++i) {
     const LightSource& L = lights[i];
     if (L.type == LightType::Ambient) {
@@ -38,14 +52,20 @@ LightingResult evaluate_lighting(const LightingInput& in, const SurfaceMaterial&
     float spot = 1.0f;
     if (L.type == LightType::Spot && L.cos_cutoff > -1.0f) {  // inside: angle <= cutoff
       float c = glm::dot(-l, L.direction);
-      spot = c >= L.cos_cutoff ? std::pow(std::max(c, 0.0f), L.exponent) : 0.0f;
+      spot = c >= L.cos_cutoff ? pow_exact(std::max(c, 0.0f), L.exponent) : 0.0f;
     }
     float s = i < shadow.size() ? shadow[i] : 1.0f;
     float k = att * spot * s;
     if (k == 0.0f) continue;
     float ndotl = glm::dot(n, l);
     r.modulated += k * m.kd * L.diffuse * std::max(ndotl, 0.0f);
-    if (ndotl > 0.0f) {
+    if (ndotl > 0.0f && specular && L.specular != glm::vec3(0.0f)) {
+      if (!have_v) {  // v = normalize(eye - position), once for all lights
+        v = in.eye - in.position;
+        const float vlen = glm::length(v);
+        v = vlen > 0 ? v / vlen : n;
+        have_v = true;
+      }
       float base;
       if (reflection == Reflection::BlinnPhong) {
         glm::vec3 h = l + v;
@@ -56,7 +76,7 @@ LightingResult evaluate_lighting(const LightingInput& in, const SurfaceMaterial&
         glm::vec3 refl = 2.0f * ndotl * n - l;  // reflect(-l, n)
         base = std::max(glm::dot(refl, v), 0.0f);
       }
-      float spec = std::pow(base, m.shininess);  // pow(0, 0) = 1
+      float spec = pow_exact(base, m.shininess);  // pow(0, 0) = 1
       r.unmodulated += k * m.ks * L.specular * spec;
     }
   }

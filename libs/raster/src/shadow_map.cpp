@@ -248,7 +248,96 @@ ShadowMaps ShadowMaps::build(const RasterScene& scene, const glm::mat4& camera_c
     out.origin_.push_back(l.position);
     out.maps_.push_back(std::move(m));
   }
+  out.prepare_faces();
   return out;
+}
+
+namespace {
+
+// The rows of the Jacobian of world -> window at a point of NDC (nx, ny, nz) and clip w =
+// 1 / inv_w: (W/2, H/2, 1/2) · (M_i - ndc_i M_w) / w.
+struct Jacobian {
+  glm::dvec3 jx, jy, jz;
+};
+Jacobian window_jacobian(const glm::mat4& m, double nx, double ny, double nz, double inv_w, double W, double H) {
+  const glm::dvec3 mw(m[0][3], m[1][3], m[2][3]);
+  return {(glm::dvec3(m[0][0], m[1][0], m[2][0]) - nx * mw) * (0.5 * W * inv_w),
+          (glm::dvec3(m[0][1], m[1][1], m[2][1]) - ny * mw) * (0.5 * H * inv_w),
+          (glm::dvec3(m[0][2], m[1][2], m[2][2]) - nz * mw) * (0.5 * inv_w)};
+}
+
+// s = |dz along the light ray| / (texel size across it) = |det J| / |jx × jy|^1.5 (the
+// depth change of a 45° surface per texel), from cxy = jx × jy.
+double depth_step_45(const Jacobian& j, const glm::dvec3& cxy) {
+  const double area = glm::length(cxy);
+  return std::fabs(glm::dot(j.jz, cxy)) / (area * std::sqrt(area));
+}
+
+// The face scene::cube_face picks for r (its comparisons, without its divisions).
+int cube_face_index(glm::vec3 r) {
+  const float ax = std::fabs(r.x), ay = std::fabs(r.y), az = std::fabs(r.z);
+  int face;
+  float ma;
+  if (ax >= ay && ax >= az) ma = ax, face = r.x >= 0 ? 0 : 1;
+  else if (ay >= az) ma = ay, face = r.y >= 0 ? 2 : 3;
+  else ma = az, face = r.z >= 0 ? 4 : 5;
+  return ma > 0.0f && std::isfinite(ma) ? face : 0;
+}
+
+// The PCF taps: the number of (2R+1)² (R < 0: 2r+1 at run time) taps around texel (ix, iy)
+// where the receiver, at depth z at (x, y), extrapolated along the slopes (gx, gy) and
+// lowered by slack per texel of tap distance, is <= the stored depth. A tap whose depth
+// before the slack term is <= the stored one is lit without its distance: the slack only
+// lowers it (fl(u - s) <= u for s >= 0), so the result is the same as computing it.
+template <int R, bool kClamp>
+int pcf_lit(const DepthImage& d, int ix, int iy, int r, double x, double y, double z, double gx, double gy, double slack) {
+  if constexpr (R >= 0) r = R;
+  const int w = d.width, h = d.height;
+  const float* depth = d.depth.data();
+  int lit = 0;
+  for (int ty = iy - r; ty <= iy + r; ++ty) {
+    const int cy = kClamp ? std::clamp(ty, 0, h - 1) : ty;
+    const float* row = depth + size_t(cy) * size_t(w);
+    // The receiver's depth at the tap's texel center (its own center: clamped taps repeat
+    // the edge texel, compared at the edge texel's center).
+    const double oy = double(cy) + 0.5 - y, zy = z + gy * oy;
+    for (int tx = ix - r; tx <= ix + r; ++tx) {
+      const int cx = kClamp ? std::clamp(tx, 0, w - 1) : tx;
+      const double ox = double(cx) + 0.5 - x;
+      const double u = zy + gx * ox, stored = double(row[cx]);
+      if (u <= stored) {
+        ++lit;
+        continue;
+      }
+      lit += u - slack * std::sqrt(ox * ox + oy * oy) <= stored ? 1 : 0;
+    }
+  }
+  return lit;
+}
+
+}  // namespace
+
+void ShadowMaps::prepare_faces() {
+  face_const_.clear();
+  face_base_.clear();
+  for (const LightShadowMap& map : maps_) {
+    face_base_.push_back(face_const_.size());
+    for (const ShadowMapFace& f : map.faces) {
+      const glm::mat4& m = f.clip_from_world;
+      FaceConst fc;
+      // Clip w = 1 exactly for every finite point: visibility's inv_w is 1 and ndc · M_w = 0,
+      // so these are the values it would compute, bit for bit.
+      fc.affine = m[0][3] == 0.0f && m[1][3] == 0.0f && m[2][3] == 0.0f && m[3][3] == 1.0f;
+      if (fc.affine) {
+        const Jacobian j = window_jacobian(m, 0, 0, 0, 1.0, f.depth.width, f.depth.height);
+        fc.cof_x = glm::cross(j.jy, j.jz);
+        fc.cof_y = glm::cross(j.jz, j.jx);
+        fc.cof_z = glm::cross(j.jx, j.jy);
+        fc.s45 = depth_step_45(j, fc.cof_z);
+      }
+      face_const_.push_back(fc);
+    }
+  }
 }
 
 float ShadowMaps::visibility(int light, glm::vec3 p, glm::vec3 n) const {
@@ -257,8 +346,9 @@ float ShadowMaps::visibility(int light, glm::vec3 p, glm::vec3 n) const {
   if (mi < 0) return 1.0f;
   if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) return 1.0f;
   const LightShadowMap& map = maps_[size_t(mi)];
-  const ShadowMapFace* face = &map.faces[0];
-  if (map.faces.size() == 6) face = &map.faces[size_t(scene::cube_face(p - origin_[size_t(mi)]).face)];
+  const size_t fi = map.faces.size() == 6 ? size_t(cube_face_index(p - origin_[size_t(mi)])) : 0;
+  const ShadowMapFace* face = &map.faces[fi];
+  const FaceConst& fc = face_const_[face_base_[size_t(mi)] + fi];
   const DepthImage& d = face->depth;
   const glm::mat4& m = face->clip_from_world;
 
@@ -275,23 +365,25 @@ float ShadowMaps::visibility(int light, glm::vec3 p, glm::vec3 n) const {
   if (z > 1.0) return 1.0f;                                  // beyond the far plane
 
   // Receiver plane: the window-space plane through (x, y, z) that the tangent plane (normal
-  // n) maps to; its normal is J^-T n for the Jacobian J of world -> window at p, whose rows
-  // are (W/2, H/2, 1/2) · (M_i - ndc_i M_w) / w. J^-T ∝ the rows' pairwise cross products.
-  const glm::dvec3 mw(m[0][3], m[1][3], m[2][3]);
-  const glm::dvec3 jx = (glm::dvec3(m[0][0], m[1][0], m[2][0]) - nx * mw) * (0.5 * W * inv_w);
-  const glm::dvec3 jy = (glm::dvec3(m[0][1], m[1][1], m[2][1]) - ny * mw) * (0.5 * H * inv_w);
-  const glm::dvec3 jz = (glm::dvec3(m[0][2], m[1][2], m[2][2]) - nz * mw) * (0.5 * inv_w);
+  // n) maps to; its normal is J^-T n for the Jacobian J of world -> window at p (rows jx, jy,
+  // jz). J^-T ∝ the rows' pairwise cross products, constant over an orthographic face.
+  glm::dvec3 cof_x, cof_y, cof_z;
+  double s45;
+  if (fc.affine) {
+    cof_x = fc.cof_x, cof_y = fc.cof_y, cof_z = fc.cof_z, s45 = fc.s45;
+  } else {
+    const Jacobian j = window_jacobian(m, nx, ny, nz, inv_w, W, H);
+    cof_x = glm::cross(j.jy, j.jz), cof_y = glm::cross(j.jz, j.jx), cof_z = glm::cross(j.jx, j.jy);
+    s45 = depth_step_45(j, cof_z);
+  }
   const glm::dvec3 dn(n);
-  const double Nx = glm::dot(glm::cross(jy, jz), dn), Ny = glm::dot(glm::cross(jz, jx), dn),
-               Nz = glm::dot(glm::cross(jx, jy), dn);
+  const double Nx = glm::dot(cof_x, dn), Ny = glm::dot(cof_y, dn), Nz = glm::dot(cof_z, dn);
   double gx = -Nx / Nz, gy = -Ny / Nz;  // dz/dx, dz/dy in window depth per texel
   if (!(std::isfinite(gx) && std::isfinite(gy))) gx = gy = 0;  // no usable normal, or edge-on
   // n is a shading normal, interpolated across facets it is not perpendicular to: allow the
   // surface kNormalSlack of tilt, i.e. d(depth) = tan(slack) (1 + slope²) s per texel of tap
   // distance, with s the depth change of a 45° surface per texel (slope = |g| / s, capped at
-  // 85°). s = |dz along the light ray| / (texel size across it) = |det J| / |jx × jy|^1.5.
-  const glm::dvec3 cxy = glm::cross(jx, jy);
-  const double area = glm::length(cxy), s45 = std::fabs(glm::dot(jz, cxy)) / (area * std::sqrt(area));
+  // 85°).
   double slack = 0;
   if (std::isfinite(s45) && s45 > 0) {
     double slope2 = (gx * gx + gy * gy) / (s45 * s45);
@@ -307,21 +399,11 @@ float ShadowMaps::visibility(int light, glm::vec3 p, glm::vec3 n) const {
   const int w = d.width, h = d.height;
   const int ix = std::min(int(x), w - 1), iy = std::min(int(y), h - 1);
   const int r = pcf_ / 2;
-  const float* depth = d.depth.data();
-  int lit = 0;
-  for (int ty = iy - r; ty <= iy + r; ++ty) {
-    const int cy = std::clamp(ty, 0, h - 1);
-    const float* row = depth + size_t(cy) * size_t(w);
-    // The receiver's depth at the tap's texel center (its own center: clamped taps repeat
-    // the edge texel, compared at the edge texel's center).
-    const double oy = double(cy) + 0.5 - y, zy = z + gy * oy;
-    for (int tx = ix - r; tx <= ix + r; ++tx) {
-      const int cx = std::clamp(tx, 0, w - 1);
-      const double ox = double(cx) + 0.5 - x;
-      const double zt = zy + gx * ox - slack * std::sqrt(ox * ox + oy * oy);
-      lit += zt <= double(row[cx]) ? 1 : 0;
-    }
-  }
+  const bool inside = ix >= r && iy >= r && ix + r < w && iy + r < h;
+  int lit;
+  if (r == 1 && inside) lit = pcf_lit<1, false>(d, ix, iy, r, x, y, z, gx, gy, slack);
+  else if (inside) lit = pcf_lit<-1, false>(d, ix, iy, r, x, y, z, gx, gy, slack);
+  else lit = pcf_lit<-1, true>(d, ix, iy, r, x, y, z, gx, gy, slack);
   return float(lit) / float((2 * r + 1) * (2 * r + 1));
 }
 

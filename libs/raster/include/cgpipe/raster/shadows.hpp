@@ -79,7 +79,18 @@ class ShadowMaps {
   const std::vector<LightShadowMap>& maps() const { return maps_; }
 
  private:
+  // Per face, what visibility() would otherwise recompute per call: for affine faces
+  // (orthographic: clip w = 1) the window-space Jacobian is constant, so the cofactor rows
+  // giving the receiver plane (Nx, Ny, Nz = cof_i · n) and the 45° depth step s45 are too.
+  void prepare_faces();  // fills face_const_ and face_base_ from maps_
+  struct FaceConst {
+    bool affine = false;
+    glm::dvec3 cof_x{0}, cof_y{0}, cof_z{0};
+    double s45 = 0;
+  };
   std::vector<LightShadowMap> maps_;
+  std::vector<FaceConst> face_const_;  // per map: 1 or 6 entries from face_base_[map]
+  std::vector<size_t> face_base_;
   std::vector<int> map_of_light_;  // per RasterScene::lights: index into maps_ or -1
   std::vector<glm::vec3> origin_;  // per map: the light's position (picks a cube's face)
   int pcf_ = 3;
