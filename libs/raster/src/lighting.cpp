@@ -11,6 +11,8 @@ namespace cgpipe::raster {
 
 namespace {
 
+// Unit vectors are scaled by one reciprocal (within 1 ulp of three divisions: the equation's
+// terms move by a few ulps, far below 8-bit output).
 // pow(b, e) with the exponents materials and spots use most taken exactly: pow(b, 0) = 1
 // for every b, pow(b, 1) = b.
 inline float pow_exact(float b, float e) {
@@ -45,7 +47,7 @@ LightingResult evaluate_lighting(const LightingInput& in, const SurfaceMaterial&
     } else {
       glm::vec3 d = L.position - in.position;
       float dist = glm::length(d);
-      l = dist > 0 ? d / dist : n;
+      l = dist > 0 ? d * (1.0f / dist) : n;
       float denom = L.attenuation.x + L.attenuation.y * dist + L.attenuation.z * dist * dist;
       att = denom > 0 ? 1.0f / denom : 0.0f;
     }
@@ -63,14 +65,14 @@ LightingResult evaluate_lighting(const LightingInput& in, const SurfaceMaterial&
       if (!have_v) {  // v = normalize(eye - position), once for all lights
         v = in.eye - in.position;
         const float vlen = glm::length(v);
-        v = vlen > 0 ? v / vlen : n;
+        v = vlen > 0 ? v * (1.0f / vlen) : n;
         have_v = true;
       }
       float base;
       if (reflection == Reflection::BlinnPhong) {
         glm::vec3 h = l + v;
         float hl = glm::length(h);
-        h = hl > 0 ? h / hl : n;
+        h = hl > 0 ? h * (1.0f / hl) : n;
         base = std::max(glm::dot(n, h), 0.0f);
       } else {
         glm::vec3 refl = 2.0f * ndotl * n - l;  // reflect(-l, n)

@@ -267,10 +267,14 @@ Jacobian window_jacobian(const glm::mat4& m, double nx, double ny, double nz, do
 }
 
 // s = |dz along the light ray| / (texel size across it) = |det J| / |jx × jy|^1.5 (the
-// depth change of a 45° surface per texel), from cxy = jx × jy.
-double depth_step_45(const Jacobian& j, const glm::dvec3& cxy) {
-  const double area = glm::length(cxy);
-  return std::fabs(glm::dot(j.jz, cxy)) / (area * std::sqrt(area));
+// depth change of a 45° surface per texel), from cxy = jx × jy, and 1 / s, from one division.
+struct DepthStep {
+  double s45, inv_s45;
+};
+DepthStep depth_step_45(const Jacobian& j, const glm::dvec3& cxy) {
+  const double area = glm::length(cxy), a15 = area * std::sqrt(area), det = std::fabs(glm::dot(j.jz, cxy));
+  const double t = 1.0 / (det * a15);
+  return {det * det * t, a15 * a15 * t};
 }
 
 // The face scene::cube_face picks for r (its comparisons, without its divisions).
@@ -333,7 +337,8 @@ void ShadowMaps::prepare_faces() {
         fc.cof_x = glm::cross(j.jy, j.jz);
         fc.cof_y = glm::cross(j.jz, j.jx);
         fc.cof_z = glm::cross(j.jx, j.jy);
-        fc.s45 = depth_step_45(j, fc.cof_z);
+        const DepthStep st = depth_step_45(j, fc.cof_z);
+        fc.s45 = st.s45, fc.inv_s45 = st.inv_s45;
       }
       face_const_.push_back(fc);
     }
@@ -368,17 +373,18 @@ float ShadowMaps::visibility(int light, glm::vec3 p, glm::vec3 n) const {
   // n) maps to; its normal is J^-T n for the Jacobian J of world -> window at p (rows jx, jy,
   // jz). J^-T ∝ the rows' pairwise cross products, constant over an orthographic face.
   glm::dvec3 cof_x, cof_y, cof_z;
-  double s45;
+  double s45, inv_s45;
   if (fc.affine) {
-    cof_x = fc.cof_x, cof_y = fc.cof_y, cof_z = fc.cof_z, s45 = fc.s45;
+    cof_x = fc.cof_x, cof_y = fc.cof_y, cof_z = fc.cof_z, s45 = fc.s45, inv_s45 = fc.inv_s45;
   } else {
     const Jacobian j = window_jacobian(m, nx, ny, nz, inv_w, W, H);
     cof_x = glm::cross(j.jy, j.jz), cof_y = glm::cross(j.jz, j.jx), cof_z = glm::cross(j.jx, j.jy);
-    s45 = depth_step_45(j, cof_z);
+    const DepthStep st = depth_step_45(j, cof_z);
+    s45 = st.s45, inv_s45 = st.inv_s45;
   }
   const glm::dvec3 dn(n);
-  const double Nx = glm::dot(cof_x, dn), Ny = glm::dot(cof_y, dn), Nz = glm::dot(cof_z, dn);
-  double gx = -Nx / Nz, gy = -Ny / Nz;  // dz/dx, dz/dy in window depth per texel
+  const double Nx = glm::dot(cof_x, dn), Ny = glm::dot(cof_y, dn), inv_nz = -1.0 / glm::dot(cof_z, dn);
+  double gx = Nx * inv_nz, gy = Ny * inv_nz;  // dz/dx, dz/dy in window depth per texel
   if (!(std::isfinite(gx) && std::isfinite(gy))) gx = gy = 0;  // no usable normal, or edge-on
   // n is a shading normal, interpolated across facets it is not perpendicular to: allow the
   // surface kNormalSlack of tilt, i.e. d(depth) = tan(slack) (1 + slope²) s per texel of tap
@@ -386,7 +392,7 @@ float ShadowMaps::visibility(int light, glm::vec3 p, glm::vec3 n) const {
   // 85°).
   double slack = 0;
   if (std::isfinite(s45) && s45 > 0) {
-    double slope2 = (gx * gx + gy * gy) / (s45 * s45);
+    double slope2 = (gx * gx + gy * gy) * (inv_s45 * inv_s45);
     if (slope2 > kMaxSlope2) {
       const double shrink = std::sqrt(kMaxSlope2 / slope2);
       gx *= shrink, gy *= shrink, slope2 = kMaxSlope2;

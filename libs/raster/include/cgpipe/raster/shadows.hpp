@@ -81,12 +81,13 @@ class ShadowMaps {
  private:
   // Per face, what visibility() would otherwise recompute per call: for affine faces
   // (orthographic: clip w = 1) the window-space Jacobian is constant, so the cofactor rows
-  // giving the receiver plane (Nx, Ny, Nz = cof_i · n) and the 45° depth step s45 are too.
+  // giving the receiver plane (Nx, Ny, Nz = cof_i · n) and the 45° depth step s45 (and its
+  // inverse) are too.
   void prepare_faces();  // fills face_const_ and face_base_ from maps_
   struct FaceConst {
     bool affine = false;
     glm::dvec3 cof_x{0}, cof_y{0}, cof_z{0};
-    double s45 = 0;
+    double s45 = 0, inv_s45 = 0;
   };
   std::vector<LightShadowMap> maps_;
   std::vector<FaceConst> face_const_;  // per map: 1 or 6 entries from face_base_[map]
