@@ -13,11 +13,23 @@ namespace {
 
 // Unit vectors are scaled by one reciprocal (within 1 ulp of three divisions: the equation's
 // terms move by a few ulps, far below 8-bit output).
-// pow(b, e) with the exponents materials and spots use most taken exactly: pow(b, 0) = 1
-// for every b, pow(b, 1) = b.
-inline float pow_exact(float b, float e) {
+// pow(b, e) for b >= 0 with the exponents materials and spots use most taken exactly:
+// pow(b, 0) = 1 for every b, pow(b, 1) = b. Integer exponents up to 256 (shininess 24, 80,
+// spot exponent 12, ...) by repeated squaring: relative error below (e - 1) ulps, the order
+// of the error pow itself inherits from its base (e times the base's), 10^-5 at most.
+inline float power(float b, float e) {
   if (e == 0.0f) return 1.0f;
   if (e == 1.0f) return b;
+  if (e > 1.0f && e <= 256.0f && e == float(int(e))) {
+    unsigned k = unsigned(e);
+    float r = 1.0f, x = b;
+    for (;;) {
+      if (k & 1u) r *= x;
+      k >>= 1;
+      if (k == 0) return r;
+      x *= x;
+    }
+  }
   return std::pow(b, e);
 }
 
@@ -54,7 +66,7 @@ LightingResult evaluate_lighting(const LightingInput& in, const SurfaceMaterial&
     float spot = 1.0f;
     if (L.type == LightType::Spot && L.cos_cutoff > -1.0f) {  // inside: angle <= cutoff
       float c = glm::dot(-l, L.direction);
-      spot = c >= L.cos_cutoff ? pow_exact(std::max(c, 0.0f), L.exponent) : 0.0f;
+      spot = c >= L.cos_cutoff ? power(std::max(c, 0.0f), L.exponent) : 0.0f;
     }
     float s = i < shadow.size() ? shadow[i] : 1.0f;
     float k = att * spot * s;
@@ -78,7 +90,7 @@ LightingResult evaluate_lighting(const LightingInput& in, const SurfaceMaterial&
         glm::vec3 refl = 2.0f * ndotl * n - l;  // reflect(-l, n)
         base = std::max(glm::dot(refl, v), 0.0f);
       }
-      float spec = pow_exact(base, m.shininess);  // pow(0, 0) = 1
+      float spec = power(base, m.shininess);  // pow(0, 0) = 1
       r.unmodulated += k * m.ks * L.specular * spec;
     }
   }
