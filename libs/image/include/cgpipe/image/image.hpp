@@ -5,7 +5,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace cgpipe {
@@ -17,11 +19,41 @@ inline constexpr int64_t kMaxImagePixels = int64_t(1) << 28;  // 16384 x 16384
 // Throws cgpipe::Error when w x h x channels is not a sane image size.
 void check_image_size(int64_t width, int64_t height, int64_t channels);
 
+// std::allocator, except that a value-less construct default-initializes: a vector of
+// pixels grown by resize() is left uninitialized instead of zero-filled (Image::uninitialized).
+template <typename T>
+struct DefaultInitAllocator {
+  using value_type = T;
+  DefaultInitAllocator() = default;
+  template <typename U>
+  DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+  T* allocate(size_t n) { return std::allocator<T>{}.allocate(n); }
+  void deallocate(T* p, size_t n) noexcept { std::allocator<T>{}.deallocate(p, n); }
+  template <typename U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... A>
+  void construct(U* p, A&&... a) {
+    ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
+  }
+  friend bool operator==(const DefaultInitAllocator&, const DefaultInitAllocator&) { return true; }
+};
+
 template <typename T>
 class Image {
  public:
   Image() = default;
   Image(int width, int height, int channels, T fill = T{}) { reset(width, height, channels, fill); }
+
+  // An image whose values are indeterminate (nothing is written, not even zeros): only for
+  // buffers the caller overwrites completely before reading them, such as a framebuffer that
+  // each tile clears right before it rasterizes. Reading a value first is a bug.
+  static Image uninitialized(int width, int height, int channels) {
+    Image img;
+    img.reset_uninitialized(width, height, channels);
+    return img;
+  }
 
   void reset(int width, int height, int channels, T fill = T{}) {
     check_image_size(width, height, channels);
@@ -29,6 +61,16 @@ class Image {
     h_ = height;
     c_ = channels;
     data_.assign(size_t(width) * size_t(height) * size_t(channels), fill);
+  }
+  // As uninitialized(): the new size with indeterminate values (the storage is kept when it
+  // is large enough, so a buffer reset every frame is allocated once).
+  void reset_uninitialized(int width, int height, int channels) {
+    check_image_size(width, height, channels);
+    w_ = width;
+    h_ = height;
+    c_ = channels;
+    data_.clear();
+    data_.resize(size_t(width) * size_t(height) * size_t(channels));
   }
 
   int width() const { return w_; }
@@ -59,7 +101,7 @@ class Image {
 
  private:
   int w_ = 0, h_ = 0, c_ = 0;
-  std::vector<T> data_;
+  std::vector<T, DefaultInitAllocator<T>> data_;
 };
 
 using Image8 = Image<uint8_t>;
