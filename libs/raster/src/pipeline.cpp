@@ -13,6 +13,10 @@
 #include <limits>
 #include <unordered_map>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "cgpipe/core/camera.hpp"
 #include "cgpipe/core/check.hpp"
 #include "cgpipe/core/error.hpp"
@@ -392,8 +396,14 @@ struct Frame {
   std::vector<Chunk> chunks;
 
   // Buffers: per sample color (RGB) and depth; per pixel AOVs.
+  // Color and depth are allocated uninitialized and each tile clears its own samples right
+  // before it rasterizes them (clear_tile: the clear stays in cache and runs in parallel);
+  // depth passes clear depth_out up front instead, as render_depth returns that vector.
   ImageF color;  // (width·samples) x height x 3: the samples of a pixel side by side
-  std::vector<float> depth;
+  ImageF depth_buf;  // (width·samples) x height x 1
+  std::vector<float> depth_out;
+  float* depth = nullptr;  // depth_buf's or depth_out's values
+  bool clear_depth_in_tiles = false, clear_color_in_tiles = false;
   ImageF aov_depth, aov_normal, aov_albedo, aov_overdraw, aov_order;
   uint64_t fragments = 0;
 };
@@ -1257,7 +1267,7 @@ struct TileRaster {
     int64_t e2 = e.a[2] * px + e.b[2] * py + e.c[2];
     const int64_t s0 = e.a[0] * kSubpixelOne, s1 = e.a[1] * kSubpixelOne, s2 = e.a[2] * kSubpixelOne;
     const size_t row = size_t(y) * size_t(f.width) + size_t(x0);
-    float* const depth = f.depth.data();
+    float* const depth = f.depth;
     float* const color = f.color.data();
     const float ia = inv_area;
     const float z0 = z[0], z1 = z[1], z2 = z[2];
@@ -1443,7 +1453,7 @@ struct TileRaster {
     const int y0 = std::max(e.ymin, ty0), y1 = std::min(e.ymax, ty1 - 1);
     if (x0 > x1 || y0 > y1) return;
     const int n = x1 - x0 + 1;
-    float* const depth = f.depth.data();
+    float* const depth = f.depth;
     if (n * (y1 - y0 + 1) <= kTinyBox) {
       // A few pixels: each sample tested on its own (the scalar loop's operations below).
       for (int y = y0; y <= y1; ++y) {
@@ -1619,7 +1629,7 @@ struct TileRaster {
     if (nh == 0) return;
     fragments += uint64_t(nh);
     prepare(ch, r);
-    float* const depth = f.depth.data();
+    float* const depth = f.depth;
     float* const color = f.color.data();
     const float ia = inv_area;
     glm::vec3 flat_color(0);
@@ -1789,9 +1799,61 @@ struct TileRaster {
   }
 };
 
+// Writes n RGB triples of rgb at c. stream: with non-temporal stores where the target has
+// them (the values go to memory without first reading the lines into cache: for pixels no
+// triangle touches, which are not read again); the values written are the same either way.
+void fill_rgb(float* c, size_t n, const float rgb[3], bool stream) {
+  size_t i = 0, end = 3 * n;
+#if defined(__SSE2__)
+  if (stream) {
+    for (; i < end && (reinterpret_cast<uintptr_t>(c + i) & 15) != 0; ++i) c[i] = rgb[i % 3];
+    alignas(16) float pat[12];  // the pattern from this phase on: 4 pixels in 3 vectors
+    for (int k = 0; k < 12; ++k) pat[k] = rgb[(i + size_t(k)) % 3];
+    const __m128 v0 = _mm_load_ps(pat), v1 = _mm_load_ps(pat + 4), v2 = _mm_load_ps(pat + 8);
+    for (; i + 12 <= end; i += 12) {
+      _mm_stream_ps(c + i, v0);
+      _mm_stream_ps(c + i + 4, v1);
+      _mm_stream_ps(c + i + 8, v2);
+    }
+  }
+#endif
+  if (i == 0) {
+    for (size_t p = 0; p < n; ++p) {
+      c[3 * p] = rgb[0];
+      c[3 * p + 1] = rgb[1];
+      c[3 * p + 2] = rgb[2];
+    }
+    return;
+  }
+  for (; i < end; ++i) c[i] = rgb[i % 3];
+}
+
+// The frame clear of one tile (glClear of depth to 1 and color to the background, for the
+// tile's samples only), right before the tile rasterizes: its rows are then in cache, and the
+// clear is as parallel as the back end. Tiles cover the frame, so every sample is cleared
+// once. drawn: some triangle is binned to the tile. Without one, no sample's depth is read
+// (a color frame's depth buffer is not returned), so depth is not cleared, and the color is
+// streamed to memory.
+void clear_tile(Frame& f, int x0, int y0, int x1, int y1, bool drawn) {
+  const size_t S = size_t(f.samples), W = size_t(f.width), n = (size_t(x1) - size_t(x0)) * S;
+  if (f.clear_depth_in_tiles && drawn)
+    for (int y = y0; y < y1; ++y) std::fill_n(f.depth + (size_t(y) * W + size_t(x0)) * S, n, 1.0f);
+  if (f.clear_color_in_tiles) {
+    const glm::vec3 bg = f.scene->image.background;
+    const float rgb[3] = {bg.r, bg.g, bg.b};
+    for (int y = y0; y < y1; ++y) fill_rgb(f.color.data() + 3 * (size_t(y) * W + size_t(x0)) * S, n, rgb, !drawn);
+#if defined(__SSE2__)
+    if (!drawn) _mm_sfence();  // streamed stores are weakly ordered: complete them before the tile is done
+#endif
+  }
+}
+
 void back_end_tile(Frame& f, int tile_index, uint64_t& fragments) {
   const int tx = tile_index % f.tiles_x, ty = tile_index / f.tiles_x;
   TileRaster tr{f, tx * f.tile, ty * f.tile, std::min(f.width, (tx + 1) * f.tile), std::min(f.height, (ty + 1) * f.tile)};
+  size_t binned = 0;
+  for (const Chunk& ch : f.chunks) binned += ch.tile_start[size_t(tile_index) + 1] - ch.tile_start[size_t(tile_index)];
+  clear_tile(f, tr.tx0, tr.ty0, tr.tx1, tr.ty1, binned > 0);
   // Skipping occluded triangles changes nothing but the overdraw count (fragments before the
   // depth test), so hierarchical z is off when that is asked, and without a depth test.
   tr.use_hiz = f.opt.visibility == scene::Visibility::ZBuffer && !(f.aovs & kAovOverdraw);
@@ -1919,17 +1981,11 @@ void render_frame(Frame& f) {
   }
 
   const size_t npix = size_t(f.width) * size_t(f.height);
-  const glm::vec3 bg = s.image.background;
+  f.clear_color_in_tiles = f.want_color && !s.environment;
   if (f.want_color) {
-    f.color.reset(f.width * f.samples, f.height, 3);
+    f.color.reset_uninitialized(f.width * f.samples, f.height, 3);  // every sample is written below or by clear_tile
     float* const c = f.color.data();
-    if (!s.environment) {
-      for (size_t i = 0; i < npix * size_t(f.samples); ++i) {
-        c[3 * i] = bg.r;
-        c[3 * i + 1] = bg.g;
-        c[3 * i + 2] = bg.b;
-      }
-    } else {
+    if (s.environment) {
       // The background shows the environment along each pixel center's view ray.
       const glm::mat4 world_from_clip = glm::inverse(f.clip_from_world);
       const int S = f.samples;
@@ -1950,7 +2006,14 @@ void render_frame(Frame& f) {
       });
     }
   }
-  f.depth.assign(npix * size_t(f.samples), 1.0f);
+  f.clear_depth_in_tiles = !f.depth_only;
+  if (f.depth_only) {
+    f.depth_out.assign(npix * size_t(f.samples), 1.0f);
+    f.depth = f.depth_out.data();
+  } else {
+    f.depth_buf.reset_uninitialized(f.width * f.samples, f.height, 1);
+    f.depth = f.depth_buf.data();
+  }
   if (f.aovs & kAovDepth) f.aov_depth.reset(f.width, f.height, 1, std::numeric_limits<float>::infinity());
   if (f.aovs & kAovNormal) f.aov_normal.reset(f.width, f.height, 3, 0.0f);
   if (f.aovs & kAovAlbedo) f.aov_albedo.reset(f.width, f.height, 3, 0.0f);
@@ -2002,7 +2065,7 @@ void move_aovs(Frame& f, RasterImage& out) {
 // (box: the samples inside the pixel; tent: radius 1 pixel, weight (1-|dx|)(1-|dy|);
 // Gaussian: sigma 0.5 pixel, truncated at 1.5 pixel).
 ImageF resolve_ssaa(const ImageF& hi, int width, int height, glm::ivec2 g, scene::AaFilter filter) {
-  ImageF out(width, height, 3, 0.0f);
+  ImageF out = ImageF::uninitialized(width, height, 3);  // every pixel is written below
   const int hw = width * g.x, hh = height * g.y;
   const float radius = filter == scene::AaFilter::Box ? 0.5f : filter == scene::AaFilter::Tent ? 1.0f : 1.5f;
   parallel_for(height, 8, [&](int64_t b, int64_t e) {
@@ -2061,7 +2124,7 @@ DepthImage render_depth(const RasterScene& scene, const glm::mat4& clip_from_wor
   out.height = height;
   if (opt.want_object) f.object_out = &out.object;
   render_frame(f);
-  out.depth = std::move(f.depth);
+  out.depth = std::move(f.depth_out);
   return out;
 }
 
@@ -2108,7 +2171,7 @@ RasterImage render_raster(const RasterScene& scene, const RasterOptions& opt, in
     Frame f{&scene, opt, width, height, opt.aa.samples};
     setup(f);
     render_frame(f);
-    out.color.reset(width, height, 3);
+    out.color.reset_uninitialized(width, height, 3);  // every pixel is written below
     const int S = opt.aa.samples;
     for (size_t p = 0; p < size_t(width) * size_t(height); ++p) {  // box resolve
       glm::vec3 acc(0);
