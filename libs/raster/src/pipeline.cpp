@@ -2173,17 +2173,19 @@ RasterImage render_raster(const RasterScene& scene, const RasterOptions& opt, in
     render_frame(f);
     out.color.reset_uninitialized(width, height, 3);  // every pixel is written below
     const int S = opt.aa.samples;
-    for (size_t p = 0; p < size_t(width) * size_t(height); ++p) {  // box resolve
-      glm::vec3 acc(0);
-      for (int s = 0; s < S; ++s) {
-        const float* c = &f.color.data()[3 * (p * size_t(S) + size_t(s))];
-        acc += glm::vec3(c[0], c[1], c[2]);
+    parallel_for(height, 8, [&](int64_t yb, int64_t ye) {  // box resolve, rows in parallel
+      for (size_t p = size_t(yb) * size_t(width); p < size_t(ye) * size_t(width); ++p) {
+        glm::vec3 acc(0);
+        for (int s = 0; s < S; ++s) {
+          const float* c = &f.color.data()[3 * (p * size_t(S) + size_t(s))];
+          acc += glm::vec3(c[0], c[1], c[2]);
+        }
+        acc /= float(S);
+        out.color.data()[3 * p] = acc.r;
+        out.color.data()[3 * p + 1] = acc.g;
+        out.color.data()[3 * p + 2] = acc.b;
       }
-      acc /= float(S);
-      out.color.data()[3 * p] = acc.r;
-      out.color.data()[3 * p + 1] = acc.g;
-      out.color.data()[3 * p + 2] = acc.b;
-    }
+    });
     out.stats = sum_stats(f);
   }
   if (opt.aovs & ~unsigned(kAovShadowMap)) {  // AOVs are point samples at pixel centers, from a pass without AA

@@ -1,11 +1,13 @@
 // Frame set-up: color and depth are allocated uninitialized and each tile clears its own
 // samples (clear_tile). Checked against the definition of a cleared frame: every sample no
 // triangle covers shows the background exactly, whatever the tile size, the frame size (tile
-// rows not a multiple of the SIMD width), the anti-aliasing mode and the frame drawn before.
+// rows not a multiple of the SIMD width), the anti-aliasing mode and the frame drawn before;
+// the anti-aliasing resolves give the same image on one thread and on several.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
+#include "cgpipe/core/parallel.hpp"
 #include "cgpipe/raster/pipeline.hpp"
 #include "raster_test_scenes.hpp"
 
@@ -103,6 +105,13 @@ TEST(FrameClear, AntiAliasedFramesClearEverySample) {
         ++checked;
       }
     EXPECT_GT(checked, w * h / 2);
+    // The resolves run rows in parallel: the same image on one thread.
+    RasterImage one;
+    {
+      ThreadLimit limit(1);
+      one = render_raster(rs, opt, w, h);
+    }
+    EXPECT_TRUE(one.color == img.color) << int(method);
   }
 }
 
