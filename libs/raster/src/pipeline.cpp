@@ -1270,8 +1270,6 @@ struct TileRaster {
     float* const depth = f.depth;
     float* const color = f.color.data();
     const float ia = inv_area;
-    const float z0 = z[0], z1 = z[1], z2 = z[2];
-    const float w0 = inv_w[0], w1 = inv_w[1], w2 = inv_w[2];
     glm::vec3 flat_color(0);
     if constexpr (kShade == scene::Shading::Flat) flat_color = flat.total(glm::vec3(1.0f));
     fragments += uint64_t(std::popcount(covered));
@@ -1311,27 +1309,35 @@ struct TileRaster {
     }
     for (int k = first; k <= last; ++k, e0 += s0, e1 += s1, e2 += s2) {
       if (!((covered >> k) & 1)) continue;
-      const size_t pix = row + size_t(k);
-      const float l0 = float(e0) * ia, l1 = float(e1) * ia, l2 = float(e2) * ia;
-      const float zf = std::clamp(l0 * z0 + l1 * z1 + l2 * z2, 0.0f, 1.0f);
-      if (!(zf < depth[pix])) continue;
-      depth[pix] = zf;
-      glm::vec3 c;
-      if constexpr (kShade == scene::Shading::Flat) {
-        c = flat_color;
-      } else {
-        const float q0 = l0 * w0, q1 = l1 * w1, q2 = l2 * w2;
-        const float sinv = 1.0f / (q0 + q1 + q2);
-        const float b[3] = {q0 * sinv, q1 * sinv, q2 * sinv};
-        glm::vec3 m = b[0] * mod[0] + b[1] * mod[1] + b[2] * mod[2];
-        glm::vec3 u = b[0] * unmod[0] + b[1] * unmod[1] + b[2] * unmod[2];
-        c = u + glm::vec3(1.0f) * m;
-      }
-      float* dst = color + 3 * pix;
-      dst[0] = c.r;
-      dst[1] = c.g;
-      dst[2] = c.b;
+      write_fast_fragment<kShade>(row + size_t(k), float(e0) * ia, float(e1) * ia, float(e2) * ia, flat_color,
+                                  depth, color);
     }
+  }
+
+  // One fragment of the fast state at pixel `pix`, l0..l2 its edge values times 1/area: the
+  // strict-less depth test, then the flat colour or the perspective-correct Gouraud colour
+  // (the scalar form of shade_span's lanes).
+  template <scene::Shading kShade>
+  void write_fast_fragment(size_t pix, float l0, float l1, float l2, glm::vec3 flat_color, float* depth,
+                           float* color) const {
+    const float zf = std::clamp(l0 * z[0] + l1 * z[1] + l2 * z[2], 0.0f, 1.0f);
+    if (!(zf < depth[pix])) return;
+    depth[pix] = zf;
+    glm::vec3 c;
+    if constexpr (kShade == scene::Shading::Flat) {
+      c = flat_color;
+    } else {
+      const float q0 = l0 * inv_w[0], q1 = l1 * inv_w[1], q2 = l2 * inv_w[2];
+      const float sinv = 1.0f / (q0 + q1 + q2);
+      const float b[3] = {q0 * sinv, q1 * sinv, q2 * sinv};
+      glm::vec3 m = b[0] * mod[0] + b[1] * mod[1] + b[2] * mod[2];
+      glm::vec3 u = b[0] * unmod[0] + b[1] * unmod[1] + b[2] * unmod[2];
+      c = u + glm::vec3(1.0f) * m;
+    }
+    float* dst = color + 3 * pix;
+    dst[0] = c.r;
+    dst[1] = c.g;
+    dst[2] = c.b;
   }
 
   template <scene::Shading kShade, bool kTex, bool kMulti>
@@ -1634,28 +1640,9 @@ struct TileRaster {
     const float ia = inv_area;
     glm::vec3 flat_color(0);
     if constexpr (kShade == scene::Shading::Flat) flat_color = flat.total(glm::vec3(1.0f));
-    for (int i = 0; i < nh; ++i) {
-      const size_t pix = size_t(hits[i].y) * size_t(f.width) + size_t(hits[i].x);
-      const float l0 = float(hits[i].e[0]) * ia, l1 = float(hits[i].e[1]) * ia, l2 = float(hits[i].e[2]) * ia;
-      const float zf = std::clamp(l0 * z[0] + l1 * z[1] + l2 * z[2], 0.0f, 1.0f);
-      if (!(zf < depth[pix])) continue;
-      depth[pix] = zf;
-      glm::vec3 c;
-      if constexpr (kShade == scene::Shading::Flat) {
-        c = flat_color;
-      } else {
-        const float q0 = l0 * inv_w[0], q1 = l1 * inv_w[1], q2 = l2 * inv_w[2];
-        const float sinv = 1.0f / (q0 + q1 + q2);
-        const float b[3] = {q0 * sinv, q1 * sinv, q2 * sinv};
-        glm::vec3 m = b[0] * mod[0] + b[1] * mod[1] + b[2] * mod[2];
-        glm::vec3 u = b[0] * unmod[0] + b[1] * unmod[1] + b[2] * unmod[2];
-        c = u + glm::vec3(1.0f) * m;
-      }
-      float* dst = color + 3 * pix;
-      dst[0] = c.r;
-      dst[1] = c.g;
-      dst[2] = c.b;
-    }
+    for (int i = 0; i < nh; ++i)
+      write_fast_fragment<kShade>(size_t(hits[i].y) * size_t(f.width) + size_t(hits[i].x), float(hits[i].e[0]) * ia,
+                                  float(hits[i].e[1]) * ia, float(hits[i].e[2]) * ia, flat_color, depth, color);
   }
 
   void run(const Chunk& ch, const TriRecord& r) {
