@@ -7,6 +7,9 @@
 #include <string>
 #include <vector>
 
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "cgpipe/raster/pipeline.hpp"
 #include "cgpipe/scene/scene_loader.hpp"
 #include "cgpipe/scene/texture.hpp"
 
@@ -98,5 +101,24 @@ inline scene::Scene textured_scene() {
   return s;
 }
 
+// The directional light's map: orthographic along the light, fit to a sphere around the
+// non-plane meshes' world bounds (the floor is clipped at the map's edges, as a fit to the
+// view volume would clip it).
+inline glm::mat4 directional_clip_from_world(const raster::RasterScene& rs, glm::vec3 direction) {
+  glm::vec3 lo(1e30f), hi(-1e30f);
+  for (const raster::RasterMesh& m : rs.meshes) {
+    if (m.is_plane()) continue;
+    for (const glm::vec3& p : m.positions) {
+      glm::vec4 w = m.world_from_object * glm::vec4(p, 1.0f);
+      lo = glm::min(lo, glm::vec3(w) / w.w);
+      hi = glm::max(hi, glm::vec3(w) / w.w);
+    }
+  }
+  const glm::vec3 c = 0.5f * (lo + hi);
+  const float r = 0.5f * glm::length(hi - lo) * 1.2f;
+  const glm::vec3 d = glm::normalize(direction);
+  const glm::vec3 up = std::abs(d.y) > 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+  return glm::ortho(-r, r, -r, r, 0.1f * r, 3.0f * r) * glm::lookAt(c - 2.0f * r * d, c, up);
+}
 
 }  // namespace cgpipe::bench

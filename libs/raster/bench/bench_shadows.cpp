@@ -63,6 +63,7 @@
 namespace {
 
 using namespace cgpipe;
+using bench::directional_clip_from_world;
 using bench::textured_scene;
 
 constexpr int kWidth = 1920, kHeight = 1080, kWarmup = 2, kMapSize = 2048;
@@ -121,26 +122,6 @@ constexpr const char* kVolumeScene = R"({
 
 scene::Scene volume_scene() {
   return scene::load_scene_text(kVolumeScene, scene::LoadOptions{.path = "", .allow_files = false});
-}
-
-// The directional light's map: orthographic along the light, fit to a sphere around the
-// non-plane meshes' world bounds (the floor is clipped at the map's edges, as a fit to the
-// view volume would clip it).
-glm::mat4 directional_clip_from_world(const raster::RasterScene& rs, glm::vec3 direction) {
-  glm::vec3 lo(1e30f), hi(-1e30f);
-  for (const raster::RasterMesh& m : rs.meshes) {
-    if (m.is_plane()) continue;
-    for (const glm::vec3& p : m.positions) {
-      glm::vec4 w = m.world_from_object * glm::vec4(p, 1.0f);
-      lo = glm::min(lo, glm::vec3(w) / w.w);
-      hi = glm::max(hi, glm::vec3(w) / w.w);
-    }
-  }
-  const glm::vec3 c = 0.5f * (lo + hi);
-  const float r = 0.5f * glm::length(hi - lo) * 1.2f;
-  const glm::vec3 d = glm::normalize(direction);
-  const glm::vec3 up = std::abs(d.y) > 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
-  return glm::ortho(-r, r, -r, r, 0.1f * r, 3.0f * r) * glm::lookAt(c - 2.0f * r * d, c, up);
 }
 
 // A point light's cube: 90° faces in GL_TEXTURE_CUBE_MAP_POSITIVE_X + i order, oriented as

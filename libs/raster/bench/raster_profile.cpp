@@ -7,7 +7,8 @@
 //   CASE: a (fill back to front), f (fill front to back), b (1M-tri sphere), e (bunny),
 //         d (depth-only 2048² pass of the sphere through an orthographic light view),
 //         c (bench_shadows' textured Phong scene), m (its shadow maps: ShadowMaps::build),
-//         p (that scene with shadow maps, PCF 3x3)
+//         p (that scene with shadow maps, PCF 3x3), s (bench_shadows' (s0): its depth-only
+//         2048² pass from the directional light, polygon offset 1.5 / 2)
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <cstdio>
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
   const int height = argc > 5 ? std::atoi(argv[5]) : bench::kHeight;
   scene::Scene s = which == 'a' || which == 'f'              ? bench::fill_scene(which == 'a')
                    : which == 'e'                            ? bench::bunny_scene()
-                   : which == 'c' || which == 'm' || which == 'p' ? bench::textured_scene()
+                   : which == 'c' || which == 'm' || which == 'p' || which == 's' ? bench::textured_scene()
                                                              : bench::sphere_scene();
   ThreadLimit limit(threads);
   raster::RasterScene rs(s);
@@ -55,9 +56,10 @@ int main(int argc, char** argv) {
           raster::ShadowMaps::build(rs, rs.camera.clip_from_world(float(width) / float(height)), rs.shadow_map);
       const ImageF dbg = maps.debug_image();
       h = fnv1a(dbg.data(), size_t(dbg.width()) * size_t(dbg.height()) * size_t(dbg.channels()) * sizeof(float));
-    } else if (which == 'd') {
-      const glm::mat4 light = glm::ortho(-2.f, 2.f, -2.f, 2.f, 0.1f, 10.f) *
-                              glm::lookAt(glm::vec3(2, 3, 2), glm::vec3(0), glm::vec3(0, 1, 0));
+    } else if (which == 'd' || which == 's') {
+      const glm::mat4 light = which == 's' ? bench::directional_clip_from_world(rs, rs.lights[1].direction)
+                                           : glm::ortho(-2.f, 2.f, -2.f, 2.f, 0.1f, 10.f) *
+                                                 glm::lookAt(glm::vec3(2, 3, 2), glm::vec3(0), glm::vec3(0, 1, 0));
       raster::DepthImage d = raster::render_depth(rs, light, 2048, 2048, {.offset_factor = 1.5f, .offset_units = 2});
       h = fnv1a(d.depth.data(), d.depth.size() * sizeof(float));
     } else {

@@ -29,6 +29,7 @@
 #include "cgpipe/raster/mapping.hpp"
 #include "cgpipe/raster/shadows.hpp"
 #include "cgpipe/scene/texture.hpp"
+#include "depth_kernel.hpp"
 
 namespace cgpipe::raster {
 
@@ -324,8 +325,17 @@ struct TriRecord {
   float area;  // in pixels
 };
 
+// A triangle of a depth pass (render_depth) after setup: only what the depth test reads.
+struct DepthTri {
+  int32_t x[3], y[3];  // window position, fixed point, counter-clockwise
+  float z[3];          // window depth in [0, 1] plus the polygon offset
+  uint16_t xmin, ymin, xmax, ymax;  // pixel box tightened to the samples (images are <= 65536 wide)
+  uint32_t id;                      // RasterMesh::object + 1 (DepthImage::object)
+};
+
 struct Chunk {
   std::vector<TriRecord> tris;
+  std::vector<DepthTri> depth_tris;  // depth passes: instead of tris
   std::vector<Piece> bary;
   std::vector<LightingResult> flat;
   std::vector<LightingResult> flat_terms;  // with shadows: per flat slot, one per shadowing light
@@ -369,6 +379,7 @@ struct Frame {
   unsigned aovs = 0;
   // Depth passes (render_depth): no shading at all, a caller-given view, polygon offset.
   bool depth_only = false;
+  bool depth_kernel = false;  // detail::depth_box_kernel_available(), once per frame
   bool custom_view = false;  // clip_from_world set by the caller (view_from_world unused)
   bool cull_front = false;
   float offset_factor = 0.0f, offset_units = 0.0f;
@@ -392,16 +403,17 @@ struct Frame {
   // tile clears its own pixels).
   std::unique_ptr<uint32_t[]> tri_ids;
   std::vector<DrawPrimitive> order;
+  std::vector<uint64_t> mesh_first;  // depth passes (no order): first primitive of each mesh, and the total
   std::vector<Piece> pieces;
   std::vector<Chunk> chunks;
 
   // Buffers: per sample color (RGB) and depth; per pixel AOVs.
   // Color and depth are allocated uninitialized and each tile clears its own samples right
   // before it rasterizes them (clear_tile: the clear stays in cache and runs in parallel);
-  // depth passes clear depth_out up front instead, as render_depth returns that vector.
+  // depth passes write depth_out (render_depth's result) the same way, every tile.
   ImageF color;  // (width·samples) x height x 3: the samples of a pixel side by side
   ImageF depth_buf;  // (width·samples) x height x 1
-  std::vector<float> depth_out;
+  std::vector<float, DefaultInitAllocator<float>> depth_out;
   float* depth = nullptr;  // depth_buf's or depth_out's values
   bool clear_depth_in_tiles = false, clear_color_in_tiles = false;
   ImageF aov_depth, aov_normal, aov_albedo, aov_overdraw, aov_order;
@@ -505,6 +517,57 @@ inline bool triangle_meets_tile(const EdgeSetup& e, int x0, int y0, int x1, int 
   return true;
 }
 
+// glPolygonOffset: the depth slope m = max(|dz/dx|, |dz/dy|) of the window-space plane of
+// the fixed-point triangle (tx, ty, z), then z += factor · m + units · r with r = 2^-24; the
+// fragment depth is clamped to [0, 1] (OpenGL 4.6 14.6.5), not the vertex's: the plane keeps
+// its slope. (max(|A|, |B|) / |det| is max(|A / det|, |B / det|) exactly: rounding is
+// monotone and symmetric.)
+inline void polygon_offset(const int32_t tx[3], const int32_t ty[3], float z[3], float factor, float units) {
+  const double inv_one = 1.0 / double(kSubpixelOne);
+  const double x1 = (tx[1] - tx[0]) * inv_one, y1 = (ty[1] - ty[0]) * inv_one;
+  const double x2 = (tx[2] - tx[0]) * inv_one, y2 = (ty[2] - ty[0]) * inv_one;
+  const double z1 = double(z[1]) - z[0], z2 = double(z[2]) - z[0];
+  const double det = x1 * y2 - x2 * y1;
+  const double slope = std::max(std::fabs(z1 * y2 - z2 * y1), std::fabs(x1 * z2 - x2 * z1)) / std::fabs(det);
+  const double o = double(factor) * slope + double(units) * 0x1p-24;
+  for (int j = 0; j < 3; ++j) z[j] = float(double(z[j]) + o);
+}
+
+// The bins of a chunk (tile << 32 | triangle) sorted by tile: a stable counting sort (the
+// entries of a tile are already in triangle order), and where each tile's entries start.
+void sort_bins(const Frame& f, Chunk& ch) {
+  const size_t tiles = size_t(f.tiles_x) * size_t(f.tiles_y);
+  ch.tile_start.assign(tiles + 1, 0);
+  uint32_t* const start = ch.tile_start.data();
+  for (uint64_t b : ch.bins) ++start[size_t(b >> 32) + 1];
+  for (size_t t = 0; t < tiles; ++t) start[t + 1] += start[t];
+  std::vector<uint32_t> next(ch.tile_start.begin(), ch.tile_start.end() - 1);
+  std::vector<uint64_t> sorted(ch.bins.size());
+  for (uint64_t b : ch.bins) sorted[next[size_t(b >> 32)]++] = b;
+  ch.bins.swap(sorted);
+  ch.stats.bin_entries = ch.bins.size();
+}
+
+// The tiles a triangle with pixel box [xmin, xmax] x [ymin, ymax] reaches, as bins of
+// triangle ti (edge functions tested for boxes over several tiles).
+inline void bin_triangle(const Frame& f, Chunk& ch, uint32_t ti, const int32_t tx[3], const int32_t ty[3],
+                         EdgeSetup& e) {
+  // (Boxes are non-negative: a shift divides by a power-of-two tile size.)
+  const int tx0 = f.tile_shift >= 0 ? e.xmin >> f.tile_shift : e.xmin / f.tile;
+  const int tx1 = f.tile_shift >= 0 ? e.xmax >> f.tile_shift : e.xmax / f.tile;
+  const int ty0 = f.tile_shift >= 0 ? e.ymin >> f.tile_shift : e.ymin / f.tile;
+  const int ty1 = f.tile_shift >= 0 ? e.ymax >> f.tile_shift : e.ymax / f.tile;
+  if (tx0 == tx1 && ty0 == ty1) {
+    ch.bins.push_back((uint64_t(ty0 * f.tiles_x + tx0) << 32) | ti);
+    return;
+  }
+  setup_edge_functions(tx, ty, e);
+  for (int ty_ = ty0; ty_ <= ty1; ++ty_)
+    for (int tx_ = tx0; tx_ <= tx1; ++tx_)
+      if (triangle_meets_tile(e, tx_ * f.tile, ty_ * f.tile, (tx_ + 1) * f.tile, (ty_ + 1) * f.tile))
+        ch.bins.push_back((uint64_t(ty_ * f.tiles_x + tx_) << 32) | ti);
+}
+
 // -- front end: primitive assembly, clipping, divide + viewport, culling, setup, binning
 void front_end_chunk(Frame& f, int64_t chunk_index) {
   const RasterScene& s = *f.scene;
@@ -606,20 +669,6 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
         r.z[j] = wz[sv[j]];
         r.inv_w[j] = iw[sv[j]];
       }
-      if (f.offset_factor != 0.0f || f.offset_units != 0.0f) {
-        // glPolygonOffset: the depth slope m = max(|dz/dx|, |dz/dy|) of the window-space
-        // plane, then z += factor · m + units · r with r = 2^-24; the fragment depth is
-        // clamped to [0, 1] (OpenGL 4.6 14.6.5), not the vertex's: the plane keeps its slope.
-        const double inv_one = 1.0 / double(kSubpixelOne);
-        const double x1 = (tx[1] - tx[0]) * inv_one, y1 = (ty[1] - ty[0]) * inv_one;
-        const double x2 = (tx[2] - tx[0]) * inv_one, y2 = (ty[2] - ty[0]) * inv_one;
-        const double z1 = double(r.z[1]) - r.z[0], z2 = double(r.z[2]) - r.z[0];
-        const double det = x1 * y2 - x2 * y1;
-        const double dzdx = (z1 * y2 - z2 * y1) / det, dzdy = (x1 * z2 - x2 * z1) / det;
-        const double o = double(f.offset_factor) * std::max(std::fabs(dzdx), std::fabs(dzdy)) +
-                         double(f.offset_units) * 0x1p-24;
-        for (int j = 0; j < 3; ++j) r.z[j] = float(double(r.z[j]) + o);
-      }
       r.mesh = prim.mesh;
       r.triangle = prim.triangle;
       r.order = uint32_t(p);
@@ -661,33 +710,101 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
       const uint32_t ti = uint32_t(ch.tris.size());
       ch.tris.push_back(r);
       ++ch.stats.setup;
-      // (Boxes are non-negative: a shift divides by a power-of-two tile size.)
-      const int tx0 = f.tile_shift >= 0 ? e.xmin >> f.tile_shift : e.xmin / f.tile;
-      const int tx1 = f.tile_shift >= 0 ? e.xmax >> f.tile_shift : e.xmax / f.tile;
-      const int ty0 = f.tile_shift >= 0 ? e.ymin >> f.tile_shift : e.ymin / f.tile;
-      const int ty1 = f.tile_shift >= 0 ? e.ymax >> f.tile_shift : e.ymax / f.tile;
-      const bool single = tx0 == tx1 && ty0 == ty1;
-      if (!single) setup_edge_functions(tx, ty, e);
-      for (int ty_ = ty0; ty_ <= ty1; ++ty_)
-        for (int tx_ = tx0; tx_ <= tx1; ++tx_) {
-          if (!single && !triangle_meets_tile(e, tx_ * f.tile, ty_ * f.tile, (tx_ + 1) * f.tile, (ty_ + 1) * f.tile))
-            continue;
-          ch.bins.push_back((uint64_t(ty_ * f.tiles_x + tx_) << 32) | ti);
-        }
+      bin_triangle(f, ch, ti, tx, ty, e);
     }
   }
-  // Sort by tile: a stable counting sort (the entries of a tile are already in triangle order).
-  {
-    const size_t tiles = size_t(f.tiles_x) * size_t(f.tiles_y);
-    std::vector<uint32_t> start(tiles + 1, 0);
-    for (uint64_t b : ch.bins) ++start[size_t(b >> 32) + 1];
-    for (size_t t = 0; t < tiles; ++t) start[t + 1] += start[t];
-    std::vector<uint64_t> sorted(ch.bins.size());
-    ch.tile_start.assign(start.begin(), start.end());
-    for (uint64_t b : ch.bins) sorted[start[size_t(b >> 32)]++] = b;
-    ch.bins.swap(sorted);
+  sort_bins(f, ch);
+}
+
+// -- front end of a depth pass: the same assembly, clipping, divide + viewport, culling,
+// setup and binning as front_end_chunk (z-buffer order, no BSP pieces, nothing for shading),
+// into compact DepthTri records with the polygon offset applied. Chunk c holds primitives
+// [c·kChunk, (c + 1)·kChunk) of the meshes' triangles in scene order (f.mesh_first).
+void depth_front_end_chunk(Frame& f, int64_t chunk_index) {
+  const RasterScene& s = *f.scene;
+  Chunk& ch = f.chunks[size_t(chunk_index)];
+  const uint64_t begin = uint64_t(chunk_index) * kChunk;
+  const uint64_t end = std::min<uint64_t>(begin + kChunk, f.mesh_first.back());
+  const Piece identity{glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)};
+  const bool offset = f.offset_factor != 0.0f || f.offset_units != 0.0f;
+  ClippedVertex poly[kMaxClippedVertices];
+  ch.depth_tris.reserve(size_t(end - begin));
+  ch.bins.reserve(size_t(end - begin) * 2);
+  size_t m = size_t(std::upper_bound(f.mesh_first.begin(), f.mesh_first.end(), begin) - f.mesh_first.begin()) - 1;
+  for (uint64_t p = begin; p < end; ++m) {
+    const uint64_t stop = std::min(end, f.mesh_first[m + 1]);
+    if (p >= stop) continue;  // an empty mesh
+    const RasterMesh& mesh = s.meshes[m];
+    const VertexStream& vs = f.streams[m];
+    const uint32_t id = mesh.object + 1;
+    for (const uint32_t* idx = &mesh.indices[3 * size_t(p - f.mesh_first[m])]; p < stop; ++p, idx += 3) {
+      ++ch.stats.primitives;
+      const unsigned o0 = vs.outcode[idx[0]], o1 = vs.outcode[idx[1]], o2 = vs.outcode[idx[2]];
+      if (o0 & o1 & o2) continue;  // all outside one plane: clip_triangle's trivial reject
+      const bool clipped = (o0 | o1 | o2) != 0;
+      int32_t wx[kMaxClippedVertices], wy[kMaxClippedVertices];
+      float wz[kMaxClippedVertices];
+      int n;
+      if (!clipped && vs.win_ok[idx[0]] && vs.win_ok[idx[1]] && vs.win_ok[idx[2]]) {
+        for (int k = 0; k < 3; ++k) {
+          const VertexStream::Win& w = vs.win[idx[k]];
+          wx[k] = w.x;
+          wy[k] = w.y;
+          wz[k] = w.z;
+        }
+        n = 3;
+      } else {
+        const glm::vec4 c[3] = {vs.clip[idx[0]], vs.clip[idx[1]], vs.clip[idx[2]]};
+        if (!clipped && std::isfinite(c[0].w) && std::isfinite(c[1].w) && std::isfinite(c[2].w)) {
+          for (int k = 0; k < 3; ++k) poly[k] = {c[k], identity[k]};
+          n = 3;
+        } else {
+          n = clip_triangle(c, f.volume, poly);
+        }
+        for (int v = 0; v < n; ++v) {
+          const glm::vec3 win = window_from_clip(f.viewport, poly[v].clip);  // perspective divide + viewport
+          wx[v] = to_fixed(win.x);
+          wy[v] = to_fixed(win.y);
+          wz[v] = std::clamp(win.z, 0.0f, 1.0f);
+        }
+        ch.stats.clipped += clipped && n > 0 ? 1 : 0;
+      }
+      for (int k = 1; k + 1 < n; ++k) {
+        int sv[3] = {0, k, k + 1};
+        int32_t tx[3] = {wx[0], wx[k], wx[k + 1]}, ty[3] = {wy[0], wy[k], wy[k + 1]};
+        const int64_t area2 = signed_area2(tx, ty);
+        if (area2 == 0) continue;
+        const bool back = area2 < 0;  // front faces are counter-clockwise in window space
+        if ((back && f.opt.cull_backfaces) || (!back && f.cull_front)) {
+          ++ch.stats.culled;
+          continue;
+        }
+        if (back) {
+          std::swap(sv[1], sv[2]);
+          std::swap(tx[1], tx[2]);
+          std::swap(ty[1], ty[2]);
+        }
+        EdgeSetup e;
+        if (!setup_box(tx, ty, f.width, f.height, e)) continue;
+        if (!tighten_to_samples(e, f.sample_lo, f.sample_hi)) continue;  // no sample in the box
+        DepthTri& d = ch.depth_tris.emplace_back();
+        for (int j = 0; j < 3; ++j) {
+          d.x[j] = tx[j];
+          d.y[j] = ty[j];
+          d.z[j] = wz[sv[j]];
+        }
+        if (offset) polygon_offset(tx, ty, d.z, f.offset_factor, f.offset_units);
+        d.xmin = uint16_t(e.xmin);
+        d.ymin = uint16_t(e.ymin);
+        d.xmax = uint16_t(e.xmax);
+        d.ymax = uint16_t(e.ymax);
+        d.id = id;
+        ++ch.stats.setup;
+        bin_triangle(f, ch, uint32_t(ch.depth_tris.size() - 1), tx, ty, e);
+      }
+    }
   }
-  ch.stats.bin_entries = ch.bins.size();
+  sort_bins(f, ch);
 }
 
 // -- back end, fast state: the fragments of one row span, four at a time. The edge values
@@ -1453,13 +1570,38 @@ struct TileRaster {
 
   // Depth passes: coverage, depth test (strict less) and an id per pixel (ids may be null);
   // nothing else. Also the visibility pass of deferred tiles (ids: the triangle's slot).
-  void run_depth_only(const TriRecord& r, uint32_t* const ids, const uint32_t id, const bool reverse = false) {
-    const float z0 = r.z[0], z1 = r.z[1], z2 = r.z[2];
+  void run_depth_only(const float zr[3], uint32_t* const ids, const uint32_t id, const bool reverse = false) {
+    const float z0 = zr[0], z1 = zr[1], z2 = zr[2];
     const int x0 = std::max(e.xmin, tx0), x1 = std::min(e.xmax, tx1 - 1);
     const int y0 = std::max(e.ymin, ty0), y1 = std::min(e.ymax, ty1 - 1);
     if (x0 > x1 || y0 > y1) return;
     const int n = x1 - x0 + 1;
     float* const depth = f.depth;
+    if (f.depth_kernel) {
+      // The box's part in the tile (at most 64 x 64) in one call, eight pixels per operation,
+      // when every edge value in it fits in 32 bits: the linear E_i are extreme at the corners.
+      const int64_t px0 = int64_t(x0) * kSubpixelOne + kSubpixelOne / 2, py0 = int64_t(y0) * kSubpixelOne + kSubpixelOne / 2;
+      const int64_t wx = int64_t(x1 - x0) * kSubpixelOne, wy = int64_t(y1 - y0) * kSubpixelOne;
+      constexpr int64_t kLimit = int64_t(1) << 31;
+      bool fits = true;
+      int32_t e0[3], sx[3], sy[3], bias[3];
+      for (int i = 0; i < 3; ++i) {
+        const int64_t v = e.a[i] * px0 + e.b[i] * py0 + e.c[i], dx = e.a[i] * wx, dy = e.b[i] * wy;
+        const int64_t lo = v + std::min<int64_t>(dx, 0) + std::min<int64_t>(dy, 0);
+        const int64_t hi = v + std::max<int64_t>(dx, 0) + std::max<int64_t>(dy, 0);
+        fits = fits && lo > -kLimit && hi < kLimit;
+        e0[i] = int32_t(uint32_t(uint64_t(v)));  // low 32 bits (the kernel's steps wrap)
+        sx[i] = int32_t(uint32_t(uint64_t(e.a[i] * kSubpixelOne)));
+        sy[i] = int32_t(uint32_t(uint64_t(e.b[i] * kSubpixelOne)));
+        bias[i] = int32_t(e.bias[i]);
+      }
+      if (fits) {
+        const size_t at = size_t(y0) * size_t(f.width) + size_t(x0);
+        fragments += uint64_t(detail::depth_box_avx2(e0, sx, sy, bias, inv_area, zr, n, y1 - y0 + 1, tx1 - x0, depth + at,
+                                                     size_t(f.width), ids ? ids + at : nullptr, id, reverse));
+        return;
+      }
+    }
     if (n * (y1 - y0 + 1) <= kTinyBox) {
       // A few pixels: each sample tested on its own (the scalar loop's operations below).
       for (int y = y0; y <= y1; ++y) {
@@ -1568,7 +1710,7 @@ struct TileRaster {
 
   // -1: occluded over the tile (skip); 0: draw; 1: draw, and it covers the whole tile with
   // depths at most *zmax.
-  int hiz_test(const TriRecord& r, float* zmax) const {
+  int hiz_test(const float zr[3], float* zmax) const {
     const int64_t xs[2] = {int64_t(tx0) * kSubpixelOne, int64_t(tx1) * kSubpixelOne};
     const int64_t ys[2] = {int64_t(ty0) * kSubpixelOne, int64_t(ty1) * kSubpixelOne};
     float lo = std::numeric_limits<float>::infinity(), hi = -lo;
@@ -1579,7 +1721,7 @@ struct TileRaster {
         for (int k = 0; k < 3; ++k) {
           const int64_t ev = e.a[k] * xs[i] + e.b[k] * ys[j] + e.c[k];
           full = full && ev - e.bias[k] >= 0;
-          zc += double(ev) / double(e.area2) * double(r.z[k]);
+          zc += double(ev) / double(e.area2) * double(zr[k]);
         }
         lo = std::min(lo, float(zc));
         hi = std::max(hi, float(zc));
@@ -1608,7 +1750,7 @@ struct TileRaster {
     // skipping the test draws the same pixels.
     const int64_t box = int64_t(std::min(e.xmax, tx1 - 1) - std::max(e.xmin, tx0) + 1) *
                         int64_t(std::min(e.ymax, ty1 - 1) - std::max(e.ymin, ty0) + 1);
-    return use_hiz && box >= kHizMinBox ? hiz_test(r, zmax) : 0;
+    return use_hiz && box >= kHizMinBox ? hiz_test(r.z, zmax) : 0;
   }
 
   // A triangle whose box in the tile has at most kTinyBox pixels, in the fast state: its
@@ -1645,6 +1787,23 @@ struct TileRaster {
                                   float(hits[i].e[1]) * ia, float(hits[i].e[2]) * ia, flat_color, depth, color);
   }
 
+  // One triangle of a depth pass: run() for a DepthTri.
+  void run_depth_tri(const DepthTri& d, uint32_t* const ids) {
+    setup_edge_functions(d.x, d.y, e);
+    e.xmin = d.xmin;
+    e.ymin = d.ymin;
+    e.xmax = d.xmax;
+    e.ymax = d.ymax;
+    inv_area = float(1.0 / double(e.area2));
+    const int64_t box = int64_t(std::min(e.xmax, tx1 - 1) - std::max(e.xmin, tx0) + 1) *
+                        int64_t(std::min(e.ymax, ty1 - 1) - std::max(e.ymin, ty0) + 1);
+    float zmax = 1.0f;
+    const int h = box >= kHizMinBox ? hiz_test(d.z, &zmax) : 0;
+    if (h < 0) return;
+    run_depth_only(d.z, ids, d.id);
+    if (h > 0) hiz = std::min(hiz, zmax);
+  }
+
   void run(const Chunk& ch, const TriRecord& r) {
     float zmax;
     const int h = begin(r, &zmax);
@@ -1662,7 +1821,7 @@ struct TileRaster {
       }
     }
     if (f.depth_only) {
-      run_depth_only(r, f.object_out ? f.object_out->data() : nullptr, f.scene->meshes[r.mesh].object + 1);
+      run_depth_only(r.z, f.object_out ? f.object_out->data() : nullptr, f.scene->meshes[r.mesh].object + 1);
     } else {
       prepare(ch, r);
       const bool textured = f.mesh_state[r.mesh].textured;
@@ -1765,7 +1924,7 @@ struct TileRaster {
       float zmax;
       const int h = begin(*slots[i].r, &zmax);
       if (h < 0) continue;
-      run_depth_only(*slots[i].r, ids, i, reverse);
+      run_depth_only(slots[i].r->z, ids, i, reverse);
       if (h > 0) hiz = std::min(hiz, zmax);
     }
     alive.assign(slots.size(), 0);
@@ -1890,6 +2049,20 @@ void back_end_tile(Frame& f, int tile_index, uint64_t& fragments) {
   fragments = tr.fragments;
 }
 
+// The back end of a depth pass over one tile: the tile's DepthTris in drawing order.
+void depth_back_end_tile(Frame& f, int tile_index, uint64_t& fragments) {
+  const int tx = tile_index % f.tiles_x, ty = tile_index / f.tiles_x;
+  TileRaster tr{f, tx * f.tile, ty * f.tile, std::min(f.width, (tx + 1) * f.tile), std::min(f.height, (ty + 1) * f.tile)};
+  uint32_t* const ids = f.object_out ? f.object_out->data() : nullptr;
+  // The returned image: every tile cleared here, right before it is drawn (in cache, parallel).
+  for (int y = tr.ty0; y < tr.ty1; ++y) std::fill_n(f.depth + size_t(y) * size_t(f.width) + size_t(tr.tx0), tr.tx1 - tr.tx0, 1.0f);
+  for (const Chunk& ch : f.chunks) {
+    const uint32_t b = ch.tile_start[size_t(tile_index)], e = ch.tile_start[size_t(tile_index) + 1];
+    for (uint32_t i = b; i < e; ++i) tr.run_depth_tri(ch.depth_tris[uint32_t(ch.bins[i] & 0xffffffffu)], ids);
+  }
+  fragments = tr.fragments;
+}
+
 void render_frame(Frame& f) {
   const RasterScene& s = *f.scene;
   CGPIPE_CHECK(f.opt.tile_size >= 8 && f.opt.tile_size <= 64);
@@ -1899,6 +2072,7 @@ void render_frame(Frame& f) {
     f.clip_from_world = s.camera.clip_from_view(aspect) * f.view_from_world;
   }
   f.eye = s.camera.eye;
+  f.depth_kernel = detail::depth_box_kernel_available();
   f.reflection = f.opt.reflection == scene::Reflection::Phong ? Reflection::Phong : Reflection::BlinnPhong;
   f.viewport = {0, 0, float(f.width), float(f.height), 0, 1};
   f.volume.guard_x = 1.0f + 2.0f * kGuardBandPixels / float(f.width);
@@ -1930,11 +2104,20 @@ void render_frame(Frame& f) {
     }
   }
   vertex_stage(f);
-  f.order = draw_order(s, f.opt.visibility, f.view_from_world, f.pieces);
-  const int64_t num_chunks = (int64_t(f.order.size()) + kChunk - 1) / kChunk;
+  int64_t num_primitives;
+  if (f.depth_only) {
+    // Depth passes draw in z-buffer order (the result is the least depth per pixel).
+    f.mesh_first.assign(1, 0);
+    for (const RasterMesh& m : s.meshes) f.mesh_first.push_back(f.mesh_first.back() + m.num_triangles());
+    num_primitives = int64_t(f.mesh_first.back());
+  } else {
+    f.order = draw_order(s, f.opt.visibility, f.view_from_world, f.pieces);
+    num_primitives = int64_t(f.order.size());
+  }
+  const int64_t num_chunks = (num_primitives + kChunk - 1) / kChunk;
   f.chunks.resize(size_t(num_chunks));
   parallel_for(num_chunks, 1, [&](int64_t b, int64_t e) {
-    for (int64_t c = b; c < e; ++c) front_end_chunk(f, c);
+    for (int64_t c = b; c < e; ++c) f.depth_only ? depth_front_end_chunk(f, c) : front_end_chunk(f, c);
   });
   if (!f.depth_only) {
     vertex_shading(f);
@@ -1995,7 +2178,7 @@ void render_frame(Frame& f) {
   }
   f.clear_depth_in_tiles = !f.depth_only;
   if (f.depth_only) {
-    f.depth_out.assign(npix * size_t(f.samples), 1.0f);
+    f.depth_out.resize(npix * size_t(f.samples));  // uninitialized: depth_back_end_tile clears every tile
     f.depth = f.depth_out.data();
   } else {
     f.depth_buf.reset_uninitialized(f.width * f.samples, f.height, 1);
@@ -2020,7 +2203,10 @@ void render_frame(Frame& f) {
   std::vector<uint64_t> tile_fragments(size_t(num_tiles), 0);
   parallel_for(num_tiles, 1, [&](int64_t b, int64_t e) {
     for (int64_t t = b; t < e; ++t) {
-      back_end_tile(f, int(t), tile_fragments[size_t(t)]);
+      if (f.depth_only)
+        depth_back_end_tile(f, int(t), tile_fragments[size_t(t)]);
+      else
+        back_end_tile(f, int(t), tile_fragments[size_t(t)]);
       if (f.opt.progress) f.opt.progress->add(1);
     }
   });

@@ -7,10 +7,14 @@
 // bit-identical colors for stacks of quads drawn back to front and front to back, coincident
 // surfaces (depth ties: the first drawn must win, as with a strict-less depth test),
 // interpenetrating tilted triangles, a sphere, flat and Gouraud, one and two threads; and the
-// fragment count shows the deferred path (and its reversed visibility pass) was taken.
+// fragment count shows the deferred path (and its reversed visibility pass) was taken. The
+// AVX2 depth-box kernel (depth passes, deferred visibility) against the portable loops: the
+// same depths, objects and images bit for bit.
 #include <gtest/gtest.h>
 
 #include <glm/gtc/matrix_transform.hpp>
+
+#include <bit>
 
 #include "cgpipe/core/parallel.hpp"
 #include "cgpipe/core/rng.hpp"
@@ -18,6 +22,7 @@
 #include "cgpipe/raster/pipeline.hpp"
 #include "cgpipe/scene/texture.hpp"
 #include "raster_test_scenes.hpp"
+#include "../src/depth_kernel.hpp"
 
 namespace cgpipe::raster {
 namespace {
@@ -189,6 +194,46 @@ TEST(FastPaths, DepthPassCoverageFollowsTheTopLeftRule) {
   }
   EXPECT_GT(covered_total, 20000);
   EXPECT_GT(on_edge, 1000);
+}
+
+// The AVX2 kernel (when the CPU has it) against the portable loops it replaces: render_depth
+// with objects and a polygon offset, at a size where large triangles' edge values exceed 32
+// bits (the kernel must decline them) and small ones do not, and deferred tiles (the
+// reversed visibility pass with its depth ties): every value equal.
+TEST(FastPaths, DepthKernelMatchesThePortableLoops) {
+  if (!detail::depth_box_kernel_available()) GTEST_SKIP() << "no AVX2 on this CPU";
+  struct Restore {
+    ~Restore() { detail::set_depth_box_kernel(true); }
+  } restore;
+  const scene::Scene s = layered_scene(true, 31);
+  const RasterScene rs(s);
+  const glm::mat4 clip = rs.camera.clip_from_world(1.0f);
+  for (int size : {97, 2500}) {
+    const DepthPassOptions opt{.offset_factor = 1.5f, .offset_units = 2.0f, .want_object = true};
+    detail::set_depth_box_kernel(true);
+    const DepthImage a = render_depth(rs, clip, size, size, opt);
+    detail::set_depth_box_kernel(false);
+    const DepthImage b = render_depth(rs, clip, size, size, opt);
+    ASSERT_EQ(a.depth.size(), b.depth.size());
+    size_t drawn = 0;
+    for (size_t i = 0; i < a.depth.size(); ++i) {
+      ASSERT_EQ(std::bit_cast<uint32_t>(a.depth[i]), std::bit_cast<uint32_t>(b.depth[i])) << size << " pixel " << i;
+      ASSERT_EQ(a.object[i], b.object[i]) << size << " pixel " << i;
+      drawn += a.depth[i] < 1.0f;
+    }
+    EXPECT_GT(drawn, a.depth.size() / 2);
+  }
+  for (bool b2f : {true, false}) {
+    const scene::Scene l = layered_scene(b2f, 41);
+    RasterOptions opt;
+    opt.deferred = DeferredTiles::Always;
+    detail::set_depth_box_kernel(true);
+    const RasterImage a = render(l, opt);
+    detail::set_depth_box_kernel(false);
+    const RasterImage b = render(l, opt);
+    const size_t n = size_t(a.color.width()) * size_t(a.color.height()) * 3;
+    for (size_t i = 0; i < n; ++i) ASSERT_EQ(a.color.data()[i], b.color.data()[i]) << "b2f " << b2f << " value " << i;
+  }
 }
 
 TEST(DeferredTiles, SameImageAsForwardShading) {

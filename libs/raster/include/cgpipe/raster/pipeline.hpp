@@ -165,7 +165,9 @@ struct DepthPassOptions {
 };
 struct DepthImage {
   int width = 0, height = 0;
-  std::vector<float> depth;      // window depth of the nearest surface at each pixel center, 1 where empty; row 0 = bottom
+  // Window depth of the nearest surface at each pixel center, 1 where empty; row 0 = bottom.
+  // (A vector whose growth does not zero-fill: render_depth's tiles write every value.)
+  std::vector<float, DefaultInitAllocator<float>> depth;
   std::vector<uint32_t> object;  // RasterMesh::object + 1 of that surface, 0 where empty (when asked)
   float at(int x, int y) const { return depth[size_t(y) * size_t(width) + size_t(x)]; }
 };
