@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
                                            : glm::ortho(-2.f, 2.f, -2.f, 2.f, 0.1f, 10.f) *
                                                  glm::lookAt(glm::vec3(2, 3, 2), glm::vec3(0), glm::vec3(0, 1, 0));
       raster::DepthImage d = raster::render_depth(rs, light, 2048, 2048, {.offset_factor = 1.5f, .offset_units = 2});
-      h = fnv1a(d.depth.data(), d.depth.size() * sizeof(float));
+      if (i + 1 == frames) h = fnv1a(d.depth.data(), d.depth.size() * sizeof(float));  // the last frame: not profiled
     } else {
       raster::RasterOptions opt;
       opt.shading = which == 'c' || which == 'p' ? scene::Shading::Phong : scene::Shading::Gouraud;

@@ -329,6 +329,7 @@ struct TriRecord {
 struct DepthTri {
   int32_t x[3], y[3];  // window position, fixed point, counter-clockwise
   float z[3];          // window depth in [0, 1] plus the polygon offset
+  float inv_area;      // float(1 / area2), as TileRaster::set_edges computes it
   uint16_t xmin, ymin, xmax, ymax;  // pixel box tightened to the samples (images are <= 65536 wide)
   uint32_t id;                      // RasterMesh::object + 1 (DepthImage::object)
 };
@@ -520,15 +521,16 @@ inline bool triangle_meets_tile(const EdgeSetup& e, int x0, int y0, int x1, int 
 // glPolygonOffset: the depth slope m = max(|dz/dx|, |dz/dy|) of the window-space plane of
 // the fixed-point triangle (tx, ty, z), then z += factor · m + units · r with r = 2^-24; the
 // fragment depth is clamped to [0, 1] (OpenGL 4.6 14.6.5), not the vertex's: the plane keeps
-// its slope. (max(|A|, |B|) / |det| is max(|A / det|, |B / det|) exactly: rounding is
-// monotone and symmetric.)
-inline void polygon_offset(const int32_t tx[3], const int32_t ty[3], float z[3], float factor, float units) {
+// its slope. inv_area2 = 1 / |area2| (fixed point², so 1 / |det| in pixels² is 2^16 times
+// it): one division per triangle, shared with the rasterizer's barycentrics.
+inline void polygon_offset(const int32_t tx[3], const int32_t ty[3], double inv_area2, float z[3], float factor,
+                           float units) {
   const double inv_one = 1.0 / double(kSubpixelOne);
   const double x1 = (tx[1] - tx[0]) * inv_one, y1 = (ty[1] - ty[0]) * inv_one;
   const double x2 = (tx[2] - tx[0]) * inv_one, y2 = (ty[2] - ty[0]) * inv_one;
   const double z1 = double(z[1]) - z[0], z2 = double(z[2]) - z[0];
-  const double det = x1 * y2 - x2 * y1;
-  const double slope = std::max(std::fabs(z1 * y2 - z2 * y1), std::fabs(x1 * z2 - x2 * z1)) / std::fabs(det);
+  const double slope = std::max(std::fabs(z1 * y2 - z2 * y1), std::fabs(x1 * z2 - x2 * z1)) *
+                       (double(kSubpixelOne * kSubpixelOne) * inv_area2);
   const double o = double(factor) * slope + double(units) * 0x1p-24;
   for (int j = 0; j < 3; ++j) z[j] = float(double(z[j]) + o);
 }
@@ -793,7 +795,9 @@ void depth_front_end_chunk(Frame& f, int64_t chunk_index) {
           d.y[j] = ty[j];
           d.z[j] = wz[sv[j]];
         }
-        if (offset) polygon_offset(tx, ty, d.z, f.offset_factor, f.offset_units);
+        const double inv_area2 = 1.0 / double(e.area2);
+        d.inv_area = float(inv_area2);
+        if (offset) polygon_offset(tx, ty, inv_area2, d.z, f.offset_factor, f.offset_units);
         d.xmin = uint16_t(e.xmin);
         d.ymin = uint16_t(e.ymin);
         d.xmax = uint16_t(e.xmax);
@@ -1794,7 +1798,7 @@ struct TileRaster {
     e.ymin = d.ymin;
     e.xmax = d.xmax;
     e.ymax = d.ymax;
-    inv_area = float(1.0 / double(e.area2));
+    inv_area = d.inv_area;
     const int64_t box = int64_t(std::min(e.xmax, tx1 - 1) - std::max(e.xmin, tx0) + 1) *
                         int64_t(std::min(e.ymax, ty1 - 1) - std::max(e.ymin, ty0) + 1);
     float zmax = 1.0f;
