@@ -71,12 +71,9 @@ CGPIPE_AVX2 __m256i blend_i(__m256i a, __m256i b, __m256i m) {
 
 CGPIPE_AVX2 int count8(__m256i m) { return __builtin_popcount(unsigned(_mm256_movemask_ps(_mm256_castsi256_ps(m)))); }
 
-}  // namespace
-
-__attribute__((target("avx2"))) int depth_box_avx2(const int32_t e0[3], const int32_t sx[3], const int32_t sy[3],
-                                                   const int32_t bias[3], float ia, const float z[3], int n, int rows,
-                                                   int own, float* depth, size_t stride, uint32_t* ids, uint32_t id,
-                                                   bool reverse) {
+CGPIPE_AVX2 int box_body(const int32_t e0[3], const int32_t sx[3], const int32_t sy[3], const int32_t bias[3],
+                         float ia, const float z[3], int n, int rows, int own, float* depth, size_t stride,
+                         uint32_t* ids, uint32_t id, bool reverse) {
   Consts c;
   for (int i = 0; i < 3; ++i) c.below[i] = _mm256_set1_epi32(bias[i] - 1);
   c.ia = _mm256_set1_ps(ia);
@@ -193,10 +190,64 @@ __attribute__((target("avx2"))) int depth_box_avx2(const int32_t e0[3], const in
   }
   return covered;
 }
+
+}  // namespace
+
+__attribute__((target("avx2"))) int depth_box_avx2(const int32_t e0[3], const int32_t sx[3], const int32_t sy[3],
+                                                   const int32_t bias[3], float ia, const float z[3], int n, int rows,
+                                                   int own, float* depth, size_t stride, uint32_t* ids, uint32_t id,
+                                                   bool reverse) {
+  return box_body(e0, sx, sy, bias, ia, z, n, rows, own, depth, stride, ids, id, reverse);
+}
+
+__attribute__((target("avx2"))) uint32_t depth_tile_avx2(const DepthTri* tris, const uint64_t* bins, uint32_t from,
+                                                         uint32_t count, int tx0, int ty0, int tx1, int ty1,
+                                                         float* depth, size_t stride, uint32_t* ids,
+                                                         uint64_t* fragments) {
+  constexpr int64_t kOne = int64_t(1) << kDepthSubpixelBits, kHalf = kOne / 2, kLimit = int64_t(1) << 31;
+  uint64_t covered = 0;
+  uint32_t i = from;
+  for (; i < count; ++i) {
+    const DepthTri& d = tris[uint32_t(bins[i] & 0xffffffffu)];
+    const int x0 = d.xmin > tx0 ? d.xmin : tx0, x1 = d.xmax < tx1 - 1 ? d.xmax : tx1 - 1;
+    const int y0 = d.ymin > ty0 ? d.ymin : ty0, y1 = d.ymax < ty1 - 1 ? d.ymax : ty1 - 1;
+    const int n = x1 - x0 + 1, rows = y1 - y0 + 1;
+    if (n <= 0 || rows <= 0) continue;
+    if (n * rows >= kDepthTileMaxBox) break;  // the caller's loops (hierarchical z)
+    // The edge functions of rasterizer.hpp's setup_edge_functions at the box's first pixel
+    // center, and whether they fit in 32 bits over the box (linear: extreme at the corners).
+    const int64_t px0 = int64_t(x0) * kOne + kHalf, py0 = int64_t(y0) * kOne + kHalf;
+    const int64_t wx = int64_t(n - 1) * kOne, wy = int64_t(rows - 1) * kOne;
+    int32_t e0[3], sx[3], sy[3], bias[3];
+    bool fits = true;
+    for (int k = 0; k < 3; ++k) {
+      const int j = k == 2 ? 0 : k + 1, l = k == 0 ? 2 : k - 1;  // edge k: vertex j -> vertex l
+      const int64_t dx = int64_t(d.x[l]) - d.x[j], dy = int64_t(d.y[l]) - d.y[j];
+      const int64_t v = dx * (py0 - d.y[j]) - dy * (px0 - d.x[j]);
+      const int64_t ex = -dy * wx, ey = dx * wy;
+      const int64_t lo = v + (ex < 0 ? ex : 0) + (ey < 0 ? ey : 0), hi = v + (ex > 0 ? ex : 0) + (ey > 0 ? ey : 0);
+      fits = fits && lo > -kLimit && hi < kLimit;
+      e0[k] = int32_t(uint32_t(uint64_t(v)));
+      sx[k] = int32_t(uint32_t(uint64_t(-dy * kOne)));
+      sy[k] = int32_t(uint32_t(uint64_t(dx * kOne)));
+      bias[k] = dy < 0 || (dy == 0 && dx < 0) ? 0 : 1;
+    }
+    if (!fits) break;
+    const size_t at = size_t(y0) * stride + size_t(x0);
+    covered += uint64_t(box_body(e0, sx, sy, bias, d.inv_area, d.z, n, rows, tx1 - x0, depth + at, stride,
+                                 ids ? ids + at : nullptr, d.id, false));
+  }
+  *fragments += covered;
+  return i;
+}
 #else
 int depth_box_avx2(const int32_t*, const int32_t*, const int32_t*, const int32_t*, float, const float*, int, int, int,
                    float*, size_t, uint32_t*, uint32_t, bool) {
   return 0;  // never called: depth_box_kernel_available() is false
+}
+uint32_t depth_tile_avx2(const DepthTri*, const uint64_t*, uint32_t from, uint32_t, int, int, int, int, float*, size_t,
+                         uint32_t*, uint64_t*) {
+  return from;  // never called
 }
 #endif
 

@@ -7,6 +7,19 @@
 
 namespace cgpipe::raster::detail {
 
+// A triangle of a depth pass (render_depth) after setup: only what the depth test reads.
+struct DepthTri {
+  int32_t x[3], y[3];  // window position, fixed point (8 sub-pixel bits), counter-clockwise
+  float z[3];          // window depth in [0, 1] plus the polygon offset
+  float inv_area;      // float(1 / area2), as TileRaster::set_edges computes it
+  uint16_t xmin, ymin, xmax, ymax;  // pixel box tightened to the samples (images are <= 65536 wide)
+  uint32_t id;                      // RasterMesh::object + 1 (DepthImage::object)
+};
+inline constexpr int kDepthSubpixelBits = 8;  // rasterizer.hpp's kSubpixelBits
+// Boxes (in the tile) of at least this many pixels are left to the caller, which tests them
+// against the tile's hierarchical z first (TileRaster::kHizMinBox).
+inline constexpr int kDepthTileMaxBox = 64;
+
 // The AVX2 kernel runs when the CPU has AVX2 and it is enabled (default on; tests turn it
 // off to compare it with the portable loops, which then draw every triangle).
 bool depth_box_kernel_available();
@@ -26,5 +39,14 @@ void set_depth_box_kernel(bool enabled);
 int depth_box_avx2(const int32_t e0[3], const int32_t sx[3], const int32_t sy[3], const int32_t bias[3], float ia,
                    const float z[3], int n, int rows, int own, float* depth, size_t stride, uint32_t* ids,
                    uint32_t id, bool reverse);
+
+// A depth pass's triangles tris[bins[i] & 0xffffffff] for i in [from, count) in order, over
+// the tile [tx0, tx1) x [ty0, ty1) (they own their pixels of depth and ids, stride wide),
+// pixel centers, strict less, through depth_box_avx2's loops; stops at the first triangle
+// whose box in the tile has kDepthTileMaxBox pixels or more or whose edge values do not fit
+// in 32 bits, and returns its position (count when all were drawn); adds the covered pixels
+// to *fragments.
+uint32_t depth_tile_avx2(const DepthTri* tris, const uint64_t* bins, uint32_t from, uint32_t count, int tx0, int ty0,
+                         int tx1, int ty1, float* depth, size_t stride, uint32_t* ids, uint64_t* fragments);
 
 }  // namespace cgpipe::raster::detail

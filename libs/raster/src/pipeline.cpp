@@ -325,14 +325,8 @@ struct TriRecord {
   float area;  // in pixels
 };
 
-// A triangle of a depth pass (render_depth) after setup: only what the depth test reads.
-struct DepthTri {
-  int32_t x[3], y[3];  // window position, fixed point, counter-clockwise
-  float z[3];          // window depth in [0, 1] plus the polygon offset
-  float inv_area;      // float(1 / area2), as TileRaster::set_edges computes it
-  uint16_t xmin, ymin, xmax, ymax;  // pixel box tightened to the samples (images are <= 65536 wide)
-  uint32_t id;                      // RasterMesh::object + 1 (DepthImage::object)
-};
+using detail::DepthTri;
+static_assert(detail::kDepthSubpixelBits == kSubpixelBits);
 
 struct Chunk {
   std::vector<TriRecord> tris;
@@ -1710,7 +1704,7 @@ struct TileRaster {
   bool use_hiz = false;
   float hiz = 1.0f;
   static constexpr float kHizMargin = 1e-5f;
-  static constexpr int64_t kHizMinBox = 64;  // pixels of the triangle's box in the tile
+  static constexpr int64_t kHizMinBox = detail::kDepthTileMaxBox;  // pixels of the triangle's box in the tile
 
   // -1: occluded over the tile (skip); 0: draw; 1: draw, and it covers the whole tile with
   // depths at most *zmax.
@@ -2060,11 +2054,20 @@ void depth_back_end_tile(Frame& f, int tile_index, uint64_t& fragments) {
   uint32_t* const ids = f.object_out ? f.object_out->data() : nullptr;
   // The returned image: every tile cleared here, right before it is drawn (in cache, parallel).
   for (int y = tr.ty0; y < tr.ty1; ++y) std::fill_n(f.depth + size_t(y) * size_t(f.width) + size_t(tr.tx0), tr.tx1 - tr.tx0, 1.0f);
+  uint64_t kernel_fragments = 0;
   for (const Chunk& ch : f.chunks) {
     const uint32_t b = ch.tile_start[size_t(tile_index)], e = ch.tile_start[size_t(tile_index) + 1];
-    for (uint32_t i = b; i < e; ++i) tr.run_depth_tri(ch.depth_tris[uint32_t(ch.bins[i] & 0xffffffffu)], ids);
+    for (uint32_t i = b; i < e; ++i) {
+      if (f.depth_kernel) {
+        // Small triangles in the AVX2 kernel's loop, up to the first it leaves to run_depth_tri.
+        i = detail::depth_tile_avx2(ch.depth_tris.data(), ch.bins.data(), i, e, tr.tx0, tr.ty0, tr.tx1, tr.ty1,
+                                    f.depth, size_t(f.width), ids, &kernel_fragments);
+        if (i == e) break;
+      }
+      tr.run_depth_tri(ch.depth_tris[uint32_t(ch.bins[i] & 0xffffffffu)], ids);
+    }
   }
-  fragments = tr.fragments;
+  fragments = tr.fragments + kernel_fragments;
 }
 
 void render_frame(Frame& f) {
