@@ -723,6 +723,7 @@ void depth_front_end_chunk(Frame& f, int64_t chunk_index) {
   const uint64_t end = std::min<uint64_t>(begin + kChunk, f.mesh_first.back());
   const Piece identity{glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)};
   const bool offset = f.offset_factor != 0.0f || f.offset_units != 0.0f;
+  CGPIPE_CHECK(f.samples == 1 && f.sample_lo == glm::ivec2(kSubpixelOne / 2));  // pixel centers (the box below)
   ClippedVertex poly[kMaxClippedVertices];
   ch.depth_tris.reserve(size_t(end - begin));
   ch.bins.reserve(size_t(end - begin) * 2);
@@ -735,13 +736,12 @@ void depth_front_end_chunk(Frame& f, int64_t chunk_index) {
     const uint32_t id = mesh.object + 1;
     for (const uint32_t* idx = &mesh.indices[3 * size_t(p - f.mesh_first[m])]; p < stop; ++p, idx += 3) {
       ++ch.stats.primitives;
-      const unsigned o0 = vs.outcode[idx[0]], o1 = vs.outcode[idx[1]], o2 = vs.outcode[idx[2]];
-      if (o0 & o1 & o2) continue;  // all outside one plane: clip_triangle's trivial reject
-      const bool clipped = (o0 | o1 | o2) != 0;
       int32_t wx[kMaxClippedVertices], wy[kMaxClippedVertices];
       float wz[kMaxClippedVertices];
       int n;
-      if (!clipped && vs.win_ok[idx[0]] && vs.win_ok[idx[1]] && vs.win_ok[idx[2]]) {
+      // Three vertices with window positions are inside every plane (win_ok implies a zero
+      // outcode): accepted without the outcodes.
+      if (vs.win_ok[idx[0]] & vs.win_ok[idx[1]] & vs.win_ok[idx[2]]) {
         for (int k = 0; k < 3; ++k) {
           const VertexStream::Win& w = vs.win[idx[k]];
           wx[k] = w.x;
@@ -750,6 +750,9 @@ void depth_front_end_chunk(Frame& f, int64_t chunk_index) {
         }
         n = 3;
       } else {
+        const unsigned o0 = vs.outcode[idx[0]], o1 = vs.outcode[idx[1]], o2 = vs.outcode[idx[2]];
+        if (o0 & o1 & o2) continue;  // all outside one plane: clip_triangle's trivial reject
+        const bool clipped = (o0 | o1 | o2) != 0;
         const glm::vec4 c[3] = {vs.clip[idx[0]], vs.clip[idx[1]], vs.clip[idx[2]]};
         if (!clipped && std::isfinite(c[0].w) && std::isfinite(c[1].w) && std::isfinite(c[2].w)) {
           for (int k = 0; k < 3; ++k) poly[k] = {c[k], identity[k]};
@@ -780,9 +783,18 @@ void depth_front_end_chunk(Frame& f, int64_t chunk_index) {
           std::swap(tx[1], tx[2]);
           std::swap(ty[1], ty[2]);
         }
+        // setup_box and tighten_to_samples for one sample at the pixel center: the pixels
+        // whose center lies in the fixed-point box, clamped to the screen; none: culled.
         EdgeSetup e;
-        if (!setup_box(tx, ty, f.width, f.height, e)) continue;
-        if (!tighten_to_samples(e, f.sample_lo, f.sample_hi)) continue;  // no sample in the box
+        e.area2 = back ? -area2 : area2;
+        const int32_t bx0 = std::min({tx[0], tx[1], tx[2]}), bx1 = std::max({tx[0], tx[1], tx[2]});
+        const int32_t by0 = std::min({ty[0], ty[1], ty[2]}), by1 = std::max({ty[0], ty[1], ty[2]});
+        constexpr int32_t kCenter = kSubpixelOne / 2;
+        e.xmin = std::max(0, (bx0 - kCenter + kSubpixelOne - 1) >> kSubpixelBits);
+        e.ymin = std::max(0, (by0 - kCenter + kSubpixelOne - 1) >> kSubpixelBits);
+        e.xmax = std::min(f.width - 1, (bx1 - kCenter) >> kSubpixelBits);
+        e.ymax = std::min(f.height - 1, (by1 - kCenter) >> kSubpixelBits);
+        if (e.xmin > e.xmax || e.ymin > e.ymax) continue;
         DepthTri& d = ch.depth_tris.emplace_back();
         for (int j = 0; j < 3; ++j) {
           d.x[j] = tx[j];
@@ -1713,13 +1725,14 @@ struct TileRaster {
     const int64_t ys[2] = {int64_t(ty0) * kSubpixelOne, int64_t(ty1) * kSubpixelOne};
     float lo = std::numeric_limits<float>::infinity(), hi = -lo;
     bool full = true;
+    const double inv_area2 = 1.0 / double(e.area2);  // (the margin covers its rounding too)
     for (int j = 0; j < 2; ++j)
       for (int i = 0; i < 2; ++i) {
         double zc = 0;
         for (int k = 0; k < 3; ++k) {
           const int64_t ev = e.a[k] * xs[i] + e.b[k] * ys[j] + e.c[k];
           full = full && ev - e.bias[k] >= 0;
-          zc += double(ev) / double(e.area2) * double(zr[k]);
+          zc += double(ev) * inv_area2 * double(zr[k]);
         }
         lo = std::min(lo, float(zc));
         hi = std::max(hi, float(zc));
