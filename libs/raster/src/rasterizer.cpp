@@ -92,4 +92,27 @@ void scanline_span(const EdgeSetup& e, int y, int* x_begin, int* x_end, int32_t 
   *x_end = int(std::max(lo, hi));
 }
 
+SpanWalk::SpanWalk(const EdgeSetup& e, int y0, int32_t ox, int32_t oy) : xmin_(e.xmin), xmax1_(int64_t(e.xmax) + 1) {
+  // floor division with a non-negative remainder (d > 0)
+  auto floor_div = [](int64_t n, int64_t d, int64_t& q, int64_t& r) {
+    q = n / d;
+    if (q * d > n) --q;
+    r = n - q * d;
+  };
+  const int64_t py = int64_t(y0) * kSubpixelOne + oy;
+  for (int i = 0; i < 3; ++i) {
+    Edge& g = edge_[i];
+    const int64_t R = int64_t(e.b[i]) * py + e.c[i] - e.bias[i] + int64_t(e.a[i]) * ox;  // scanline_span's r
+    const int64_t A = int64_t(e.a[i]) * kSubpixelOne, S = int64_t(e.b[i]) * kSubpixelOne;
+    g.kind = A > 0 ? 1 : A < 0 ? -1 : 0;
+    if (g.kind == 0) {
+      g.q = R, g.sq = S, g.r = 0, g.sr = 0, g.d = 1;
+      continue;
+    }
+    g.d = A > 0 ? A : -A;
+    floor_div(R, g.d, g.q, g.r);
+    floor_div(S, g.d, g.sq, g.sr);
+  }
+}
+
 }  // namespace cgpipe::raster

@@ -49,10 +49,12 @@
 #include <glm/matrix.hpp>
 
 #include <algorithm>
+#include <bit>
 #include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <span>
 
 #include "cgpipe/core/camera.hpp"
@@ -99,24 +101,27 @@ Topology build_topology(std::span<const RasterMesh* const> meshes) {
       P.push_back(world);
     }
 
-  // Weld: equal positions (compared as floats, so -0 == +0) become one vertex.
-  std::vector<uint32_t> order(nv);
-  std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
-    if (P[a].x != P[b].x) return P[a].x < P[b].x;
-    if (P[a].y != P[b].y) return P[a].y < P[b].y;
-    if (P[a].z != P[b].z) return P[a].z < P[b].z;
-    return a < b;
-  });
+  // Weld: equal positions (compared as floats, so -0 == +0) become one vertex, numbered in
+  // order of first use, through an open-addressing hash table of the (finite) positions.
   std::vector<uint32_t> weld(nv);
-  for (size_t i = 0; i < nv; ++i) {
-    const uint32_t v = order[i];
-    if (i > 0 && P[v] == P[order[i - 1]]) {
-      weld[v] = weld[order[i - 1]];
-      continue;
+  {
+    size_t cap = 16;
+    while (cap < 2 * nv) cap *= 2;
+    std::vector<uint32_t> table(cap, kNone);
+    auto bits = [](float x) { return std::bit_cast<uint32_t>(x + 0.0f); };  // -0 + 0 = +0
+    for (size_t v = 0; v < nv; ++v) {
+      const glm::vec3 p = P[v];
+      uint64_t h = (uint64_t(bits(p.x)) * 0x9E3779B97F4A7C15ull) ^ (uint64_t(bits(p.y)) * 0xC2B2AE3D27D4EB4Full) ^
+                   (uint64_t(bits(p.z)) * 0x165667B19E3779F9ull);
+      h ^= h >> 29;
+      size_t slot = size_t(h) & (cap - 1);
+      while (table[slot] != kNone && t.world[table[slot]] != p) slot = (slot + 1) & (cap - 1);
+      if (table[slot] == kNone) {
+        table[slot] = uint32_t(t.world.size());
+        t.world.push_back(p);
+      }
+      weld[v] = table[slot];
     }
-    weld[v] = uint32_t(t.world.size());
-    t.world.push_back(P[v]);
   }
 
   t.tris.reserve(ni);
@@ -142,20 +147,27 @@ Topology build_topology(std::span<const RasterMesh* const> meshes) {
   // half-edges of opposite direction.
   const uint32_t nw = uint32_t(t.world.size());
   auto from = [&](size_t h) { return t.tris[h]; };
-  auto to = [&](size_t h) { return t.tris[h % 3 == 2 ? h - 2 : h + 1]; };
+  // Each half-edge's lower and upper vertex, once (no index arithmetic in the sorts below).
+  std::vector<uint32_t> lower(nh), higher(nh);
+  for (size_t f = 0; f < nh; f += 3)
+    for (size_t k = 0; k < 3; ++k) {
+      const uint32_t a = t.tris[f + k], b = t.tris[f + (k == 2 ? 0 : k + 1)];
+      lower[f + k] = std::min(a, b);
+      higher[f + k] = std::max(a, b);
+    }
   std::vector<uint32_t> start(size_t(nw) + 1, 0);
-  for (size_t h = 0; h < nh; ++h) ++start[std::min(from(h), to(h)) + 1];
+  for (size_t h = 0; h < nh; ++h) ++start[lower[h] + 1];
   for (uint32_t v = 0; v < nw; ++v) start[v + 1] += start[v];
   std::vector<uint32_t> bucket(nh);
   {
     std::vector<uint32_t> fillp(start.begin(), start.end() - 1);
-    for (size_t h = 0; h < nh; ++h) bucket[fillp[std::min(from(h), to(h))]++] = uint32_t(h);
+    for (size_t h = 0; h < nh; ++h) bucket[fillp[lower[h]]++] = uint32_t(h);
   }
   t.twin.assign(nh, kNone);
   for (uint32_t v = 0; v < nw; ++v) {
     uint32_t* b = bucket.data() + start[v];
     const uint32_t n = start[v + 1] - start[v];
-    auto upper = [&](uint32_t h) { return std::max(from(h), to(h)); };
+    auto upper = [&](uint32_t h) { return higher[h]; };
     std::sort(b, b + n, [&](uint32_t x, uint32_t y) { return upper(x) != upper(y) ? upper(x) < upper(y) : x < y; });
     for (uint32_t i = 0; i < n; i += 2) {
       if (i + 1 >= n || upper(b[i]) != upper(b[i + 1]) || (i + 2 < n && upper(b[i + 2]) == upper(b[i])) ||
@@ -432,12 +444,21 @@ uint64_t back_end(const VolumeFrame& f, const std::vector<Chunk>& chunks, const 
       const int x0 = std::max(e.xmin, tx0), x1 = std::min(e.xmax, tx1);
       const int y0 = std::max(e.ymin, ty0), y1 = std::min(e.ymax, ty1);
       if (x0 > x1 || y0 > y1) continue;
+      // Volume triangles are often long slivers across many tiles: each row's exact span
+      // (the same coverage as the edge functions) rather than every sample of the clamped
+      // box; over a few rows scanline_span's three divisions per row, over more SpanWalk's
+      // six once and additions after.
+      const bool walk = y1 - y0 >= 3;
+      std::optional<SpanWalk> span;
+      if (walk) span.emplace(e, y0);
       for (int y = y0; y <= y1; ++y) {
-        // Volume triangles are often long slivers across many tiles: the row's exact span
-        // (scanline_span: the same coverage as the edge functions) costs three divisions,
-        // where testing every sample of the clamped box would cost its width.
         int xb, xe;
-        scanline_span(e, y, &xb, &xe);
+        if (walk) {
+          span->span(&xb, &xe);
+          span->next();
+        } else {
+          scanline_span(e, y, &xb, &xe);
+        }
         xb = std::max(xb, x0);
         xe = std::min(xe, x1 + 1);
         if (xb >= xe) continue;

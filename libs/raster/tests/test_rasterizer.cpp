@@ -139,6 +139,36 @@ TEST(Rasterizer, ScanlineGivesTheSameCoverage) {
   EXPECT_GT(compared, 50000);
 }
 
+// The incremental walk gives scanline_span's span on every row, for any sample offset, from
+// tiny to long sliver triangles (steps much larger and much smaller than |A|).
+TEST(Rasterizer, SpanWalkMatchesScanlineSpan) {
+  Pcg32 rng(78);
+  const int W = 96, H = 80;
+  const int32_t offsets[][2] = {{128, 128}, {0, 0}, {32, 224}, {255, 17}};
+  int compared = 0;
+  for (int iter = 0; iter < 5000; ++iter) {
+    int32_t x[3], y[3];
+    random_ccw_triangle(rng, W * kSubpixelOne, iter % 3 == 0 ? 64 : iter % 3 == 1 ? 1 : 4096, x, y);
+    EdgeSetup e;
+    if (!setup_edges(x, y, W, H, e)) continue;
+    const auto& o = offsets[iter % 4];
+    SpanWalk walk(e, e.ymin, o[0], o[1]);
+    for (int py = e.ymin; py <= e.ymax; ++py, walk.next()) {
+      int xb, xe, wb, we;
+      scanline_span(e, py, &xb, &xe, o[0], o[1]);
+      walk.span(&wb, &we);
+      if (xb >= xe) {
+        ASSERT_GE(wb, we) << "triangle " << iter << " row " << py;
+      } else {
+        ASSERT_EQ(xb, wb) << "triangle " << iter << " row " << py;
+        ASSERT_EQ(xe, we) << "triangle " << iter << " row " << py;
+      }
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 50000);
+}
+
 // A jittered grid of triangles (many vertices on pixel centers and shared edges through
 // sample rows/columns) covers each sample inside it exactly once: no cracks, no double hits.
 TEST(Rasterizer, TilingCoversEverySampleExactlyOnce) {

@@ -114,4 +114,49 @@ uint64_t edge_row_mask(const EdgeSetup& e, int x0, int y, int n, int32_t ox = kS
 void scanline_span(const EdgeSetup& e, int y, int* x_begin, int* x_end, int32_t ox = kSubpixelOne / 2,
                    int32_t oy = kSubpixelOne / 2);
 
+// scanline_span row after row without its divisions: each edge's bound x >= -floor(R/|A|)
+// (A > 0) or x <= floor(R/|A|) (A < 0), R = E at x = 0 of the row, is carried as a quotient
+// and remainder that step exactly by B·256 per row (Bresenham's carry). Six divisions once,
+// then additions: for triangles spanning many rows. span() gives scanline_span's result for
+// the current row (starting at y0), next() moves one row up.
+class SpanWalk {
+ public:
+  SpanWalk(const EdgeSetup& e, int y0, int32_t ox = kSubpixelOne / 2, int32_t oy = kSubpixelOne / 2);
+  void span(int* x_begin, int* x_end) const {
+    int64_t lo = xmin_, hi = xmax1_;
+    for (int i = 0; i < 3; ++i) {
+      const Edge& g = edge_[i];
+      if (g.kind > 0) lo = lo > -g.q ? lo : -g.q;
+      else if (g.kind < 0) hi = hi < g.q + 1 ? hi : g.q + 1;
+      else if (g.q < 0) hi = lo;  // horizontal edge: R < 0 excludes the whole row
+    }
+    *x_begin = int(lo);
+    *x_end = int(hi > lo ? hi : lo);
+  }
+  void next() {
+    for (Edge& g : edge_) {
+      if (g.kind == 0) {
+        g.q += g.sq;  // horizontal: q is R itself
+        continue;
+      }
+      g.q += g.sq;
+      g.r += g.sr;
+      if (g.r >= g.d) {
+        g.r -= g.d;
+        ++g.q;
+      }
+    }
+  }
+
+ private:
+  struct Edge {
+    int64_t q, r;    // R = q·d + r, 0 <= r < d (kind 0: q = R)
+    int64_t d;       // |A|
+    int64_t sq, sr;  // the per-row step B·256 = sq·d + sr, 0 <= sr < d (kind 0: sq = step)
+    int kind;        // +1: A > 0 (lower bound), -1: A < 0 (upper bound), 0: A = 0
+  };
+  Edge edge_[3];
+  int64_t xmin_, xmax1_;
+};
+
 }  // namespace cgpipe::raster
