@@ -493,6 +493,36 @@ ShadowVolume shadow_volume(const RasterMesh& mesh, const LightSource& light) {
   return volume_of(build_topology(one), light);
 }
 
+
+// One volume per scene object: its raster meshes (one per material) are closed together.
+struct VolumeTopologies {
+  std::vector<Topology> objects;
+};
+
+const VolumeTopologies& RasterScene::volume_topologies() const {
+  if (volumes_) return *volumes_;
+  std::vector<std::vector<const RasterMesh*>> groups;
+  {
+    std::vector<uint32_t> by_object(meshes.size());
+    std::iota(by_object.begin(), by_object.end(), 0u);
+    std::stable_sort(by_object.begin(), by_object.end(),
+                     [&](uint32_t a, uint32_t b) { return meshes[a].object < meshes[b].object; });
+    for (size_t i = 0; i < by_object.size(); ++i) {
+      const RasterMesh& m = meshes[by_object[i]];
+      if (i == 0 || m.object != meshes[by_object[i - 1]].object) groups.emplace_back();
+      groups.back().push_back(&m);
+    }
+  }
+  auto v = std::make_shared<VolumeTopologies>();
+  v->objects.resize(groups.size());
+  parallel_for(int64_t(groups.size()), 1, [&](int64_t b, int64_t e) {
+    for (int64_t m = b; m < e; ++m) v->objects[size_t(m)] = build_topology(groups[size_t(m)]);
+  });
+  volumes_ = std::move(v);
+  return *volumes_;
+}
+
+
 std::vector<uint32_t> shadow_volume_masks(const RasterScene& scene, const glm::mat4& clip_from_world,
                                           const DepthImage& camera_depth, uint64_t* fill) {
   const int W = camera_depth.width, H = camera_depth.height;
@@ -503,24 +533,8 @@ std::vector<uint32_t> shadow_volume_masks(const RasterScene& scene, const glm::m
   const std::vector<int> lights = shadow_lights(scene);
   if (lights.empty() || scene.meshes.empty()) return mask;
 
-  // One volume per scene object: its raster meshes (one per material) are closed together.
-  std::vector<std::vector<const RasterMesh*>> groups;
-  {
-    std::vector<uint32_t> by_object(scene.meshes.size());
-    std::iota(by_object.begin(), by_object.end(), 0u);
-    std::stable_sort(by_object.begin(), by_object.end(),
-                     [&](uint32_t a, uint32_t b) { return scene.meshes[a].object < scene.meshes[b].object; });
-    for (size_t i = 0; i < by_object.size(); ++i) {
-      const RasterMesh& m = scene.meshes[by_object[i]];
-      if (i == 0 || m.object != scene.meshes[by_object[i - 1]].object) groups.emplace_back();
-      groups.back().push_back(&m);
-    }
-  }
-  const size_t nm = groups.size();
-  std::vector<Topology> topo(nm);
-  parallel_for(int64_t(nm), 1, [&](int64_t b, int64_t e) {
-    for (int64_t m = b; m < e; ++m) topo[size_t(m)] = build_topology(groups[size_t(m)]);
-  });
+  const std::vector<Topology>& topo = scene.volume_topologies().objects;
+  const size_t nm = topo.size();
   if (std::none_of(topo.begin(), topo.end(), [](const Topology& t) { return t.closed; })) return mask;
 
   VolumeFrame f;

@@ -63,6 +63,7 @@ struct DrawPrimitive {
 using Piece = std::array<glm::vec3, 3>;
 
 class BspTree;
+struct VolumeTopologies;
 
 // One scene object as RasterScene holds it: RasterMeshes of one material each (one vertex per
 // distinct corner, polygons fanned), displaced (mapping.hpp, displace_mesh with the default
@@ -90,9 +91,14 @@ struct RasterScene {
 
   // The BSP tree of the world-space triangles (built on first call).
   const BspTree& bsp() const;
+  // The stencil shadow volumes' light-independent part (shadow_volume.cpp: each object welded
+  // and its edges paired), built on first call. Both caches assume the meshes are not changed
+  // after the first frame.
+  const VolumeTopologies& volume_topologies() const;
 
  private:
   mutable std::unique_ptr<BspTree> bsp_;
+  mutable std::shared_ptr<const VolumeTopologies> volumes_;  // (shared_ptr: the type stays incomplete here)
 };
 
 // Float outputs of SPEC.md section 7 (bit flags for RasterOptions::aovs).
