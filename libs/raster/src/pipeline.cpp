@@ -769,24 +769,18 @@ void depth_front_end_chunk(Frame& f, int64_t chunk_index) {
         ch.stats.clipped += clipped && n > 0 ? 1 : 0;
       }
       for (int k = 1; k + 1 < n; ++k) {
-        int sv[3] = {0, k, k + 1};
-        int32_t tx[3] = {wx[0], wx[k], wx[k + 1]}, ty[3] = {wy[0], wy[k], wy[k + 1]};
-        const int64_t area2 = signed_area2(tx, ty);
-        if (area2 == 0) continue;
-        const bool back = area2 < 0;  // front faces are counter-clockwise in window space
-        if ((back && f.opt.cull_backfaces) || (!back && f.cull_front)) {
+        FanTriangle t;
+        if (!fan_triangle(wx, wy, k, t)) continue;
+        if ((t.back && f.opt.cull_backfaces) || (!t.back && f.cull_front)) {
           ++ch.stats.culled;
           continue;
         }
-        if (back) {
-          std::swap(sv[1], sv[2]);
-          std::swap(tx[1], tx[2]);
-          std::swap(ty[1], ty[2]);
-        }
+        const int32_t* const tx = t.x;
+        const int32_t* const ty = t.y;
         // setup_box and tighten_to_samples for one sample at the pixel center: the pixels
         // whose center lies in the fixed-point box, clamped to the screen; none: culled.
         EdgeSetup e;
-        e.area2 = back ? -area2 : area2;
+        e.area2 = t.area2;
         const int32_t bx0 = std::min({tx[0], tx[1], tx[2]}), bx1 = std::max({tx[0], tx[1], tx[2]});
         const int32_t by0 = std::min({ty[0], ty[1], ty[2]}), by1 = std::max({ty[0], ty[1], ty[2]});
         constexpr int32_t kCenter = kSubpixelOne / 2;
@@ -799,7 +793,7 @@ void depth_front_end_chunk(Frame& f, int64_t chunk_index) {
         for (int j = 0; j < 3; ++j) {
           d.x[j] = tx[j];
           d.y[j] = ty[j];
-          d.z[j] = wz[sv[j]];
+          d.z[j] = wz[t.sv[j]];
         }
         const double inv_area2 = 1.0 / double(e.area2);
         d.inv_area = float(inv_area2);

@@ -381,16 +381,12 @@ void front_end(const VolumeFrame& f, const std::vector<ShadowVolume>& vols, cons
       wz[i] = win.z;
     }
     for (int k = 1; k + 1 < n; ++k) {
-      int sv[3] = {0, k, k + 1};
-      int32_t tx[3] = {wx[0], wx[k], wx[k + 1]}, ty[3] = {wy[0], wy[k], wy[k + 1]};
-      const int64_t area2 = signed_area2(tx, ty);
-      if (area2 == 0) continue;
-      const bool back = area2 < 0;  // front faces are counter-clockwise in window space
-      if (back) {
-        std::swap(sv[1], sv[2]);
-        std::swap(tx[1], tx[2]);
-        std::swap(ty[1], ty[2]);
-      }
+      FanTriangle t;
+      if (!fan_triangle(wx, wy, k, t)) continue;
+      const int32_t* const tx = t.x;
+      const int32_t* const ty = t.y;
+      const int* const sv = t.sv;
+      const bool back = t.back;
       EdgeSetup e;
       if (!setup_edges(tx, ty, f.width, f.height, e)) continue;
       VolumeTri r;

@@ -103,6 +103,34 @@ inline int64_t signed_area2(const int32_t x[3], const int32_t y[3]) {
   return int64_t(x[1] - x[0]) * int64_t(y[2] - y[0]) - int64_t(y[1] - y[0]) * int64_t(x[2] - x[0]);
 }
 
+// Triangle (0, k, k + 1) of the fan of a clipped polygon's window vertices (wx, wy), made
+// counter-clockwise: its corners, which polygon vertices they are (sv), twice its area (> 0)
+// and whether it was clockwise (a back face: corners 1 and 2 swapped). False when it has no
+// area.
+struct FanTriangle {
+  int sv[3];
+  int32_t x[3], y[3];
+  int64_t area2;
+  bool back;
+};
+inline bool fan_triangle(const int32_t* wx, const int32_t* wy, int k, FanTriangle& t) {
+  t.sv[0] = 0, t.sv[1] = k, t.sv[2] = k + 1;
+  t.x[0] = wx[0], t.x[1] = wx[k], t.x[2] = wx[k + 1];
+  t.y[0] = wy[0], t.y[1] = wy[k], t.y[2] = wy[k + 1];
+  t.area2 = signed_area2(t.x, t.y);
+  if (t.area2 == 0) return false;
+  t.back = t.area2 < 0;  // front faces are counter-clockwise in window space
+  if (t.back) {
+    const int s = t.sv[1];
+    t.sv[1] = t.sv[2], t.sv[2] = s;
+    const int32_t x = t.x[1], y = t.y[1];
+    t.x[1] = t.x[2], t.y[1] = t.y[2];
+    t.x[2] = x, t.y[2] = y;
+    t.area2 = -t.area2;
+  }
+  return true;
+}
+
 // Edge-function coverage of n <= 64 consecutive samples in one row: bit k of the result is
 // sample (x0 + k, y) at fixed-point offset (ox, oy) inside the pixel (ox = oy = 128 is the
 // pixel center). Evaluated 4 or 8 samples at a time with AVX2 where the CPU has it.
