@@ -1,13 +1,14 @@
-// Garland-Heckbert edge collapse. Flat per-vertex quadric array and an addressable min-heap
-// of (cost, edge) keys holding each edge once (simplify_edge_queue.hpp): re-queuing an edge
-// moves its entry, collapsed-away edges leave. Every popped candidate is re-evaluated from the
-// current mesh (so validity is never stale) and checked for the link condition, the allowed
-// direction (boundary / seam rules) and the normals of the faces that move. (Lazy key
-// refreshing -- re-evaluating only popped edges -- was measured: 12% fewer instructions but
-// 30% more L1 misses from the extra pops, no gain in simulated cycles; not taken.) The initial
-// quadrics and costs are computed in parallel, each written by its own index in a fixed
-// summation order, and the heap is built from them in edge order, so the output is the same
-// for any thread count. Nothing is allocated per collapse.
+// Garland-Heckbert edge collapse. Flat per-vertex quadric array; every candidate is
+// re-evaluated from the current mesh when its turn comes (so validity is never stale) and
+// checked for the link condition, the allowed direction (boundary / seam rules) and the normals
+// of the faces that move. Two orders: by default passes of independent collapses, tile by tile
+// along the mesh (run_batched); with SimplifyOptions::sequential always the cheapest collapse,
+// from an addressable min-heap of (cost, edge) keys holding each edge once
+// (simplify_edge_queue.hpp). (Lazy key refreshing in the heap -- re-evaluating only popped
+// edges -- was measured: 12% fewer instructions but 30% more L1 misses from the extra pops, no
+// gain in simulated cycles; not taken.) The quadrics and costs are computed in parallel, each
+// written by its own index in a fixed summation order, so the output is the same for any
+// thread count. Nothing is allocated per collapse.
 #include <glm/geometric.hpp>
 
 #include <algorithm>
@@ -50,6 +51,11 @@ class QemDecimator {
   SimplifyResult run(uint32_t target);
 
  private:
+  void run_sequential(uint32_t target, SimplifyResult& result);
+  void run_batched(uint32_t target, SimplifyResult& result);
+  void heap_loop(uint32_t target, SimplifyResult& result);  // the sequential loop on heap_
+  // Performs the checked collapse c (error err, removing `removed` faces); to_vertex(c.h) stays.
+  void collapse(const Candidate& c, double err, uint32_t removed, SimplifyResult& result);
   glm::dvec3 pos(VertexHandle v) const { return glm::dvec3(m_.position(v)); }
   void init_quadrics();
   void add_constraint(HalfedgeHandle h, FaceHandle f);
@@ -247,6 +253,159 @@ void QemDecimator::carry_attributes(HalfedgeHandle h, const glm::dvec3& p) {
 SimplifyResult QemDecimator::run(uint32_t target) {
   SimplifyResult result;
   init_quadrics();
+  if (opt_.sequential)
+    run_sequential(target, result);
+  else
+    run_batched(target, result);
+  return result;
+}
+
+void QemDecimator::collapse(const Candidate& c, double err, uint32_t removed,
+                            SimplifyResult& result) {
+  VertexHandle v1 = m_.to_vertex(c.h);
+  dm_.region_normal[v1.idx] += dm_.region_normal[m_.from_vertex(c.h).idx];
+  carry_attributes(c.h, c.p);
+  m_.collapse(c.h);
+  m_.position(v1) = glm::vec3(c.p);
+  quadrics_[v1.idx] = c.q;
+  dm_.faces -= removed;
+  ++result.steps;
+  result.error = std::max(result.error, err);
+  dm_.classify(v1);
+  for (VertexHandle w : m_.vertices(v1)) dm_.classify(w);
+}
+
+// Collapses in passes (after meshoptimizer's simplifier, Kapoulkine, which sorts candidate
+// collapses and performs a batch of independent ones per pass), with the checks and placement
+// of the sequential loop. Every queued edge keeps its current key. A pass takes the cheapest
+// kBatchFraction of them (a threshold from a histogram of the keys' top 16 bits: exponent and
+// 7 mantissa bits of the cost) and collapses them tile by tile in edge order -- edges are
+// numbered along the input's spatial order (spatial_order in simplify.cpp), so a tile of
+// 2^kTileShift edges is one neighbourhood -- and in key order within a tile. Each one is
+// re-evaluated and checked against the current mesh exactly as a popped edge is, but an edge
+// with an end that an earlier collapse of the pass kept is skipped: its cost changed, so it
+// waits for the next pass, which first re-evaluates every edge around the pass's kept vertices
+// (in parallel, each by its own index). An edge that fails a check leaves the queue until a
+// collapse next to it re-queues it, as in the sequential loop. Cost order alone (one sort per
+// pass) gives the same error but jumps about the mesh: 3.5x the time of the collapses
+// themselves on a 1M-triangle mesh, all cache misses; the tiles keep the error and walk the
+// mesh once per pass. Once fewer than kSequentialBelow edges are left (the mesh fits in the
+// caches, where the heap costs little), the sequential loop takes over from the current keys,
+// so small meshes and the last steps of large ones go exactly in cost order. The passes and
+// that switch depend on the mesh alone, not on the target, which only stops them (and, one
+// face short of it, leaves only boundary edges, as the sequential loop does): a smaller target
+// continues the same sequence (the error is monotone in the target), and the result is the
+// same for any thread count.
+void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
+  constexpr uint64_t kNone = ~uint64_t(0);
+  constexpr double kBatchFraction = 0.1;
+  constexpr int kTileShift = 12;
+  // Below this many edges the mesh fits in cache: the rest goes one collapse at a time.
+  constexpr size_t kSequentialBelow = size_t(1) << 16;
+  uint32_t edges = m_.edges_size(), vertices = m_.vertices_size();
+  std::vector<uint64_t> keys(edges, kNone);
+  // Within one face of the target only a boundary edge (one face) may still go.
+  auto last_face = [&] { return dm_.faces - target < 2; };
+  auto evaluate_into = [&](const uint32_t* list, int64_t begin, int64_t end) {
+    Candidate c;
+    bool boundary_only = last_face();
+    for (int64_t i = begin; i < end; ++i) {
+      mesh::EdgeHandle e(list ? list[i] : uint32_t(i));
+      bool ok = !m_.is_deleted(e) && (!boundary_only || m_.is_boundary(e)) && evaluate(e, c);
+      keys[e.idx] = ok ? EdgeQueue::key(c.cost, e.idx) : kNone;
+    }
+  };
+  parallel_for(edges, 8192, [&](int64_t b, int64_t e) { evaluate_into(nullptr, b, e); });
+  // The edges not deleted, ascending (compacted by each pass's scan); the dirty ones, each once.
+  std::vector<uint32_t> live(edges), dirty, kept_at(vertices, 0);
+  for (uint32_t e = 0; e < edges; ++e) live[e] = e;
+  std::vector<uint8_t> is_dirty(edges, 0);
+  std::vector<uint32_t> histogram(1u << 16);
+  std::vector<uint64_t> batch;
+  dirty.reserve(edges / 8);
+  for (uint32_t pass = 1; dm_.faces > target; ++pass) {
+    parallel_for(int64_t(dirty.size()), 2048,
+                 [&](int64_t b, int64_t e) { evaluate_into(dirty.data(), b, e); });
+    for (uint32_t e : dirty) is_dirty[e] = 0;
+    dirty.clear();
+    std::fill(histogram.begin(), histogram.end(), 0u);
+    uint64_t queued = 0;
+    size_t kept = 0;
+    bool boundary_only = last_face();
+    for (uint32_t e : live) {
+      if (m_.is_deleted(mesh::EdgeHandle(e))) continue;
+      live[kept++] = e;
+      uint64_t& k = keys[e];
+      if (boundary_only && !m_.is_boundary(mesh::EdgeHandle(e))) k = kNone;
+      if (k == kNone) continue;
+      ++histogram[k >> 48];
+      ++queued;
+    }
+    live.resize(kept);
+    if (queued == 0) break;
+    if (live.size() < kSequentialBelow) {
+      heap_.resize(edges);
+      for (uint32_t e : live)
+        if (keys[e] != kNone) heap_.append(keys[e]);
+      heap_.heapify();
+      heap_loop(target, result);
+      return;
+    }
+    uint64_t want = std::max<uint64_t>(1, uint64_t(kBatchFraction * double(queued))), sum = 0;
+    uint32_t top = 0;
+    while ((sum += histogram[top]) < want) ++top;
+    uint64_t limit = (uint64_t(top) + 1) << 48;
+    batch.clear();
+    for (uint32_t e : live)
+      if (keys[e] < limit) batch.push_back(keys[e]);
+    for (size_t i = 0; i < batch.size();) {
+      size_t j = i;
+      uint32_t tile = uint32_t(batch[i]) >> kTileShift;
+      while (j < batch.size() && uint32_t(batch[j]) >> kTileShift == tile) ++j;
+      std::sort(batch.begin() + ptrdiff_t(i), batch.begin() + ptrdiff_t(j));
+      i = j;
+    }
+    for (uint64_t k : batch) {
+      if (dm_.faces <= target) break;
+      uint32_t ei = uint32_t(k);
+      if (keys[ei] != k) continue;  // deleted or dropped by this pass
+      mesh::EdgeHandle e(ei);
+      HalfedgeHandle h0 = HalfEdgeMesh::halfedge(e, 0);
+      if (kept_at[m_.from_vertex(h0).idx] == pass || kept_at[m_.to_vertex(h0).idx] == pass)
+        continue;  // dirty: re-evaluated for the next pass
+      Candidate c;
+      bool ok = evaluate(e, c);
+      double err = 0;
+      uint32_t removed = 0;
+      if (ok) {
+        err = c.q.weight > 0 ? std::sqrt(c.cost / c.q.weight) : std::sqrt(c.cost);
+        removed =
+            (m_.is_boundary(c.h) ? 0u : 1u) + (m_.is_boundary(HalfEdgeMesh::twin(c.h)) ? 0u : 1u);
+        ok = err <= opt_.max_error && dm_.faces - removed >= target && link_.ok(m_, c.h) &&
+             normals_ok(c.h, c.p);
+      }
+      keys[ei] = kNone;
+      if (!ok) continue;
+      HalfedgeHandle o = HalfEdgeMesh::twin(c.h);
+      mesh::EdgeHandle sides[4] = {m_.edge(m_.next(c.h)), m_.edge(m_.prev(c.h)),
+                                   m_.edge(m_.next(o)), m_.edge(m_.prev(o))};
+      VertexHandle v1 = m_.to_vertex(c.h);
+      collapse(c, err, removed, result);
+      for (mesh::EdgeHandle sd : sides)
+        if (m_.is_deleted(sd)) keys[sd.idx] = kNone;
+      kept_at[v1.idx] = pass;
+      for (HalfedgeHandle g : m_.outgoing_halfedges(v1)) {
+        uint32_t ge = g.idx >> 1;
+        if (!is_dirty[ge]) {
+          is_dirty[ge] = 1;
+          dirty.push_back(ge);
+        }
+      }
+    }
+  }
+}
+
+void QemDecimator::run_sequential(uint32_t target, SimplifyResult& result) {
   // Initial costs in parallel (evaluate only reads), queued in edge order.
   uint32_t edges = m_.edges_size();
   std::vector<uint64_t> keys(edges, ~uint64_t(0));
@@ -262,6 +421,10 @@ SimplifyResult QemDecimator::run(uint32_t target) {
     if (k != ~uint64_t(0)) heap_.append(k);
   std::vector<uint64_t>().swap(keys);
   heap_.heapify();
+  heap_loop(target, result);
+}
+
+void QemDecimator::heap_loop(uint32_t target, SimplifyResult& result) {
   requeue_.reserve(64);
   while (dm_.faces > target && !heap_.empty()) {
     mesh::EdgeHandle e(heap_.pop());
@@ -317,7 +480,6 @@ SimplifyResult QemDecimator::run(uint32_t target) {
         heap_.set(k);
     }
   }
-  return result;
 }
 
 }  // namespace

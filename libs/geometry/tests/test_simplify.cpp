@@ -7,12 +7,14 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <cstdio>
 #include <set>
 
 #include "cgpipe/core/error.hpp"
 #include "cgpipe/core/parallel.hpp"
 #include "cgpipe/geometry/mesh_distance.hpp"
 #include "cgpipe/geometry/simplify.hpp"
+#include "cgpipe/geometry/subdivision.hpp"
 #include "cgpipe/mesh/half_edge.hpp"
 #include "cgpipe/mesh/mesh_io.hpp"
 #include "cgpipe/mesh/topology.hpp"
@@ -192,24 +194,76 @@ TEST(Simplify, BunnyTenAndOnePercent) {
 }
 
 TEST(Simplify, SameOutputForAnyThreadCount) {
-  // The initial quadrics and costs are computed in parallel: the result may not depend on it.
+  // The quadrics and costs are computed in parallel (all of them at the start, and the
+  // re-evaluated ones of each pass in the batched order): the result may not depend on it.
   IndexedMesh shapes[] = {test::noisy_sphere(5, 0.02f, 9),
-                          mesh::read_mesh(std::string(CGPIPE_DATA_DIR) + "/bunny.obj")};
-  for (const IndexedMesh& s : shapes) {
-    SimplifyResult ref;
-    for (int threads : {1, 2, 3}) {
-      ThreadLimit limit(threads);
-      SimplifyResult r = simplify(s, {.ratio = 0.1});
-      if (threads == 1) {
-        ref = std::move(r);
-        continue;
+                          mesh::read_mesh(std::string(CGPIPE_DATA_DIR) + "/bunny.obj"),
+                          test::irregular_noisy_sphere(6, 0.004f, 0.02f, 5)};
+  for (const IndexedMesh& s : shapes)
+    for (bool sequential : {false, true}) {
+      SimplifyResult ref;
+      for (int threads : {1, 2, 3}) {
+        ThreadLimit limit(threads);
+        SimplifyResult r = simplify(s, {.ratio = 0.1, .sequential = sequential});
+        if (threads == 1) {
+          ref = std::move(r);
+          continue;
+        }
+        EXPECT_EQ(r.steps, ref.steps);
+        EXPECT_EQ(r.error, ref.error);
+        EXPECT_EQ(r.mesh.face_vertices, ref.mesh.face_vertices) << threads << " threads";
+        EXPECT_EQ(r.mesh.positions, ref.mesh.positions) << threads << " threads";
       }
-      EXPECT_EQ(r.steps, ref.steps);
-      EXPECT_EQ(r.error, ref.error);
-      EXPECT_EQ(r.mesh.face_vertices, ref.mesh.face_vertices) << threads << " threads";
-      EXPECT_EQ(r.mesh.positions, ref.mesh.positions) << threads << " threads";
     }
-  }
+}
+
+// The default order (passes of independent collapses, tile by tile along the mesh, until the
+// mesh is small) against the sequential one (always the cheapest collapse): on meshes large
+// enough for many tiles and passes -- a smooth open surface, the benchmark's kind of irregular
+// noisy sphere, a Loop-subdivided bunny -- both keep every guarantee (the noisy sphere's flips
+// bounded by its own, as in IrregularNoisyInputReachesTenAndOnePercent), and the batched result
+// is as close to the input: RMS distance within 5% of the sequential one in every case. The
+// Hausdorff distance is one worst point, which any change of order moves by tens of percent
+// either way (the batched one is 10% lower on the wavy surface at 1%, 30% higher on the bunny
+// at 1%): within 10% of the sequential one on average over the cases, 40% in each.
+TEST(Simplify, BatchedOrderKeepsTheGuaranteesAndTheSequentialError) {
+  IndexedMesh wavy = test::grid(200, [](float x, float y) {
+    return 0.1f * std::sin(7 * x) * std::cos(5 * y) + 0.02f * std::sin(31 * x * y);
+  });
+  IndexedMesh noisy = test::irregular_noisy_sphere(6, 0.008f, 0.04f, 3);
+  IndexedMesh bunny = subdivide(mesh::read_mesh(std::string(CGPIPE_DATA_DIR) + "/bunny.obj"),
+                                {.scheme = SubdivisionScheme::Loop, .levels = 3});
+  FlipCount own = flipped_faces(noisy, noisy, false);
+  double own_fraction = double(own.flipped + own.ambiguous) / noisy.num_faces();
+  const std::pair<const char*, const IndexedMesh*> shapes[] = {
+      {"wavy", &wavy}, {"noisy", &noisy}, {"bunny", &bunny}};
+  double ratio_sum = 0;
+  int cases = 0;
+  for (auto [what, s] : shapes)
+    for (double ratio : {0.1, 0.01}) {
+      std::string label = std::string(what) + " ratio " + std::to_string(ratio);
+      SimplifyResult batched = simplify(*s, {.ratio = ratio});
+      SimplifyResult sequential = simplify(*s, {.ratio = ratio, .sequential = true});
+      for (const SimplifyResult* r : {&batched, &sequential}) {
+        if (s != &noisy) {
+          expect_invariants(*s, *r, label.c_str());
+          continue;
+        }
+        expect_topology(*s, *r, label.c_str());
+        FlipCount flips = flipped_faces(*s, r->mesh, false);
+        EXPECT_LE(flips.flipped + flips.ambiguous, own_fraction * r->mesh.num_faces()) << label;
+      }
+      EXPECT_EQ(batched.faces_out, sequential.faces_out) << label;
+      MeshDistance db = mesh_distance(*s, batched.mesh, {.samples = 200000});
+      MeshDistance ds = mesh_distance(*s, sequential.mesh, {.samples = 200000});
+      std::printf("%s: batched Hausdorff %.3g RMS %.3g, sequential %.3g %.3g\n", label.c_str(),
+                  db.hausdorff, db.rms, ds.hausdorff, ds.rms);
+      EXPECT_LE(db.rms, 1.05 * ds.rms) << label;
+      EXPECT_LE(db.hausdorff, 1.4 * ds.hausdorff) << label;
+      ratio_sum += db.hausdorff / ds.hausdorff;
+      ++cases;
+    }
+  EXPECT_LE(ratio_sum / cases, 1.1);
 }
 
 TEST(Simplify, OpenSurfacesKeepBoundaryLoopsAndOddTargets) {

@@ -41,6 +41,9 @@ struct SimplifyOptions {
   bool keep_seams = true;       // false: attributes are interpolated, seams ignored
   double boundary_weight = 100; // constraint-plane weight (QEM), relative to face areas
   double max_normal_change_deg = 75;  // a step may not turn a remaining face further
+  // QEM: one collapse at a time, always the cheapest (an addressable heap), instead of the
+  // default passes of independent collapses (simplify_qem.cpp); the reference order, slower.
+  bool sequential = false;
   bool repair = false;  // non-manifold input: repaired (HalfEdgeFromIndexedOptions) or refused
 };
 
