@@ -187,26 +187,37 @@ mesh::IndexedMesh spatial_order(const mesh::IndexedMesh& in) {
   glm::vec3 extent = hi - lo;
   float scale = std::max({extent.x, extent.y, extent.z});
   float to_grid = scale > 0 ? 1023.0f / scale : 0.0f;
-  std::vector<uint64_t> keys(nv);
+  std::vector<uint32_t> code(nv), order(nv), scratch(nv);
   for (uint32_t v = 0; v < nv; ++v) {
     glm::vec3 g = (in.positions[v] - lo) * to_grid;
     auto cell = [](float x) { return x >= 0 ? (x <= 1023 ? uint32_t(x) : 1023u) : 0u; };
-    uint32_t code = spread_bits(cell(g.x)) | spread_bits(cell(g.y)) << 1 | spread_bits(cell(g.z)) << 2;
-    keys[v] = uint64_t(code) << 32 | v;  // unique keys: the sort is stable by construction
+    code[v] = spread_bits(cell(g.x)) | spread_bits(cell(g.y)) << 1 | spread_bits(cell(g.z)) << 2;
+    order[v] = v;
   }
-  std::sort(keys.begin(), keys.end());
+  // Least-significant-digit radix sort of the 30-bit codes, 10 bits a pass: stable, so ties
+  // stay in input order.
+  std::vector<uint32_t> count(1025);
+  for (int shift = 0; shift < 30; shift += 10) {
+    std::fill(count.begin(), count.end(), 0u);
+    for (uint32_t v : order) ++count[(code[v] >> shift & 1023) + 1];
+    for (size_t d = 1; d < count.size(); ++d) count[d] += count[d - 1];
+    for (uint32_t v : order) scratch[count[code[v] >> shift & 1023]++] = v;
+    order.swap(scratch);
+  }
   std::vector<uint32_t> new_of(nv);
   mesh::IndexedMesh out;
   out.positions.resize(nv);
   for (uint32_t i = 0; i < nv; ++i) {
-    uint32_t v = uint32_t(keys[i]);
+    uint32_t v = order[i];
     new_of[v] = i;
     out.positions[i] = in.positions[v];
   }
-  std::vector<uint64_t> face_keys(nf);
-  for (uint32_t f = 0; f < nf; ++f)
-    face_keys[f] = uint64_t(new_of[in.face_vertices[in.face_offsets[f]]]) << 32 | f;
-  std::sort(face_keys.begin(), face_keys.end());
+  // Faces by their first vertex's new number, ties in input order (a counting sort).
+  std::vector<uint32_t> first(size_t(nv) + 1, 0), face_order(nf);
+  auto first_vertex = [&](uint32_t f) { return new_of[in.face_vertices[in.face_offsets[f]]]; };
+  for (uint32_t f = 0; f < nf; ++f) ++first[first_vertex(f) + 1];
+  for (uint32_t i = 1; i <= nv; ++i) first[i] += first[i - 1];
+  for (uint32_t f = 0; f < nf; ++f) face_order[first[first_vertex(f)]++] = f;
   out.face_offsets.resize(size_t(nf) + 1);
   out.face_vertices.resize(in.face_vertices.size());
   for (uint32_t i = 0; i <= nf; ++i) out.face_offsets[i] = 3 * i;
@@ -226,7 +237,7 @@ mesh::IndexedMesh spatial_order(const mesh::IndexedMesh& in) {
   out.materials = in.materials;
   if (!in.face_materials.empty()) out.face_materials.resize(nf);
   for (uint32_t i = 0; i < nf; ++i) {
-    uint32_t f = uint32_t(face_keys[i]);
+    uint32_t f = face_order[i];
     for (uint32_t k = 0; k < 3; ++k) {
       uint32_t c = in.face_offsets[f] + k, d = 3 * i + k;
       out.face_vertices[d] = new_of[in.face_vertices[c]];
@@ -259,8 +270,8 @@ SimplifyResult simplify(const mesh::IndexedMesh& input, const SimplifyOptions& o
       !(opt.max_normal_change_deg <= 180))
     throw Error("simplify: boundary weight must be >= 0 and the normal change in (0, 180]");
   input.check();  // indices in range before they are renumbered
-  mesh::IndexedMesh tri =
-      spatial_order(input.is_triangle_mesh() ? input : mesh::triangulate(input));
+  mesh::IndexedMesh tri = input.is_triangle_mesh() ? spatial_order(input)
+                                                   : spatial_order(mesh::triangulate(input));
   std::optional<detail::DecimationMesh> built;
   try {
     built.emplace(tri, opt);
