@@ -299,7 +299,7 @@ void QemDecimator::collapse(const Candidate& c, double err, uint32_t removed,
 void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
   constexpr uint64_t kNone = ~uint64_t(0);
   constexpr double kBatchFraction = 0.1;
-  constexpr int kTileShift = 12;
+  constexpr int kTileShift = 10;  // 1024 edges: ~340 vertices, their quadrics ~30 KB (in L1/L2)
   // Below this many edges the mesh fits in cache: the rest goes one collapse at a time.
   constexpr size_t kSequentialBelow = size_t(1) << 16;
   uint32_t edges = m_.edges_size(), vertices = m_.vertices_size();

@@ -224,8 +224,8 @@ TEST(Simplify, SameOutputForAnyThreadCount) {
 // bounded by its own, as in IrregularNoisyInputReachesTenAndOnePercent), and the batched result
 // is as close to the input: RMS distance within 5% of the sequential one in every case. The
 // Hausdorff distance is one worst point, which any change of order moves by tens of percent
-// either way (the batched one is 10% lower on the wavy surface at 1%, 30% higher on the bunny
-// at 1%): within 10% of the sequential one on average over the cases, 40% in each.
+// either way (here the batched one is 15% lower on the bunny at 10%, a third higher at 1%):
+// within 10% of the sequential one on average over the cases, 40% in each.
 TEST(Simplify, BatchedOrderKeepsTheGuaranteesAndTheSequentialError) {
   IndexedMesh wavy = test::grid(200, [](float x, float y) {
     return 0.1f * std::sin(7 * x) * std::cos(5 * y) + 0.02f * std::sin(31 * x * y);
