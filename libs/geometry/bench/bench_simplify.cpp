@@ -5,7 +5,9 @@
 // method per case: time (simplification only), Hausdorff, mean and RMS from mesh_distance
 // (relative to the input's bounding-box diagonal), manifold flag, flipped faces (FlipCheck),
 // and ratios
-// against ours (qem). Filters: --case bunny|noisy, --ratio R, --methods qem,vr,meshopt,openmesh,
+// against ours (qem). qemseq: ours in the sequential order (SimplifyOptions::sequential, the
+// reference the default passes are compared with; not run by default).
+// Filters: --case bunny|noisy, --ratio R, --methods qem,qemseq,vr,meshopt,openmesh,
 // --samples N (mesh_distance samples per side), --repeat N (best of N timings), --small (a
 // quarter of the size: 235k and 328k triangles, for profiling).
 #include <glm/geometric.hpp>
@@ -187,16 +189,25 @@ void run_case(const char* name, const IndexedMesh& in, double ratio, bool openme
   geometry::AabbTree tree = geometry::build_aabb_tree(in);
   FlipCheck flips(tree, in);
   std::vector<Row> rows;
-  for (auto method : {geometry::SimplifyMethod::Qem, geometry::SimplifyMethod::VertexRemoval}) {
-    bool qem = method == geometry::SimplifyMethod::Qem;
-    if (!cfg.wants(qem ? "qem" : "vr")) continue;
+  struct Ours {
+    const char* key;
+    const char* label;
+    geometry::SimplifyMethod method;
+    bool sequential;
+  };
+  const Ours variants[] = {{"qem", "qem", geometry::SimplifyMethod::Qem, false},
+                           {"qemseq", "qem-sequential", geometry::SimplifyMethod::Qem, true},
+                           {"vr", "vertex-removal", geometry::SimplifyMethod::VertexRemoval, false}};
+  for (const Ours& o : variants) {
+    if (!cfg.wants(o.key)) continue;
     geometry::SimplifyResult r;
     double ms = best_of(cfg, [&] {
       double t0 = now_ms();
-      r = geometry::simplify(in, {.target_faces = target, .method = method});
+      r = geometry::simplify(in, {.target_faces = target, .method = o.method,
+                                  .sequential = o.sequential});
       return now_ms() - t0;
     });
-    rows.push_back(measure(qem ? "qem" : "vertex-removal", in, flips, r.mesh, ms, cfg));
+    rows.push_back(measure(o.label, in, flips, r.mesh, ms, cfg));
   }
 #ifdef CGPIPE_HAVE_MESHOPTIMIZER
   if (cfg.wants("meshopt")) {
