@@ -5,7 +5,8 @@
 //        point light: render_raster vs a GLSL fragment shader evaluating SPEC section 3's
 //        lighting equation term by term with texture() on a LINEAR_MIPMAP_LINEAR sampler.
 //   (s0) the depth-only pass from the directional light into 2048² (glPolygonOffset 1.5, 2):
-//        render_depth vs a depth-only draw (colour mask off) into a 2048² depth FBO.
+//        render_depth_into (the same DepthImage every frame) vs a depth-only draw (colour mask
+//        off) into a 2048² depth FBO.
 //   (s1) (c) with render.shadows = map: render_raster vs the GL depth passes of every
 //        shadowing light (shadows.hpp: directional 2048² orthographic, point a cube of six
 //        2048² faces) and the main pass with sampler2DShadow / samplerCubeShadow 3x3 PCF.
@@ -205,9 +206,10 @@ Ours ours_depth(const raster::RasterScene& rs, const glm::mat4& light_clip, int 
   Ours o;
   volatile float sink = 0;
   const raster::DepthPassOptions dopt{.offset_factor = kSlopeBias, .offset_units = kBias};
+  raster::DepthImage d;  // drawn into every frame, as GL draws into its one depth texture
   o.t = measure(
       [&] {
-        raster::DepthImage d = raster::render_depth(rs, light_clip, kMapSize, kMapSize, dopt);
+        raster::render_depth_into(d, rs, light_clip, kMapSize, kMapSize, dopt);
         sink = sink + d.depth[0];
       },
       min_frames);

@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
   raster::RasterScene rs(s);
   uint64_t h = 0;
   raster::RasterStats st;
+  raster::DepthImage d;  // depth cases: drawn into every frame
   for (int i = 0; i < frames; ++i) {
     if (which == 'm') {
       const raster::ShadowMaps maps =
@@ -60,7 +61,7 @@ int main(int argc, char** argv) {
       const glm::mat4 light = which == 's' ? bench::directional_clip_from_world(rs, rs.lights[1].direction)
                                            : glm::ortho(-2.f, 2.f, -2.f, 2.f, 0.1f, 10.f) *
                                                  glm::lookAt(glm::vec3(2, 3, 2), glm::vec3(0), glm::vec3(0, 1, 0));
-      raster::DepthImage d = raster::render_depth(rs, light, 2048, 2048, {.offset_factor = 1.5f, .offset_units = 2});
+      raster::render_depth_into(d, rs, light, 2048, 2048, {.offset_factor = 1.5f, .offset_units = 2});
       if (i + 1 == frames) h = fnv1a(d.depth.data(), d.depth.size() * sizeof(float));  // the last frame: not profiled
     } else {
       raster::RasterOptions opt;

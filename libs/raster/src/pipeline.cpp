@@ -2293,6 +2293,13 @@ ImageF resolve_ssaa(const ImageF& hi, int width, int height, glm::ivec2 g, scene
 
 DepthImage render_depth(const RasterScene& scene, const glm::mat4& clip_from_world, int width, int height,
                         const DepthPassOptions& opt) {
+  DepthImage out;
+  render_depth_into(out, scene, clip_from_world, width, height, opt);
+  return out;
+}
+
+void render_depth_into(DepthImage& out, const RasterScene& scene, const glm::mat4& clip_from_world, int width,
+                       int height, const DepthPassOptions& opt) {
   check_image_size(width, height, 1);
   RasterOptions ro;
   ro.cull_backfaces = opt.cull_backfaces;
@@ -2306,13 +2313,16 @@ DepthImage render_depth(const RasterScene& scene, const glm::mat4& clip_from_wor
   f.cull_front = opt.cull_frontfaces;
   f.offset_factor = opt.offset_factor;
   f.offset_units = opt.offset_units;
-  DepthImage out;
+  f.depth_out = std::move(out.depth);  // its storage, when large enough, is drawn into again
   out.width = width;
   out.height = height;
-  if (opt.want_object) f.object_out = &out.object;
+  if (opt.want_object) {
+    f.object_out = &out.object;
+  } else {
+    out.object.clear();
+  }
   render_frame(f);
   out.depth = std::move(f.depth_out);
-  return out;
 }
 
 RasterImage render_raster(const RasterScene& scene, const RasterOptions& opt, int width, int height) {

@@ -182,6 +182,10 @@ struct DepthImage {
 // z-buffered (strict less), tile-parallel.
 DepthImage render_depth(const RasterScene& scene, const glm::mat4& clip_from_world, int width, int height,
                         const DepthPassOptions& opt);
+// render_depth into `out`, keeping its storage where it is large enough (as a program draws
+// into the same depth texture every frame): repeated passes fault no fresh pages.
+void render_depth_into(DepthImage& out, const RasterScene& scene, const glm::mat4& clip_from_world, int width,
+                       int height, const DepthPassOptions& opt);
 
 // The drawing order the visibility setting asks for: z-buffer: the scene's order;
 // painter: by decreasing farthest eye depth (painter.hpp); BSP: back to front from the
