@@ -179,6 +179,7 @@ void add_render_command(CLI::App& app, Context& ctx) {
     std::unique_ptr<raytrace::TraceScene> ts;  // the ray tracer's BVH, built once
     raytrace::WhittedOptions wopt = raytrace::WhittedOptions::from_settings(sc.render);
     wopt.tile_size = opt.tile_size;
+    wopt.aovs = (flags & (raster::kAovDepth | raster::kAovNormal | raster::kAovAlbedo)) != 0;  // else not written
     raytrace::PathtraceOptions popt = raytrace::PathtraceOptions::from_settings(sc.render);
     popt.tile_size = opt.tile_size;
     if (raytrace || pathtrace) {

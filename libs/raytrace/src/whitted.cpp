@@ -238,9 +238,12 @@ RenderResult render_whitted(const TraceScene& ts, const scene::Scene& s, const W
   CGPIPE_CHECK(opt.tile_size >= 1);
   RenderResult out;
   out.color.reset(w, h, 3);
-  out.depth.reset(w, h, 1, kInf);
-  out.normal.reset(w, h, 3);
-  out.albedo.reset(w, h, 3);
+  const bool aovs = opt.aovs;
+  if (aovs) {
+    out.depth.reset(w, h, 1, kInf);
+    out.normal.reset(w, h, 3);
+    out.albedo.reset(w, h, 3);
+  }
   const int tile = opt.tile_size;
   const int tx = (w + tile - 1) / tile, ty = (h + tile - 1) / tile;
   glm::ivec2 grid(1, 1);
@@ -258,7 +261,7 @@ RenderResult render_whitted(const TraceScene& ts, const scene::Scene& s, const W
           glm::vec3 c(0);
           FirstHit first;
           if (grid.x * grid.y == 1) {
-            c = tracer.trace(camera_ray(x + 0.5, y + 0.5), RayKind::Primary, 0, 1.0f, nullptr, &first);
+            c = tracer.trace(camera_ray(x + 0.5, y + 0.5), RayKind::Primary, 0, 1.0f, nullptr, aovs ? &first : nullptr);
           } else {
             Pcg32 rng = root.split(uint64_t(y) * uint64_t(w) + uint64_t(x));
             for (int j = 0; j < grid.y; ++j)
@@ -269,10 +272,11 @@ RenderResult render_whitted(const TraceScene& ts, const scene::Scene& s, const W
               }
             c /= float(grid.x * grid.y);
             // The AOVs are the pixel center's (its first hit only: no extra rays counted or shaded).
-            tracer.first_hit(camera_ray(x + 0.5, y + 0.5), first);
+            if (aovs) tracer.first_hit(camera_ray(x + 0.5, y + 0.5), first);
           }
           float* px = out.color.pixel(x, y);
           px[0] = c.r, px[1] = c.g, px[2] = c.b;
+          if (!aovs) continue;
           out.depth.at(x, y) = first.depth;
           for (int k = 0; k < 3; ++k) {
             out.normal.at(x, y, k) = first.normal[k];

@@ -224,6 +224,24 @@ TEST(Whitted, DeterministicForOneAndTwoThreads) {
   EXPECT_EQ(a.stats.reflected, b.stats.reflected);
 }
 
+TEST(Whitted, WithoutAovsTheSameColorAndNoExtraRays) {
+  scene::Scene s = scene::showcase_scene();
+  s.image.width = 48;
+  s.image.height = 36;
+  s.render.aa = {scene::AaMethod::Ssaa, 4, scene::AaFilter::Box};
+  for (auto& m : s.materials) m.reflect = 0.3f;
+  TraceScene ts(s);
+  WhittedOptions o = WhittedOptions::from_settings(s.render);
+  const RenderResult a = render_whitted(ts, s, o);
+  o.aovs = false;
+  const RenderResult b = render_whitted(ts, s, o);
+  EXPECT_TRUE(a.color == b.color);
+  EXPECT_FALSE(a.depth.empty());
+  EXPECT_TRUE(b.depth.empty() && b.normal.empty() && b.albedo.empty());
+  EXPECT_EQ(a.stats.primary, b.stats.primary);
+  EXPECT_EQ(a.stats.shadow, b.stats.shadow);
+}
+
 TEST(Whitted, NoAcneOnHugeAndTinyScenes) {
   // A lit plane seen at grazing-ish angles, scaled by 1e-4 and 1e4: every pixel lit (no
   // self-shadowing) and the same color at both scales.

@@ -28,6 +28,9 @@ struct WhittedOptions {
   uint64_t seed = 1;
   int tile_size = 16;
   Progress* progress = nullptr;  // advanced once per tile
+  // Fill RenderResult's depth, normal and albedo AOVs (with supersampling they cost one more
+  // first-hit ray per pixel, through its center); false leaves those images empty.
+  bool aovs = true;
 
   static WhittedOptions from_settings(const scene::RenderSettings& r);
 };
