@@ -103,7 +103,7 @@ int solve_quadratic(double a, double b, double c, double* r) {
 
 }  // namespace
 
-bool intersect(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
+bool intersect_t(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceT& st) {
   const glm::dvec3 c(s.center), oc = o - c;
   const double r = s.radius, a = glm::dot(d, d), bh = glm::dot(oc, d);
   // The discriminant from the distance of the line to the center (pbrt-v4 6.8.1): no
@@ -117,12 +117,25 @@ bool intersect(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, double t_min,
   if (t0 > t1) std::swap(t0, t1);
   double t = t0 > t_min ? t0 : t1;
   if (!(t > t_min && t < t_max)) return false;
+  st.t = t;
+  return true;
+}
+
+void surface_at(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st, SurfaceHit& hit) {
+  const glm::dvec3 c(s.center);
+  const double r = s.radius, t = st.t;
   glm::dvec3 n = glm::normalize(o + t * d - c);
   hit.t = t;
   hit.normal = n;
   hit.point = c + r * n;
   // Frame of +y: phi from +x toward -z, v from the south pole.
   hit.uv = {wrap01(std::atan2(-n.z, n.x)), 0.5 + std::asin(std::clamp(n.y, -1.0, 1.0)) / kPi};
+}
+
+bool intersect(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
+  SurfaceT st;
+  if (!intersect_t(s, o, d, t_min, t_max, st)) return false;
+  surface_at(s, o, d, st, hit);
   return true;
 }
 
@@ -130,23 +143,38 @@ bool intersect(const scene::Plane& p, glm::dvec3 o, glm::dvec3 d, double t_min, 
   return intersect(p, primitive_frame(p.normal), o, d, t_min, t_max, hit);
 }
 
-bool intersect(const scene::Plane& p, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max,
-               SurfaceHit& hit) {
+bool intersect_t(const scene::Plane& p, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min,
+                 double t_max, SurfaceT& st) {
   const glm::dvec3 n = f[2], q(p.point);  // primitive_frame's third column: normalize(dvec3(p.normal))
   const double denom = glm::dot(d, n);
   if (denom == 0) return false;
   const double t = glm::dot(q - o, n) / denom;
   if (!(t > t_min && t < t_max)) return false;
+  st.t = t;
+  return true;
+}
+
+void surface_at(const scene::Plane& p, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st,
+                SurfaceHit& hit) {
+  const glm::dvec3 n = f[2], q(p.point);
+  const double t = st.t;
   glm::dvec3 x = o + t * d;
   x -= glm::dot(x - q, n) * n;  // back onto the plane
   hit.t = t;
   hit.point = x;
   hit.normal = n;
   hit.uv = {glm::dot(x - q, f[0]), glm::dot(x - q, f[1])};
+}
+
+bool intersect(const scene::Plane& p, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max,
+               SurfaceHit& hit) {
+  SurfaceT st;
+  if (!intersect_t(p, f, o, d, t_min, t_max, st)) return false;
+  surface_at(p, f, o, d, st, hit);
   return true;
 }
 
-bool intersect(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
+bool intersect_t(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceT& st) {
   double t0 = -std::numeric_limits<double>::infinity(), t1 = -t0;
   int a0 = -1, a1 = -1;
   for (int i = 0; i < 3; ++i) {
@@ -167,6 +195,14 @@ bool intersect(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, double t_min, do
   else if (t1 > t_min && t1 < t_max) t = t1, axis = a1;
   else return false;
   if (axis < 0) return false;
+  st.t = t;
+  st.part = axis;
+  return true;
+}
+
+void surface_at(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st, SurfaceHit& hit) {
+  const double t = st.t;
+  const int axis = st.part;
   glm::dvec3 p = o + t * d;
   glm::dvec3 n(0);
   const bool at_max = std::abs(p[axis] - b.max[axis]) < std::abs(p[axis] - b.min[axis]);
@@ -183,6 +219,12 @@ bool intersect(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, double t_min, do
   hit.point = p;
   hit.normal = n;
   hit.uv = uv;
+}
+
+bool intersect(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
+  SurfaceT st;
+  if (!intersect_t(b, o, d, t_min, t_max, st)) return false;
+  surface_at(b, o, d, st, hit);
   return true;
 }
 
@@ -190,8 +232,8 @@ bool intersect(const scene::Cylinder& c, glm::dvec3 o, glm::dvec3 d, double t_mi
   return intersect(c, primitive_frame(c.axis), o, d, t_min, t_max, hit);
 }
 
-bool intersect(const scene::Cylinder& c, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min,
-               double t_max, SurfaceHit& hit) {
+bool intersect_t(const scene::Cylinder& c, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min,
+                 double t_max, SurfaceT& st) {
   const glm::dmat3 to_local = glm::transpose(f);
   const glm::dvec3 lo = to_local * (o - glm::dvec3(c.base)), ld = to_local * d;
   const double r = c.radius, h = c.height;
@@ -223,6 +265,17 @@ bool intersect(const scene::Cylinder& c, const glm::dmat3& f, glm::dvec3 o, glm:
     }
   }
   if (kind < 0) return false;
+  st.t = best;
+  st.part = kind;
+  return true;
+}
+
+void surface_at(const scene::Cylinder& c, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st,
+                SurfaceHit& hit) {
+  const glm::dmat3 to_local = glm::transpose(f);
+  const glm::dvec3 lo = to_local * (o - glm::dvec3(c.base)), ld = to_local * d;
+  const double r = c.radius, h = c.height, best = st.t;
+  const int kind = st.part;
   glm::dvec3 p = lo + best * ld, n;
   glm::dvec2 uv;
   if (kind == 0) {
@@ -241,6 +294,13 @@ bool intersect(const scene::Cylinder& c, const glm::dmat3& f, glm::dvec3 o, glm:
   hit.point = glm::dvec3(c.base) + f * p;
   hit.normal = f * n;
   hit.uv = uv;
+}
+
+bool intersect(const scene::Cylinder& c, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min,
+               double t_max, SurfaceHit& hit) {
+  SurfaceT st;
+  if (!intersect_t(c, f, o, d, t_min, t_max, st)) return false;
+  surface_at(c, f, o, d, st, hit);
   return true;
 }
 
@@ -330,8 +390,8 @@ bool intersect(const scene::Torus& tor, glm::dvec3 o, glm::dvec3 d, double t_min
   return intersect(tor, primitive_frame(tor.axis), o, d, t_min, t_max, hit);
 }
 
-bool intersect(const scene::Torus& tor, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min,
-               double t_max, SurfaceHit& hit) {
+bool intersect_t(const scene::Torus& tor, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min,
+                 double t_max, SurfaceT& st) {
   const glm::dmat3 to_local = glm::transpose(f);
   glm::dvec3 lo = to_local * (o - glm::dvec3(tor.center)), ld = to_local * d;
   const double R = tor.major, r = tor.minor;
@@ -365,16 +425,38 @@ bool intersect(const scene::Torus& tor, const glm::dmat3& f, glm::dvec3 o, glm::
     glm::dvec3 p = lo + s * ld;
     double rho = std::sqrt(p.x * p.x + p.y * p.y);
     if (rho == 0) continue;
-    glm::dvec3 ring(R * p.x / rho, R * p.y / rho, 0.0);
-    glm::dvec3 n = glm::normalize(p - ring);
-    glm::dvec3 ps = ring + r * n;  // back onto the surface
-    hit.t = s / dl;
-    hit.point = glm::dvec3(tor.center) + f * ps;
-    hit.normal = f * n;
-    hit.uv = {wrap01(std::atan2(p.y, p.x)), wrap01(std::atan2(p.z, rho - R))};
+    st.t = s / dl;
+    st.aux = s;
     return true;
   }
   return false;
+}
+
+void surface_at(const scene::Torus& tor, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st,
+                SurfaceHit& hit) {
+  const glm::dmat3 to_local = glm::transpose(f);
+  const glm::dvec3 lo = to_local * (o - glm::dvec3(tor.center));
+  glm::dvec3 ld = to_local * d;
+  const double R = tor.major, r = tor.minor;
+  ld /= glm::length(ld);
+  const double s = st.aux;
+  const glm::dvec3 p = lo + s * ld;
+  const double rho = std::sqrt(p.x * p.x + p.y * p.y);
+  glm::dvec3 ring(R * p.x / rho, R * p.y / rho, 0.0);
+  glm::dvec3 n = glm::normalize(p - ring);
+  glm::dvec3 ps = ring + r * n;  // back onto the surface
+  hit.t = st.t;
+  hit.point = glm::dvec3(tor.center) + f * ps;
+  hit.normal = f * n;
+  hit.uv = {wrap01(std::atan2(p.y, p.x)), wrap01(std::atan2(p.z, rho - R))};
+}
+
+bool intersect(const scene::Torus& tor, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min,
+               double t_max, SurfaceHit& hit) {
+  SurfaceT st;
+  if (!intersect_t(tor, f, o, d, t_min, t_max, st)) return false;
+  surface_at(tor, f, o, d, st, hit);
+  return true;
 }
 
 // ---- parametrization derivatives (the uv formulas of the hits above, differentiated) -----

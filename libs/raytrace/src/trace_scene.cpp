@@ -77,18 +77,23 @@ Bbox3f transform_box(const Bbox3f& b, const glm::dmat4& m) {
   return r;
 }
 
-// An analytic object's hit in its own space: found first for every candidate along a ray,
-// made a world-space Hit (finish_analytic) only for the one that stays nearest.
+// An analytic object's hit in its own space: only its t for every candidate along a ray
+// (intersect_t), completed to the surface point, normal and uv (surface_at) and made a
+// world-space Hit (finish_analytic) only for the one that stays nearest; shadow rays never
+// complete theirs. CSG trees find their surface hit at once.
 struct AnalyticCandidate {
-  SurfaceHit sh;
-  SurfaceDerivatives sd;  // CSG hits carry theirs; primitives derive them when finished
+  SurfaceT st;
+  glm::dvec3 o{0}, d{0};  // the ray in object space
   int material = 0;
-  float t = 0;  // sh.t rounded to float, in (0, t_max)
+  float t = 0;  // st.t rounded to float, in (0, t_max)
+};
+struct CsgCandidate {
+  SurfaceHit sh;
+  SurfaceDerivatives sd;
 };
 
-bool analytic_candidate(const AnalyticObject& a, const Ray& ray, float t_max, AnalyticCandidate& c) {
-  SurfaceHit& sh = c.sh;
-  SurfaceDerivatives& sd = c.sd;
+bool analytic_candidate(const AnalyticObject& a, const Ray& ray, float t_max, AnalyticCandidate& c,
+                        CsgCandidate* csg_hit = nullptr) {
   // Objects placed without a transform (most scenes' primitives) skip the two matrix products.
   const glm::dvec3 o = a.identity ? glm::dvec3(ray.origin)
                                   : glm::dvec3(a.object_from_world * glm::dvec4(glm::dvec3(ray.origin), 1.0));
@@ -100,11 +105,14 @@ bool analytic_candidate(const AnalyticObject& a, const Ray& ray, float t_max, An
   if (a.csg) {
     CsgHit ch;
     ok = a.csg->intersect(o, d, 0.0, tm, ch);
-    sh.t = ch.t;
-    sh.point = ch.point;
-    sh.normal = ch.normal;
-    sh.uv = ch.uv;
-    sd = {ch.dpdu, ch.dpdv};
+    c.st.t = ch.t;
+    if (ok && csg_hit) {
+      csg_hit->sh.t = ch.t;
+      csg_hit->sh.point = ch.point;
+      csg_hit->sh.normal = ch.normal;
+      csg_hit->sh.uv = ch.uv;
+      csg_hit->sd = {ch.dpdu, ch.dpdv};
+    }
     if (ch.material >= 0) material = ch.material;
   } else {
     ok = std::visit(
@@ -113,21 +121,38 @@ bool analytic_candidate(const AnalyticObject& a, const Ray& ray, float t_max, An
           if constexpr (std::is_same_v<S, std::monostate> || std::is_same_v<S, scene::Csg>) return false;
           else if constexpr (std::is_same_v<S, scene::Plane> || std::is_same_v<S, scene::Cylinder> ||
                              std::is_same_v<S, scene::Torus>)
-            return intersect(s, a.frame, o, d, 0.0, tm, sh);  // the frame derived once, not per ray
-          else return intersect(s, o, d, 0.0, tm, sh);
+            return intersect_t(s, a.frame, o, d, 0.0, tm, c.st);  // the frame derived once, not per ray
+          else return intersect_t(s, o, d, 0.0, tm, c.st);
         },
         a.shape);
   }
   if (!ok) return false;
-  c.t = float(sh.t);
+  c.o = o;
+  c.d = d;
+  c.t = float(c.st.t);
   c.material = material;
   return c.t > 0 && c.t < t_max;
 }
 
 // The world-space hit of a candidate, with pbrt-style error bounds.
-void finish_analytic(const AnalyticObject& a, const AnalyticCandidate& c, Hit& hit) {
-  const SurfaceHit& sh = c.sh;
-  SurfaceDerivatives sd = c.sd;
+void finish_analytic(const AnalyticObject& a, const AnalyticCandidate& c, const CsgCandidate* csg_hit, Hit& hit) {
+  SurfaceHit sh;
+  SurfaceDerivatives sd;
+  if (a.csg) {
+    sh = csg_hit->sh;
+    sd = csg_hit->sd;
+  } else {
+    std::visit(
+        [&](const auto& s) {
+          using S = std::decay_t<decltype(s)>;
+          if constexpr (std::is_same_v<S, scene::Plane> || std::is_same_v<S, scene::Cylinder> ||
+                        std::is_same_v<S, scene::Torus>)
+            surface_at(s, a.frame, c.o, c.d, c.st, sh);
+          else if constexpr (!std::is_same_v<S, std::monostate> && !std::is_same_v<S, scene::Csg>)
+            surface_at(s, c.o, c.d, c.st, sh);
+        },
+        a.shape);
+  }
   const glm::dvec3 pw = glm::dvec3(a.world_from_object * glm::dvec4(sh.point, 1.0));
   hit.t = c.t;
   hit.object = a.object;
@@ -160,8 +185,9 @@ void finish_analytic(const AnalyticObject& a, const AnalyticCandidate& c, Hit& h
 
 bool hit_analytic(const AnalyticObject& a, const Ray& ray, float t_max, Hit& hit) {
   AnalyticCandidate c;
-  if (!analytic_candidate(a, ray, t_max, c)) return false;
-  finish_analytic(a, c, hit);
+  CsgCandidate csg;
+  if (!analytic_candidate(a, ray, t_max, c, &csg)) return false;
+  finish_analytic(a, c, &csg, hit);
   return true;
 }
 
@@ -351,8 +377,14 @@ bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
   // nearest; instance hits fill it directly.
   const AnalyticObject* best_a = nullptr;
   AnalyticCandidate c, best_c;
+  CsgCandidate csg, best_csg;  // CSG trees' surface hits (the others complete theirs at the end)
+  auto take = [&](const AnalyticObject& a) {
+    best_a = &a;
+    best_c = c;
+    if (a.csg) best_csg = csg;
+  };
   for (const AnalyticObject& p : planes_)
-    if (analytic_candidate(p, ray, best, c)) found = true, best = c.t, best_a = &p, best_c = c;
+    if (analytic_candidate(p, ray, best, c, &csg)) found = true, best = c.t, take(p);
   uint32_t best_tri = kNoPrim;
   TriangleHit best_th{};
   const detail::Ray4 r4(ray.origin, ray.direction, wr);
@@ -364,7 +396,7 @@ bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
       if (pack.flags & (1u << lane)) {  // analytic or instance
         if (prim >= num_tris && prim < analytic_end) {
           const AnalyticObject& a = analytic_[prim - num_tris];
-          if (analytic_candidate(a, ray, t, c)) found = true, t = c.t, best_tri = kNoPrim, best_a = &a, best_c = c;
+          if (analytic_candidate(a, ray, t, c, &csg)) found = true, t = c.t, best_tri = kNoPrim, take(a);
         } else if (hit_primitive(prim, ray, &wr, t, hit)) {
           found = true, t = hit.t, best_tri = kNoPrim, best_a = nullptr;
         }
@@ -377,7 +409,7 @@ bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
     }
   });
   if (best_tri != kNoPrim) fill_triangle_hit(triangles_[best_tri], best_th.t, best_th.b0, best_th.b1, best_th.b2, hit);
-  else if (best_a) finish_analytic(*best_a, best_c, hit);
+  else if (best_a) finish_analytic(*best_a, best_c, &best_csg, hit);
   return found;
 }
 

@@ -144,6 +144,13 @@ TEST(Bvh, NearestHitEqualsBruteForce) {
       ++hits;
       EXPECT_EQ(a.t, b.t) << "seed " << seed << " ray " << i;
       EXPECT_EQ(a.point, b.point);
+      // The surface of the nearest analytic candidate is completed once, after the traversal
+      // (intersect_t, then surface_at); brute force completes every hit as it finds it.
+      EXPECT_EQ(a.object, b.object);
+      EXPECT_EQ(a.geometric_normal, b.geometric_normal);
+      EXPECT_EQ(a.shading_normal, b.shading_normal);
+      EXPECT_EQ(a.uv, b.uv);
+      EXPECT_EQ(a.p_error, b.p_error);
       // Shadow query agrees: everything is opaque here.
       std::vector<int> seen;
       EXPECT_EQ(ts.transmittance(r, t_max, seen), 0.0f);

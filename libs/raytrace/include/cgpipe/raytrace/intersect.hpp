@@ -56,6 +56,32 @@ bool intersect(const scene::Cylinder& c, const glm::dmat3& frame, glm::dvec3 o, 
 bool intersect(const scene::Torus& t, const glm::dmat3& frame, glm::dvec3 o, glm::dvec3 d, double t_min,
                double t_max, SurfaceHit& hit);
 
+// intersect() in two halves, for callers that need the surface only at the nearest of several
+// candidates (or never, as shadow rays): intersect_t finds the hit's t (and what the surface
+// needs: `aux`, `part`), surface_at completes it from the same o, d. intersect() is exactly
+// intersect_t followed by surface_at (bit for bit).
+struct SurfaceT {
+  double t = 0;
+  double aux = 0;  // torus: the distance along the normalized local direction
+  int part = 0;    // box: the slab axis; cylinder: 0 side, 1 base, 2 top
+};
+bool intersect_t(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceT& st);
+bool intersect_t(const scene::Plane& p, const glm::dmat3& frame, glm::dvec3 o, glm::dvec3 d, double t_min,
+                 double t_max, SurfaceT& st);
+bool intersect_t(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceT& st);
+bool intersect_t(const scene::Cylinder& c, const glm::dmat3& frame, glm::dvec3 o, glm::dvec3 d, double t_min,
+                 double t_max, SurfaceT& st);
+bool intersect_t(const scene::Torus& t, const glm::dmat3& frame, glm::dvec3 o, glm::dvec3 d, double t_min,
+                 double t_max, SurfaceT& st);
+void surface_at(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st, SurfaceHit& hit);
+void surface_at(const scene::Plane& p, const glm::dmat3& frame, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st,
+                SurfaceHit& hit);
+void surface_at(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st, SurfaceHit& hit);
+void surface_at(const scene::Cylinder& c, const glm::dmat3& frame, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st,
+                SurfaceHit& hit);
+void surface_at(const scene::Torus& t, const glm::dmat3& frame, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st,
+                SurfaceHit& hit);
+
 // The derivatives dp/du and dp/dv (object space, not normalized) of the uv parametrization
 // that intersect() reports, at surface point p with outward unit normal n of the primitive;
 // zero where it is singular (sphere poles, cylinder cap and torus centers). Bump and normal
