@@ -6,7 +6,9 @@
 #include <glm/mat3x3.hpp>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace cgpipe::raytrace {
@@ -526,14 +528,27 @@ SurfaceDerivatives surface_derivatives(const scene::Torus& t, glm::dvec3 p, glm:
   return d;
 }
 
+namespace {
+
+// std::nextafter(x, +inf) by the bit pattern (the libm call was most of offset_ray_origin).
+float next_float_up(float x) {
+  if (!(x < std::numeric_limits<float>::infinity())) return x;  // +inf, NaN
+  if (x == 0) return std::numeric_limits<float>::denorm_min();  // from +0 and -0
+  const uint32_t b = std::bit_cast<uint32_t>(x);
+  return std::bit_cast<float>(x > 0 ? b + 1 : b - 1);
+}
+float next_float_down(float x) { return -next_float_up(-x); }
+
+}  // namespace
+
 glm::vec3 offset_ray_origin(glm::vec3 p, glm::vec3 p_error, glm::vec3 n, glm::vec3 w) {
   float dist = glm::dot(glm::abs(n), p_error);
   glm::vec3 offset = dist * n;
   if (glm::dot(w, n) < 0) offset = -offset;
   glm::vec3 po = p + offset;
   for (int i = 0; i < 3; ++i) {
-    if (offset[i] > 0) po[i] = std::nextafter(po[i], std::numeric_limits<float>::infinity());
-    else if (offset[i] < 0) po[i] = std::nextafter(po[i], -std::numeric_limits<float>::infinity());
+    if (offset[i] > 0) po[i] = next_float_up(po[i]);
+    else if (offset[i] < 0) po[i] = next_float_down(po[i]);
   }
   return po;
 }

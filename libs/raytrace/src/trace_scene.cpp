@@ -81,15 +81,19 @@ Bbox3f transform_box(const Bbox3f& b, const glm::dmat4& m) {
 // (intersect_t), completed to the surface point, normal and uv (surface_at) and made a
 // world-space Hit (finish_analytic) only for the one that stays nearest; shadow rays never
 // complete theirs. CSG trees find their surface hit at once.
+// No member initializers: both are written before they are read, and zero-filling them on
+// every query cost more than the traversal of a small scene.
 struct AnalyticCandidate {
-  SurfaceT st;
-  glm::dvec3 o{0}, d{0};  // the ray in object space
-  int material = 0;
-  float t = 0;  // st.t rounded to float, in (0, t_max)
+  double t_exact, aux;  // SurfaceT's
+  int part;
+  glm::dvec3 o, d;  // the ray in object space
+  int material;
+  float t;  // t_exact rounded to float, in (0, t_max)
+  SurfaceT st() const { return {t_exact, aux, part}; }
 };
 struct CsgCandidate {
-  SurfaceHit sh;
-  SurfaceDerivatives sd;
+  glm::dvec3 point, normal, dpdu, dpdv;
+  glm::dvec2 uv;
 };
 
 bool analytic_candidate(const AnalyticObject& a, const Ray& ray, float t_max, AnalyticCandidate& c,
@@ -105,31 +109,27 @@ bool analytic_candidate(const AnalyticObject& a, const Ray& ray, float t_max, An
   if (a.csg) {
     CsgHit ch;
     ok = a.csg->intersect(o, d, 0.0, tm, ch);
-    c.st.t = ch.t;
-    if (ok && csg_hit) {
-      csg_hit->sh.t = ch.t;
-      csg_hit->sh.point = ch.point;
-      csg_hit->sh.normal = ch.normal;
-      csg_hit->sh.uv = ch.uv;
-      csg_hit->sd = {ch.dpdu, ch.dpdv};
-    }
+    c.t_exact = ch.t;
+    if (ok && csg_hit) *csg_hit = {ch.point, ch.normal, ch.dpdu, ch.dpdv, ch.uv};
     if (ch.material >= 0) material = ch.material;
   } else {
+    SurfaceT st;
     ok = std::visit(
         [&](const auto& s) -> bool {
           using S = std::decay_t<decltype(s)>;
           if constexpr (std::is_same_v<S, std::monostate> || std::is_same_v<S, scene::Csg>) return false;
           else if constexpr (std::is_same_v<S, scene::Plane> || std::is_same_v<S, scene::Cylinder> ||
                              std::is_same_v<S, scene::Torus>)
-            return intersect_t(s, a.frame, o, d, 0.0, tm, c.st);  // the frame derived once, not per ray
-          else return intersect_t(s, o, d, 0.0, tm, c.st);
+            return intersect_t(s, a.frame, o, d, 0.0, tm, st);  // the frame derived once, not per ray
+          else return intersect_t(s, o, d, 0.0, tm, st);
         },
         a.shape);
+    c.t_exact = st.t, c.aux = st.aux, c.part = st.part;
   }
   if (!ok) return false;
   c.o = o;
   c.d = d;
-  c.t = float(c.st.t);
+  c.t = float(c.t_exact);
   c.material = material;
   return c.t > 0 && c.t < t_max;
 }
@@ -139,17 +139,20 @@ void finish_analytic(const AnalyticObject& a, const AnalyticCandidate& c, const 
   SurfaceHit sh;
   SurfaceDerivatives sd;
   if (a.csg) {
-    sh = csg_hit->sh;
-    sd = csg_hit->sd;
+    sh.t = c.t_exact;
+    sh.point = csg_hit->point;
+    sh.normal = csg_hit->normal;
+    sh.uv = csg_hit->uv;
+    sd = {csg_hit->dpdu, csg_hit->dpdv};
   } else {
     std::visit(
         [&](const auto& s) {
           using S = std::decay_t<decltype(s)>;
           if constexpr (std::is_same_v<S, scene::Plane> || std::is_same_v<S, scene::Cylinder> ||
                         std::is_same_v<S, scene::Torus>)
-            surface_at(s, a.frame, c.o, c.d, c.st, sh);
+            surface_at(s, a.frame, c.o, c.d, c.st(), sh);
           else if constexpr (!std::is_same_v<S, std::monostate> && !std::is_same_v<S, scene::Csg>)
-            surface_at(s, c.o, c.d, c.st, sh);
+            surface_at(s, c.o, c.d, c.st(), sh);
         },
         a.shape);
   }

@@ -5,7 +5,9 @@
 #include <glm/geometric.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <functional>
+#include <limits>
 
 #include "cgpipe/core/rng.hpp"
 #include "cgpipe/raytrace/intersect.hpp"
@@ -344,6 +346,36 @@ TEST(Offset, PointMovesPastItsErrorBox) {
   EXPECT_GT(q.z, p.z + err.z);
   q = offset_ray_origin(p, err, n, {0, 0.2f, -1});
   EXPECT_LT(q.z, p.z - err.z);
+}
+
+TEST(Offset, BitForBitTheNextafterDefinition) {
+  // pbrt's OffsetRayOrigin written with std::nextafter: the reference for the bit-pattern steps.
+  auto reference = [](glm::vec3 p, glm::vec3 e, glm::vec3 n, glm::vec3 w) {
+    glm::vec3 off = glm::dot(glm::abs(n), e) * n;
+    if (glm::dot(w, n) < 0) off = -off;
+    glm::vec3 po = p + off;
+    for (int i = 0; i < 3; ++i) {
+      if (off[i] > 0) po[i] = std::nextafter(po[i], std::numeric_limits<float>::infinity());
+      else if (off[i] < 0) po[i] = std::nextafter(po[i], -std::numeric_limits<float>::infinity());
+    }
+    return po;
+  };
+  auto same_bits = [](glm::vec3 a, glm::vec3 b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  Pcg32 rng(5);
+  const float special[] = {0.0f, -0.0f, std::numeric_limits<float>::denorm_min(), -std::numeric_limits<float>::denorm_min(),
+                           std::numeric_limits<float>::max(), -std::numeric_limits<float>::max(),
+                           std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(), 1e-40f};
+  for (int i = 0; i < 20000; ++i) {
+    auto pick = [&](float scale) {
+      const uint32_t k = rng.next_u32() % 16;
+      return k < 9 ? special[k] : (rng.uniform_float() - 0.5f) * scale;
+    };
+    const glm::vec3 p(pick(1e3f), pick(1.0f), pick(1e-30f));
+    const glm::vec3 e = glm::abs(glm::vec3(pick(1e-3f), pick(1e-38f), pick(0.0f)));
+    const glm::vec3 n(rand_dir(rng)), w(rand_dir(rng));
+    if (!std::isfinite(glm::dot(glm::abs(n), e))) continue;
+    EXPECT_TRUE(same_bits(offset_ray_origin(p, e, n, w), reference(p, e, n, w))) << i;
+  }
 }
 
 }  // namespace
