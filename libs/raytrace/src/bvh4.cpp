@@ -39,6 +39,9 @@ struct Collapser {
         for (int i = 0; i < 3; ++i)
           for (int a = 0; a < 3; ++a) p.v[i][a][lane] = v[i][a];
       }
+      bool triangles = false;
+      for (int lane = 0; lane < 4; ++lane) triangles |= p.prim[lane] != kNoPrim && !(p.flags & (1u << lane));
+      if (!triangles) p.flags |= kPackNoTriangles;
       out.packs.push_back(p);
     }
     out.packs.back().flags |= kPackLast;

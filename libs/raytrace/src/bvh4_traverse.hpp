@@ -113,6 +113,17 @@ struct Ray4 {
     kx = wr.kx, ky = wr.ky, kz = wr.kz;
     sx = F4::all(wr.sx), sy = F4::all(wr.sy), sz = F4::all(wr.sz);
   }
+  // The box-test part only, for trees without triangles (triangle_candidates must not be
+  // called on it).
+  Ray4(glm::vec3 origin, glm::vec3 direction) {
+    for (int a = 0; a < 3; ++a) {
+      const float inv_d = 1.0f / direction[a];
+      o[a] = F4::all(origin[a]);
+      inv[a] = F4::all(inv_d);
+      neg[a] = inv_d < 0;
+    }
+    kx = ky = kz = 0;
+  }
 };
 
 // Lanes whose child box the ray enters at some t in [0, t_max]; the entry distances in tn.
@@ -133,6 +144,7 @@ inline int hit_boxes(const Bvh4Node& n, const Ray4& r, float t_max, float tn[4])
 // watertight test accepts (the same float operations in the same order), and the lanes
 // with an edge function exactly 0, which the scalar test settles (double fallback, tie rule).
 inline int triangle_candidates(const PrimPack4& p, const Ray4& r, float t_max) {
+  if (p.flags & kPackNoTriangles) return 0;
   const F4 Ax = F4::load(p.v[0][r.kx]) - r.o[r.kx], Ay = F4::load(p.v[0][r.ky]) - r.o[r.ky],
            Az = F4::load(p.v[0][r.kz]) - r.o[r.kz];
   const F4 Bx = F4::load(p.v[1][r.kx]) - r.o[r.kx], By = F4::load(p.v[1][r.ky]) - r.o[r.ky],

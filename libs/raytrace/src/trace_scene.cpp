@@ -375,7 +375,10 @@ bool TraceScene::hit_primitive(uint32_t prim, const Ray& ray, const void* wray, 
 bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
   bool found = false;
   float best = t_max;
-  const WatertightRay wr(ray.origin, ray.direction);
+  // The watertight test's constants only when there are triangles to test (every tree
+  // without has all its packs kPackNoTriangles).
+  const bool tris = !triangles_.empty();
+  const WatertightRay wr = tris ? WatertightRay(ray.origin, ray.direction) : WatertightRay();
   // Triangle and analytic hits keep what they found and fill `hit` once at the end, for the
   // nearest; instance hits fill it directly.
   const AnalyticObject* best_a = nullptr;
@@ -390,7 +393,7 @@ bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
     if (analytic_candidate(p, ray, best, c, &csg)) found = true, best = c.t, take(p);
   uint32_t best_tri = kNoPrim;
   TriangleHit best_th{};
-  const detail::Ray4 r4(ray.origin, ray.direction, wr);
+  const detail::Ray4 r4 = tris ? detail::Ray4(ray.origin, ray.direction, wr) : detail::Ray4(ray.origin, ray.direction);
   const size_t num_tris = triangles_.size(), analytic_end = num_tris + analytic_.size();
   detail::traverse_nearest(bvh4_, r4, best, [&](const PrimPack4& pack, float& t) {
     for (int mask = detail::triangle_candidates(pack, r4, t) | int(pack.flags & 0xf); mask; mask &= mask - 1) {
@@ -513,8 +516,9 @@ float TraceScene::transmittance(const Ray& ray, float t_max, std::vector<int>& s
 }
 
 bool TraceScene::visit_hits(const Ray& ray, float t_max, HitVisitor visit) const {
-  const WatertightRay wr(ray.origin, ray.direction);
-  const detail::Ray4 r4(ray.origin, ray.direction, wr);
+  const bool tris = !triangles_.empty();
+  const WatertightRay wr = tris ? WatertightRay(ray.origin, ray.direction) : WatertightRay();
+  const detail::Ray4 r4 = tris ? detail::Ray4(ray.origin, ray.direction, wr) : detail::Ray4(ray.origin, ray.direction);
   AnalyticCandidate c;
   return detail::traverse_any(bvh4_, r4, t_max, [&](const PrimPack4& pack) {
     for (int mask = detail::triangle_candidates(pack, r4, t_max) | int(pack.flags & 0xf); mask; mask &= mask - 1) {

@@ -27,6 +27,7 @@ struct alignas(16) Bvh4Node {
 static_assert(sizeof(Bvh4Node) == 112);
 
 inline constexpr uint32_t kPackLast = 0x100;  // flags: the last pack of its leaf
+inline constexpr uint32_t kPackNoTriangles = 0x200;  // flags: no lane holds a triangle
 inline constexpr uint32_t kNoPrim = 0xffffffffu;
 
 // Up to four primitives of one leaf, in Bvh::order's order. Triangle lanes hold their
@@ -35,7 +36,7 @@ inline constexpr uint32_t kNoPrim = 0xffffffffu;
 struct alignas(16) PrimPack4 {
   float v[3][3][4];  // v[vertex][axis][lane]
   uint32_t prim[4];
-  uint32_t flags;    // bits 0-3: lanes that are not triangles; kPackLast
+  uint32_t flags;    // bits 0-3: lanes that are not triangles; kPackLast, kPackNoTriangles
   uint32_t pad[3];
 };
 static_assert(sizeof(PrimPack4) == 176);

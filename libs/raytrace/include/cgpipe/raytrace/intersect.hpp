@@ -20,6 +20,7 @@ struct WatertightRay {
   int kx, ky, kz;
   float sx, sy, sz;
   explicit WatertightRay(glm::vec3 origin, glm::vec3 direction);
+  WatertightRay() = default;  // unset: for queries that test no triangles
 };
 
 struct TriangleHit {
