@@ -45,6 +45,13 @@ glm::vec4 tangent_frame(const glm::dmat3& world_from_object, const SurfaceDeriva
 }
 
 
+// Half extents along x, y, z of a unit disc perpendicular to unit axis a.
+glm::dvec3 disc_extent(const glm::dvec3& a) {
+  glm::dvec3 e;
+  for (int i = 0; i < 3; ++i) e[i] = std::sqrt(std::max(0.0, 1 - a[i] * a[i]));
+  return e;
+}
+
 Bbox3f local_bounds(const scene::PrimitiveShape& shape) {
   Bbox3f b;
   if (auto* s = std::get_if<scene::Sphere>(&shape)) {
@@ -52,12 +59,16 @@ Bbox3f local_bounds(const scene::PrimitiveShape& shape) {
   } else if (auto* x = std::get_if<scene::Box>(&shape)) {
     b = Bbox3f(x->min, x->max);
   } else if (auto* c = std::get_if<scene::Cylinder>(&shape)) {
-    glm::vec3 a = glm::normalize(c->axis);
-    b = Bbox3f(c->base - c->radius, c->base + c->radius);
-    glm::vec3 top = c->base + c->height * a;
-    b.expand(Bbox3f(top - c->radius, top + c->radius));
+    // The end discs' exact extents, radius · sqrt(1 - axis_i^2) along axis i.
+    const glm::dvec3 a = glm::normalize(glm::dvec3(c->axis));
+    const glm::vec3 e = glm::vec3(double(c->radius) * disc_extent(a) * (1 + 1e-6));
+    glm::vec3 top = c->base + c->height * glm::normalize(c->axis);
+    b = Bbox3f(c->base - e, c->base + e);
+    b.expand(Bbox3f(top - e, top + e));
   } else if (auto* t = std::get_if<scene::Torus>(&shape)) {
-    float e = t->major + t->minor;
+    // The exact box: the ring's disc extents plus the tube radius in every direction.
+    const glm::dvec3 a = glm::normalize(glm::dvec3(t->axis));
+    const glm::vec3 e = glm::vec3((double(t->major) * disc_extent(a) + double(t->minor)) * (1 + 1e-6));
     b = Bbox3f(t->center - e, t->center + e);
   }
   return b;

@@ -40,8 +40,15 @@ scene::Scene random_scene(uint64_t seed, int triangles, int analytic) {
     switch (i % 4) {
       case 0: o.kind = scene::ObjectKind::Sphere, o.shape = scene::Sphere{{0, 0, 0}, 0.5f}; break;
       case 1: o.kind = scene::ObjectKind::Box, o.shape = scene::Box{glm::vec3(-0.4f), glm::vec3(0.3f)}; break;
-      case 2: o.kind = scene::ObjectKind::Cylinder, o.shape = scene::Cylinder{}; break;
-      default: o.kind = scene::ObjectKind::Torus, o.shape = scene::Torus{{0, 0, 0}, {0, 1, 0}, 0.6f, 0.2f}; break;
+      // Tilted axes too: their exact (disc-extent) boxes must hold every hit.
+      case 2:
+        o.kind = scene::ObjectKind::Cylinder;
+        o.shape = i % 8 == 2 ? scene::Cylinder{} : scene::Cylinder{{0.1f, 0, 0}, glm::normalize(glm::vec3(0.3f, 1, -0.5f)), 0.4f, 0.9f};
+        break;
+      default:
+        o.kind = scene::ObjectKind::Torus;
+        o.shape = scene::Torus{{0, 0, 0}, i % 8 == 3 ? glm::vec3(0, 1, 0) : glm::normalize(glm::vec3(0.5f, 0.2f, 1)), 0.6f, 0.2f};
+        break;
     }
     s.objects.push_back(std::move(o));
   }
@@ -157,6 +164,44 @@ TEST(Bvh, NearestHitEqualsBruteForce) {
       EXPECT_EQ(ts.transmittance(r, a.t * 0.999f, seen), 1.0f) << "nothing before the nearest hit";
     }
     EXPECT_GT(hits, 1000);
+  }
+}
+
+TEST(Bvh, TiltedCylinderAndTorusBoxesHoldEveryHit) {
+  // One object each, so the root box is the object's: every brute-force hit of rays aimed
+  // through it must lie inside (the boxes are the exact disc extents, barely padded), and
+  // the box must be tight (touched by hits on every side, to 2%).
+  Pcg32 rng(3);
+  for (int k = 0; k < 6; ++k) {
+    scene::Scene s;
+    scene::Object o;
+    const glm::vec3 axis = glm::normalize(rvec(rng, -1, 1));
+    if (k % 2) o.kind = scene::ObjectKind::Torus, o.shape = scene::Torus{rvec(rng, -1, 1), axis, 0.7f, 0.25f};
+    else o.kind = scene::ObjectKind::Cylinder, o.shape = scene::Cylinder{rvec(rng, -1, 1), axis, 0.5f, 1.3f};
+    s.objects.push_back(std::move(o));
+    TraceScene ts(s);
+    const glm::vec3 lo = ts.bvh().nodes[0].min, hi = ts.bvh().nodes[0].max;
+    glm::vec3 seen_lo(std::numeric_limits<float>::infinity()), seen_hi(-std::numeric_limits<float>::infinity());
+    for (int i = 0; i < 20000; ++i) {
+      const glm::vec3 target = lo + (hi - lo) * rvec(rng, 0, 1);
+      const glm::vec3 origin = target + 6.0f * glm::normalize(rvec(rng, -1, 1));
+      Ray r{origin, glm::normalize(target - origin)};
+      Hit a, b;
+      const bool ha = ts.intersect(r, std::numeric_limits<float>::infinity(), a);
+      const bool hb = ts.intersect_brute_force(r, std::numeric_limits<float>::infinity(), b);
+      ASSERT_EQ(ha, hb) << k << " " << i;
+      if (!hb) continue;
+      EXPECT_EQ(a.t, b.t);
+      for (int ax = 0; ax < 3; ++ax) {
+        EXPECT_GE(b.point[ax], lo[ax]) << k << " " << i;
+        EXPECT_LE(b.point[ax], hi[ax]) << k << " " << i;
+      }
+      seen_lo = glm::min(seen_lo, b.point), seen_hi = glm::max(seen_hi, b.point);
+    }
+    for (int ax = 0; ax < 3; ++ax) {
+      EXPECT_LT(seen_lo[ax] - lo[ax], 0.02f * (hi[ax] - lo[ax])) << k;
+      EXPECT_LT(hi[ax] - seen_hi[ax], 0.02f * (hi[ax] - lo[ax])) << k;
+    }
   }
 }
 
