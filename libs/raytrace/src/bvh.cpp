@@ -40,7 +40,7 @@ struct PrimRef {
   glm::vec3 lo;
   uint32_t id;
   glm::vec3 hi;
-  float pad;
+  uint32_t single;  // 1: intersected alone (BvhOptions::first_single), 0: in blocks
   glm::vec3 centroid() const { return (lo + hi) * 0.5f; }  // = Bbox3f::center()
 };
 
@@ -51,14 +51,17 @@ Bbox3f box_of(glm::vec3 lo, glm::vec3 hi) {
   return b;
 }
 
-struct Bounds2 {  // a node's box and its centroids' box
+struct Bounds2 {  // a node's box and its centroids' box, and how many singles it holds
   Bbox3f box, cbox;
+  uint32_t singles = 0;
 };
 
 struct Grow {  // running box and centroid box
   glm::vec3 lo{std::numeric_limits<float>::infinity()}, hi{-std::numeric_limits<float>::infinity()};
   glm::vec3 clo = lo, chi = hi;
+  uint32_t singles = 0;
   void add(const PrimRef& p) {
+    singles += p.single;
     lo = glm::min(lo, p.lo);
     hi = glm::max(hi, p.hi);
     const glm::vec3 c = p.centroid();
@@ -68,6 +71,7 @@ struct Grow {  // running box and centroid box
   Bounds2 bounds() const {
     Bounds2 b;
     b.box.min = lo, b.box.max = hi, b.cbox.min = clo, b.cbox.max = chi;
+    b.singles = singles;
     return b;
   }
 };
@@ -82,7 +86,10 @@ struct Builder {
   std::vector<PrimRef>& refs;
   BvhOptions opt;
 
-  float blocks(uint32_t n) const { return float((n + uint32_t(opt.leaf_block) - 1) / uint32_t(opt.leaf_block)); }
+  // The intersection cost of n primitives of which s are singles.
+  float blocks(uint32_t n, uint32_t s = 0) const {
+    return float((n - s + uint32_t(opt.leaf_block) - 1) / uint32_t(opt.leaf_block) + s);
+  }
 
   // Builds refs[begin, end) (bounds given) into `out` (indices local to out; right-child
   // offsets local too, shifted by the caller when appending).
@@ -97,24 +104,25 @@ struct Builder {
       out[me].count = uint16_t(n);
     };
     // A leaf of at most one block costs 1, any split 1 + a positive term: SAH keeps it.
-    if (n <= 1 || n <= uint32_t(std::min(opt.leaf_block, opt.max_leaf_size))) return make_leaf();
+    if (n <= 1 || (nb.singles == 0 && n <= uint32_t(std::min(opt.leaf_block, opt.max_leaf_size)))) return make_leaf();
 
     // Best binned split over the three axes, binned in one pass; small nodes use fewer bins
     // (as Embree's builder does: 4 + n / 8).
     const int nb_ = std::clamp(int(std::min<uint32_t>(4 + n / 8, uint32_t(opt.bins))), 2, 64);
-    float best_cost = blocks(n);  // leaf cost
+    float best_cost = blocks(n, nb.singles);  // leaf cost
     int best_axis = -1, best_split = 0;
     const glm::vec3 ext = cbounds.max - cbounds.min;
     PrimRef* r = refs.data();
     if (depth < kSahDepth && (ext.x > 0 || ext.y > 0 || ext.z > 0)) {
       // Below depth kSahDepth only median splits: the depth stays under kMaxBvhDepth (traversal stack).
       std::array<glm::vec3, 64> blo[3], bhi[3];
-      std::array<uint32_t, 64> cnt[3];
+      std::array<uint32_t, 64> cnt[3], scnt[3];
       for (int a = 0; a < 3; ++a)
         for (int b = 0; b < nb_; ++b) {
           blo[a][size_t(b)] = glm::vec3(std::numeric_limits<float>::infinity());
           bhi[a][size_t(b)] = glm::vec3(-std::numeric_limits<float>::infinity());
           cnt[a][size_t(b)] = 0;
+          scnt[a][size_t(b)] = 0;
         }
       glm::vec3 k;
       for (int a = 0; a < 3; ++a) k[a] = float(nb_) / ext[a];
@@ -124,6 +132,7 @@ struct Builder {
         for (int a = 0; a < 3; ++a) {
           const size_t bi = size_t(bin_of(c[a], cbounds.min[a], k[a], nb_));
           ++cnt[a][bi];
+          scnt[a][bi] += p.single;
           blo[a][bi] = glm::min(blo[a][bi], p.lo);
           bhi[a][bi] = glm::max(bhi[a][bi], p.hi);
         }
@@ -133,19 +142,21 @@ struct Builder {
         if (!(ext[axis] > 0)) continue;
         std::array<float, 64> right_cost;
         Bbox3f acc;
-        uint32_t c = 0;
+        uint32_t c = 0, sc = 0;
         for (int b = nb_ - 1; b > 0; --b) {
           acc.expand(box_of(blo[axis][size_t(b)], bhi[axis][size_t(b)]));
           c += cnt[axis][size_t(b)];
-          right_cost[size_t(b)] = blocks(c) * area(acc);
+          sc += scnt[axis][size_t(b)];
+          right_cost[size_t(b)] = blocks(c, sc) * area(acc);
         }
         acc = Bbox3f();
-        c = 0;
+        c = 0, sc = 0;
         for (int b = 0; b + 1 < nb_; ++b) {
           acc.expand(box_of(blo[axis][size_t(b)], bhi[axis][size_t(b)]));
           c += cnt[axis][size_t(b)];
+          sc += scnt[axis][size_t(b)];
           if (c == 0 || c == n) continue;
-          const float cost = 1.0f + (blocks(c) * area(acc) + right_cost[size_t(b + 1)]) * inv_area;
+          const float cost = 1.0f + (blocks(c, sc) * area(acc) + right_cost[size_t(b + 1)]) * inv_area;
           if (cost < best_cost) best_cost = cost, best_axis = axis, best_split = b;
         }
       }
@@ -219,7 +230,7 @@ Bvh build_bvh(std::span<const Bbox3f> boxes, const BvhOptions& opt) {
   std::vector<PrimRef> refs;
   refs.reserve(boxes.size());
   for (uint32_t i = 0; i < boxes.size(); ++i)
-    if (!boxes[i].empty()) refs.push_back(PrimRef{boxes[i].min, i, boxes[i].max, 0.0f});
+    if (!boxes[i].empty()) refs.push_back(PrimRef{boxes[i].min, i, boxes[i].max, i >= opt.first_single ? 1u : 0u});
   if (refs.empty()) return bvh;
   Builder b{refs, opt};
   bvh.nodes.reserve(2 * refs.size() / size_t(opt.leaf_block) + 1);

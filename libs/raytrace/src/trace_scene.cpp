@@ -340,7 +340,9 @@ TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene
     const BvhNode& root = shared_meshes_[in.mesh]->bvh_.nodes[0];
     boxes.push_back(transform_box(Bbox3f(root.min, root.max), glm::dmat4(in.world_from_object)));
   }
-  bvh_ = build_bvh(boxes, bvh_opt);
+  BvhOptions opt = bvh_opt;
+  opt.first_single = uint32_t(triangles_.size());  // analytic objects and instances: one test each
+  bvh_ = build_bvh(boxes, opt);
   bvh4_ = collapse_bvh4(bvh_, [&](uint32_t prim, glm::vec3 v[3]) {
     if (prim >= triangles_.size()) return false;
     for (int i = 0; i < 3; ++i) v[i] = triangles_[prim].v[i];

@@ -113,6 +113,44 @@ TEST(Bvh, DepthStaysUnderTheTraversalStackOnAdversarialInput) {
   for (int c : seen) EXPECT_EQ(c, 1);
 }
 
+TEST(Bvh, SinglesGetLeavesOfTheirOwnWhereSahPays) {
+  // 8 x 8 disjoint unit boxes 3 apart (spheres, say), after 400 small triangles' boxes.
+  Pcg32 rng(9);
+  std::vector<Bbox3f> boxes;
+  for (int i = 0; i < 400; ++i) {
+    glm::vec3 c = rvec(rng, -30, -20);
+    boxes.emplace_back(c, c + rvec(rng, 0, 0.3f));
+  }
+  const uint32_t first = uint32_t(boxes.size());
+  for (int i = 0; i < 64; ++i) {
+    glm::vec3 c(3.0f * float(i % 8), 3.0f * float(i / 8), 0.0f);
+    boxes.emplace_back(c, c + 1.0f);
+  }
+  const Bvh plain = build_bvh(boxes), singles = build_bvh(boxes, {.first_single = first});
+  int shared = 0, leaves_with_singles = 0;
+  for (const Bvh* b : {&plain, &singles}) {
+    std::vector<int> seen(boxes.size(), 0);
+    for (const BvhNode& n : b->nodes) {
+      int s = 0;
+      for (uint32_t k = 0; k < n.count; ++k) ++seen[b->order[n.offset + k]], s += b->order[n.offset + k] >= first;
+      if (b == &plain) {
+        shared += s > 1;
+      } else if (s > 0) {
+        ++leaves_with_singles;
+        EXPECT_EQ(s, 1) << "a single shares a leaf";
+      }
+    }
+    for (int c : seen) EXPECT_EQ(c, 1);
+  }
+  EXPECT_GT(shared, 0) << "blocks of 4 cost one test: the plain build groups them";
+  EXPECT_EQ(leaves_with_singles, 64);
+  // No singles (first_single past the end): the default tree, node for node.
+  const Bvh none = build_bvh(boxes, {.first_single = uint32_t(boxes.size())});
+  ASSERT_EQ(none.nodes.size(), plain.nodes.size());
+  EXPECT_EQ(0, std::memcmp(none.nodes.data(), plain.nodes.data(), plain.nodes.size() * sizeof(BvhNode)));
+  EXPECT_EQ(none.order, plain.order);
+}
+
 TEST(Bvh, SameTreeForAnyThreadCount) {
   Pcg32 rng(2);
   std::vector<Bbox3f> boxes;

@@ -41,6 +41,10 @@ struct BvhOptions {
   // Primitives intersected as one block (the BVH4's 4-triangle packs): a leaf of n costs
   // ceil(n / leaf_block) in the SAH, so leaves of up to leaf_block cost the same as one.
   int leaf_block = 4;
+  // Primitives with index >= first_single are intersected one at a time, each at the cost of
+  // a block or more (TraceScene's analytic objects and instances, after its triangles): they
+  // do not share blocks, so the SAH splits them into leaves of their own where it pays.
+  uint32_t first_single = 0xffffffffu;
   int parallel_threshold = 4096;  // subtrees with more primitives build their halves in parallel
   // TraceScene: a mesh that several objects share (equal content) and that has at least this
   // many triangles is stored and built once, and the objects become instances of it (one
