@@ -123,7 +123,7 @@ bool intersect_t(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, double t_mi
   return true;
 }
 
-void surface_at(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st, SurfaceHit& hit) {
+void surface_at(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st, SurfaceHit& hit, bool uv) {
   const glm::dvec3 c(s.center);
   const double r = s.radius, t = st.t;
   glm::dvec3 n = glm::normalize(o + t * d - c);
@@ -131,7 +131,7 @@ void surface_at(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, const Surfac
   hit.normal = n;
   hit.point = c + r * n;
   // Frame of +y: phi from +x toward -z, v from the south pole.
-  hit.uv = {wrap01(std::atan2(-n.z, n.x)), 0.5 + std::asin(std::clamp(n.y, -1.0, 1.0)) / kPi};
+  if (uv) hit.uv = {wrap01(std::atan2(-n.z, n.x)), 0.5 + std::asin(std::clamp(n.y, -1.0, 1.0)) / kPi};
 }
 
 bool intersect(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
@@ -157,7 +157,7 @@ bool intersect_t(const scene::Plane& p, const glm::dmat3& f, glm::dvec3 o, glm::
 }
 
 void surface_at(const scene::Plane& p, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st,
-                SurfaceHit& hit) {
+                SurfaceHit& hit, bool uv) {
   const glm::dvec3 n = f[2], q(p.point);
   const double t = st.t;
   glm::dvec3 x = o + t * d;
@@ -165,7 +165,7 @@ void surface_at(const scene::Plane& p, const glm::dmat3& f, glm::dvec3 o, glm::d
   hit.t = t;
   hit.point = x;
   hit.normal = n;
-  hit.uv = {glm::dot(x - q, f[0]), glm::dot(x - q, f[1])};
+  if (uv) hit.uv = {glm::dot(x - q, f[0]), glm::dot(x - q, f[1])};
 }
 
 bool intersect(const scene::Plane& p, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max,
@@ -202,7 +202,7 @@ bool intersect_t(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, double t_min, 
   return true;
 }
 
-void surface_at(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st, SurfaceHit& hit) {
+void surface_at(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st, SurfaceHit& hit, bool want_uv) {
   const double t = st.t;
   const int axis = st.part;
   glm::dvec3 p = o + t * d;
@@ -220,7 +220,7 @@ void surface_at(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, const SurfaceT&
   hit.t = t;
   hit.point = p;
   hit.normal = n;
-  hit.uv = uv;
+  if (want_uv) hit.uv = uv;
 }
 
 bool intersect(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
@@ -273,7 +273,7 @@ bool intersect_t(const scene::Cylinder& c, const glm::dmat3& f, glm::dvec3 o, gl
 }
 
 void surface_at(const scene::Cylinder& c, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st,
-                SurfaceHit& hit) {
+                SurfaceHit& hit, bool want_uv) {
   const glm::dmat3 to_local = glm::transpose(f);
   const glm::dvec3 lo = to_local * (o - glm::dvec3(c.base)), ld = to_local * d;
   const double r = c.radius, h = c.height, best = st.t;
@@ -286,7 +286,7 @@ void surface_at(const scene::Cylinder& c, const glm::dmat3& f, glm::dvec3 o, glm
     p.x = n.x * r;
     p.y = n.y * r;
     p.z = std::clamp(p.z, 0.0, h);
-    uv = {wrap01(std::atan2(p.y, p.x)), p.z / h};
+    if (want_uv) uv = {wrap01(std::atan2(p.y, p.x)), p.z / h};
   } else {
     p.z = kind == 2 ? h : 0.0;
     n = {0, 0, kind == 2 ? 1.0 : -1.0};
@@ -295,7 +295,7 @@ void surface_at(const scene::Cylinder& c, const glm::dmat3& f, glm::dvec3 o, glm
   hit.t = best;
   hit.point = glm::dvec3(c.base) + f * p;
   hit.normal = f * n;
-  hit.uv = uv;
+  if (want_uv) hit.uv = uv;
 }
 
 bool intersect(const scene::Cylinder& c, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min,
@@ -344,7 +344,7 @@ double refine_root(const double* c, int n, double a, double b, double fa) {
 
 }  // namespace
 
-int solve_polynomial(const double* c, int n, double lo, double hi, double* roots, double zero_tol) {
+int solve_polynomial(const double* c, int n, double lo, double hi, double* roots, double zero_tol, int max_roots) {
   if (n == 1) {
     if (c[1] == 0) return 0;
     double x = -c[0] / c[1];
@@ -361,7 +361,7 @@ int solve_polynomial(const double* c, int n, double lo, double hi, double* roots
       if (x >= lo && x <= hi && std::abs(poly_eval(c, n, x)) <= std::max(zero_tol, 1e-12 * poly_scale(c, n, x)))
         roots[m++] = x;
     }
-    return m;
+    return std::min(m, max_roots);
   }
   double dc[4];
   for (int i = 1; i <= n; ++i) dc[i - 1] = c[i] * i;
@@ -373,7 +373,7 @@ int solve_polynomial(const double* c, int n, double lo, double hi, double* roots
   for (int i = 0; i < nc; ++i) pts[np++] = crit[i];
   pts[np++] = hi;
   int m = 0;
-  for (int i = 0; i + 1 < np; ++i) {
+  for (int i = 0; i + 1 < np && m < max_roots; ++i) {
     double a = pts[i], b = pts[i + 1];
     double fa = poly_eval(c, n, a), fb = poly_eval(c, n, b);
     bool a_zero = i > 0 && std::abs(fa) <= std::max(zero_tol, 1e-12 * poly_scale(c, n, a));  // touching at a critical point
@@ -420,13 +420,25 @@ bool intersect_t(const scene::Torus& tor, const glm::dmat3& f, glm::dvec3 o, glm
   double roots[4];
   // The coefficients come from terms of size ~ (bound^2 + R^2)^2, rounded to ~1e-16 of that.
   const double zero_tol = 1e-14 * (bound * bound + R * R) * (bound * bound + R * R);
-  int k = solve_polynomial(c, 4, s_min - shift, s_max - shift, roots, zero_tol);
+  // The smallest root first; the others only when it is rejected (its s off the open range,
+  // or on the axis).
+  int k = solve_polynomial(c, 4, s_min - shift, s_max - shift, roots, zero_tol, 1);
+  bool all = false;
   for (int i = 0; i < k; ++i) {
+    auto next = [&] {
+      if (!all) all = true, k = solve_polynomial(c, 4, s_min - shift, s_max - shift, roots, zero_tol);
+    };
     double s = roots[i] + shift;
-    if (!(s > t_min * dl && s < t_max * dl)) continue;
+    if (!(s > t_min * dl && s < t_max * dl)) {
+      next();
+      continue;
+    }
     glm::dvec3 p = lo + s * ld;
     double rho = std::sqrt(p.x * p.x + p.y * p.y);
-    if (rho == 0) continue;
+    if (rho == 0) {
+      next();
+      continue;
+    }
     st.t = s / dl;
     st.aux = s;
     return true;
@@ -435,7 +447,7 @@ bool intersect_t(const scene::Torus& tor, const glm::dmat3& f, glm::dvec3 o, glm
 }
 
 void surface_at(const scene::Torus& tor, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st,
-                SurfaceHit& hit) {
+                SurfaceHit& hit, bool uv) {
   const glm::dmat3 to_local = glm::transpose(f);
   const glm::dvec3 lo = to_local * (o - glm::dvec3(tor.center));
   glm::dvec3 ld = to_local * d;
@@ -450,7 +462,7 @@ void surface_at(const scene::Torus& tor, const glm::dmat3& f, glm::dvec3 o, glm:
   hit.t = st.t;
   hit.point = glm::dvec3(tor.center) + f * ps;
   hit.normal = f * n;
-  hit.uv = {wrap01(std::atan2(p.y, p.x)), wrap01(std::atan2(p.z, rho - R))};
+  if (uv) hit.uv = {wrap01(std::atan2(p.y, p.x)), wrap01(std::atan2(p.z, rho - R))};
 }
 
 bool intersect(const scene::Torus& tor, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min,

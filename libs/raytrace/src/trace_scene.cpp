@@ -161,9 +161,9 @@ void finish_analytic(const AnalyticObject& a, const AnalyticCandidate& c, const 
           using S = std::decay_t<decltype(s)>;
           if constexpr (std::is_same_v<S, scene::Plane> || std::is_same_v<S, scene::Cylinder> ||
                         std::is_same_v<S, scene::Torus>)
-            surface_at(s, a.frame, c.o, c.d, c.st(), sh);
+            surface_at(s, a.frame, c.o, c.d, c.st(), sh, a.uv);
           else if constexpr (!std::is_same_v<S, std::monostate> && !std::is_same_v<S, scene::Csg>)
-            surface_at(s, c.o, c.d, c.st(), sh);
+            surface_at(s, c.o, c.d, c.st(), sh, a.uv);
         },
         a.shape);
   }
@@ -299,6 +299,8 @@ TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene
                      ? std::any_of(s.materials.begin(), s.materials.end(), bumps)
                      : bumps(s.materials[size_t(ob.material)]);
       a.identity = w == glm::dmat4(1.0);
+      const scene::Material& om = s.materials[size_t(ob.material)];
+      a.uv = has_map(om.kd_map) || bumps(om);
       if (const auto* pl = std::get_if<scene::Plane>(&ob.shape)) a.frame = primitive_frame(pl->normal);
       if (const auto* cy = std::get_if<scene::Cylinder>(&ob.shape)) a.frame = primitive_frame(cy->axis);
       if (const auto* to = std::get_if<scene::Torus>(&ob.shape)) a.frame = primitive_frame(to->axis);

@@ -265,6 +265,15 @@ TEST(Polynomial, RootsOfKnownQuartics) {
     if (close) continue;  // near-double roots are checked by the grazing test
     ASSERT_EQ(k, 4) << i;
     for (int j = 0; j < 4; ++j) EXPECT_NEAR(roots[j], z[j], 1e-9) << i;
+    // With a limit: the smallest roots, bit for bit those of the full solve (over a range
+    // that cuts some off too).
+    for (double lo : {-6.0, z[1] - 0.5 * (z[1] - z[0])})
+      for (int max = 1; max <= 4; ++max) {
+        double full[4], first[4];
+        const int kf = solve_polynomial(c, 4, lo, 6, full), kl = solve_polynomial(c, 4, lo, 6, first, 0, max);
+        ASSERT_EQ(kl, std::min(kf, max)) << i;
+        for (int j = 0; j < kl; ++j) EXPECT_EQ(first[j], full[j]) << i;
+      }
   }
   // A double root (x - 1)^2 (x + 2)(x - 3) touches.
   double c[5] = {-6, 11, -3, -3, 1};  // (x^2 - 2x + 1)(x^2 - x - 6)

@@ -60,7 +60,8 @@ bool intersect(const scene::Torus& t, const glm::dmat3& frame, glm::dvec3 o, glm
 // intersect() in two halves, for callers that need the surface only at the nearest of several
 // candidates (or never, as shadow rays): intersect_t finds the hit's t (and what the surface
 // needs: `aux`, `part`), surface_at completes it from the same o, d. intersect() is exactly
-// intersect_t followed by surface_at (bit for bit).
+// intersect_t followed by surface_at (bit for bit). surface_at with uv = false leaves hit.uv
+// unset (for untextured surfaces: the round primitives' uv costs two atan2s).
 struct SurfaceT {
   double t = 0;
   double aux = 0;  // torus: the distance along the normalized local direction
@@ -74,14 +75,16 @@ bool intersect_t(const scene::Cylinder& c, const glm::dmat3& frame, glm::dvec3 o
                  double t_max, SurfaceT& st);
 bool intersect_t(const scene::Torus& t, const glm::dmat3& frame, glm::dvec3 o, glm::dvec3 d, double t_min,
                  double t_max, SurfaceT& st);
-void surface_at(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st, SurfaceHit& hit);
+void surface_at(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st, SurfaceHit& hit,
+                bool uv = true);
 void surface_at(const scene::Plane& p, const glm::dmat3& frame, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st,
-                SurfaceHit& hit);
-void surface_at(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st, SurfaceHit& hit);
+                SurfaceHit& hit, bool uv = true);
+void surface_at(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st, SurfaceHit& hit,
+                bool uv = true);
 void surface_at(const scene::Cylinder& c, const glm::dmat3& frame, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st,
-                SurfaceHit& hit);
+                SurfaceHit& hit, bool uv = true);
 void surface_at(const scene::Torus& t, const glm::dmat3& frame, glm::dvec3 o, glm::dvec3 d, const SurfaceT& st,
-                SurfaceHit& hit);
+                SurfaceHit& hit, bool uv = true);
 
 // The derivatives dp/du and dp/dv (object space, not normalized) of the uv parametrization
 // that intersect() reports, at surface point p with outward unit normal n of the primitive;
@@ -102,7 +105,9 @@ SurfaceDerivatives surface_derivatives(const scene::Torus& s, glm::dvec3 p, glm:
 // same way) and refined by safeguarded Newton; a critical point where the polynomial is zero
 // to rounding (|p| <= 1e-12 sum |c_i x^i|, or <= zero_tol: the caller's bound on the rounding
 // of the coefficients themselves) is a (double) root, so grazing rays touch.
-int solve_polynomial(const double* c, int n, double lo, double hi, double* roots, double zero_tol = 0);
+// At most max_roots are returned: the smallest ones, the same as without the limit.
+int solve_polynomial(const double* c, int n, double lo, double hi, double* roots, double zero_tol = 0,
+                     int max_roots = 4);
 
 // Smallest x > 0 with x >= |computed - exact| bounds for n float operations: pbrt's gamma(n).
 inline constexpr float gamma_bound(int n) {

@@ -35,7 +35,7 @@ struct Hit {
   glm::vec3 p_error{0};        // absolute error bound of point, per axis
   glm::vec3 geometric_normal{0};  // unit, outward (triangle winding; analytic: exact)
   glm::vec3 shading_normal{0};    // unit (interpolated for meshes)
-  glm::vec2 uv{0};
+  glm::vec2 uv{0};  // analytic primitives: 0 unless their material has a texture (kd, bump or normal map)
   // World-space tangent frame for bump and normal maps: xyz unit along dp/du, w = ±1 the
   // handedness (bitangent = w · cross(shading_normal, xyz)), as raster/mapping.hpp's
   // compute_tangents. Zero where the surface has none (unmapped meshes, singular points).
@@ -62,6 +62,7 @@ struct AnalyticObject {
   bool mapped = false;                  // a bump- or normal-mapped material: hits get tangents
   glm::dmat3 frame{1.0};                // primitive_frame of a plane's normal / cylinder's, torus's axis
   bool identity = false;                // world_from_object is the identity
+  bool uv = true;                       // hits need uv: a textured material (kd, bump or normal map)
 };
 
 // One object that uses a mesh several objects share (instancing): the ray is moved into the
