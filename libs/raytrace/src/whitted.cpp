@@ -105,6 +105,10 @@ class Tracer {
     for (size_t i = 0; i < lights_.size(); ++i) {
       const raster::LightSource& L = lights_[i];
       if (L.type == raster::LightType::Ambient) continue;
+      if (!light_needs_shadow_ray(L, hit.point, n)) {
+        shadow_[i] = 0.0f;  // (unused: the light's term is 0 for any factor)
+        continue;
+      }
       glm::vec3 to_light;
       float dist = kInf;
       if (L.type == raster::LightType::Directional) {
@@ -232,6 +236,27 @@ class Tracer {
 };
 
 }  // namespace
+
+bool light_needs_shadow_ray(const raster::LightSource& L, glm::vec3 p, glm::vec3 n) {
+  // The same float operations as evaluate_lighting's per-light factors, so the same decisions.
+  if (L.type == raster::LightType::Ambient) return false;
+  glm::vec3 l;
+  float att = 1.0f;
+  if (L.type == raster::LightType::Directional) {
+    l = -L.direction;
+  } else {
+    const glm::vec3 d = L.position - p;
+    const float dist = glm::length(d);
+    l = dist > 0 ? d * (1.0f / dist) : n;
+    const float denom = L.attenuation.x + L.attenuation.y * dist + L.attenuation.z * dist * dist;
+    att = denom > 0 ? 1.0f / denom : 0.0f;
+  }
+  if (!std::isfinite(att)) return true;  // inf · 0 is not 0: leave it to the lighting
+  if (att == 0.0f) return false;
+  if (L.type == raster::LightType::Spot && L.cos_cutoff > -1.0f && !(glm::dot(-l, L.direction) >= L.cos_cutoff))
+    return false;
+  return !(glm::dot(n, l) <= 0.0f);  // the diffuse term's max(n·l, 0) and the specular's n·l > 0
+}
 
 RenderResult render_whitted(const TraceScene& ts, const scene::Scene& s, const WhittedOptions& opt) {
   const int w = s.image.width, h = s.image.height;

@@ -8,6 +8,8 @@
 #include <cmath>
 
 #include "cgpipe/core/parallel.hpp"
+#include "cgpipe/core/rng.hpp"
+#include "cgpipe/raster/lighting.hpp"
 #include "cgpipe/raster/pipeline.hpp"
 #include "cgpipe/raytrace/whitted.hpp"
 #include "test_scene_helpers.hpp"
@@ -240,6 +242,46 @@ TEST(Whitted, WithoutAovsTheSameColorAndNoExtraRays) {
   EXPECT_TRUE(b.depth.empty() && b.normal.empty() && b.albedo.empty());
   EXPECT_EQ(a.stats.primary, b.stats.primary);
   EXPECT_EQ(a.stats.shadow, b.stats.shadow);
+}
+
+TEST(Whitted, SkippedShadowRaysWouldNotChangeTheLighting) {
+  // Wherever light_needs_shadow_ray says no, raster::evaluate_lighting gives the same result
+  // (bit for bit) for shadow factors 0, 0.5 and 1: random points, normals, materials and
+  // point, spot and directional lights with attenuation. Where it says yes, the factor
+  // usually matters (the test is not vacuous).
+  Pcg32 rng(21);
+  auto rv = [&](float lo, float hi) {
+    return glm::vec3(rng.uniform_float(), rng.uniform_float(), rng.uniform_float()) * (hi - lo) + lo;
+  };
+  int skipped = 0, traced_and_mattered = 0;
+  for (int i = 0; i < 20000; ++i) {
+    raster::LightSource L;
+    L.type = i % 3 == 0 ? raster::LightType::Point : i % 3 == 1 ? raster::LightType::Spot : raster::LightType::Directional;
+    L.position = rv(-3, 3);
+    L.direction = glm::normalize(rv(-1, 1));
+    L.diffuse = rv(0, 1), L.specular = rv(0, 1);
+    if (i % 4 == 0) L.attenuation = rv(0, 0.5f) + glm::vec3(i % 8 == 0 ? -1.0f : 0.0f, 0, 0);  // some never reach
+    if (L.type == raster::LightType::Spot) L.cos_cutoff = std::cos(rng.uniform_float() * 1.5f), L.exponent = float(i % 5);
+    const glm::vec3 p = rv(-2, 2), n = glm::normalize(rv(-1, 1));
+    const raster::SurfaceMaterial m{rv(0, 0.3f), rv(0, 1), i % 2 ? rv(0, 1) : glm::vec3(0), glm::vec3(0), 1 + 100 * rng.uniform_float()};
+    const raster::LightingInput in{p, n, p + glm::normalize(rv(-1, 1)) * 3.0f};
+    const raster::LightSource lights[2] = {{.type = raster::LightType::Ambient, .diffuse = glm::vec3(0.1f)}, L};
+    const raster::Reflection refl = i % 2 ? raster::Reflection::Phong : raster::Reflection::BlinnPhong;
+    auto shade = [&](float s) {
+      const float sh[2] = {1.0f, s};
+      return raster::evaluate_lighting(in, m, lights, refl, sh).total();
+    };
+    const glm::vec3 c0 = shade(0.0f), c1 = shade(1.0f), ch = shade(0.5f);
+    if (!light_needs_shadow_ray(L, p, n)) {
+      ++skipped;
+      EXPECT_EQ(c0, c1) << i;
+      EXPECT_EQ(ch, c1) << i;
+    } else {
+      traced_and_mattered += c0 != c1;
+    }
+  }
+  EXPECT_GT(skipped, 5000);
+  EXPECT_GT(traced_and_mattered, 5000);
 }
 
 TEST(Whitted, NoAcneOnHugeAndTinyScenes) {

@@ -14,6 +14,9 @@
 namespace cgpipe {
 class Progress;
 }
+namespace cgpipe::raster {
+struct LightSource;
+}
 
 namespace cgpipe::raytrace {
 
@@ -51,6 +54,12 @@ struct RenderResult {
 // AOVs come from the ray through the pixel center.
 
 RenderResult render_whitted(const TraceScene& ts, const scene::Scene& s, const WhittedOptions& opt);
+
+// False when light L adds exactly nothing at point p with (facing) shading normal n whatever
+// its shadow factor, by raster::evaluate_lighting's own tests: an ambient light, zero
+// attenuation, outside a spot's cone, or n · l <= 0. No shadow ray is traced toward it then
+// (--stats counts the rays traced).
+bool light_needs_shadow_ray(const raster::LightSource& L, glm::vec3 p, glm::vec3 n);
 // Convenience: builds the TraceScene.
 RenderResult render_whitted(const scene::Scene& s, const WhittedOptions& opt);
 
