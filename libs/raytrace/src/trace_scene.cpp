@@ -167,7 +167,9 @@ void finish_analytic(const AnalyticObject& a, const AnalyticCandidate& c, const 
         },
         a.shape);
   }
-  const glm::dvec3 pw = glm::dvec3(a.world_from_object * glm::dvec4(sh.point, 1.0));
+  // Untransformed objects skip the products with the identity (the same values, but for the
+  // sign of zero coordinates).
+  const glm::dvec3 pw = a.identity ? sh.point : glm::dvec3(a.world_from_object * glm::dvec4(sh.point, 1.0));
   hit.t = c.t;
   hit.object = a.object;
   hit.material = c.material;
@@ -175,11 +177,15 @@ void finish_analytic(const AnalyticObject& a, const AnalyticCandidate& c, const 
   // The surface point is exact to ~1e-15 relative in double; the error is the rounding to
   // float of the world point plus the transform's rounding, bounded by gamma(4)|M||p|.
   glm::dvec3 mag(0);
-  for (int col = 0; col < 3; ++col)
-    for (int r = 0; r < 3; ++r) mag[r] += std::abs(a.world_from_object[col][r] * sh.point[col]);
-  mag += glm::abs(glm::dvec3(a.world_from_object[3]));
+  if (a.identity) {
+    mag = glm::abs(sh.point);
+  } else {
+    for (int col = 0; col < 3; ++col)
+      for (int r = 0; r < 3; ++r) mag[r] += std::abs(a.world_from_object[col][r] * sh.point[col]);
+    mag += glm::abs(glm::dvec3(a.world_from_object[3]));
+  }
   hit.p_error = glm::vec3(mag) * gamma_bound(4) + glm::abs(hit.point) * gamma_bound(1);
-  glm::vec3 n = glm::vec3(glm::normalize(a.normal_from_object * sh.normal));
+  glm::vec3 n = glm::vec3(glm::normalize(a.identity ? sh.normal : a.normal_from_object * sh.normal));
   hit.geometric_normal = n;
   hit.shading_normal = n;
   hit.uv = glm::vec2(sh.uv);

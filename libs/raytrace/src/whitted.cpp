@@ -51,6 +51,26 @@ json::Value vec_json(glm::vec3 v) {
   return json::Value(std::move(a));
 }
 
+// light_needs_shadow_ray with d = L.position - p and dist = |d| given (positional lights).
+bool needs_shadow_ray(const raster::LightSource& L, glm::vec3 d, float dist, glm::vec3 n) {
+  // The same float operations as evaluate_lighting's per-light factors, so the same decisions.
+  if (L.type == raster::LightType::Ambient) return false;
+  glm::vec3 l;
+  float att = 1.0f;
+  if (L.type == raster::LightType::Directional) {
+    l = -L.direction;
+  } else {
+    l = dist > 0 ? d * (1.0f / dist) : n;
+    const float denom = L.attenuation.x + L.attenuation.y * dist + L.attenuation.z * dist * dist;
+    att = denom > 0 ? 1.0f / denom : 0.0f;
+  }
+  if (!std::isfinite(att)) return true;  // inf · 0 is not 0: leave it to the lighting
+  if (att == 0.0f) return false;
+  if (L.type == raster::LightType::Spot && L.cos_cutoff > -1.0f && !(glm::dot(-l, L.direction) >= L.cos_cutoff))
+    return false;
+  return !(glm::dot(n, l) <= 0.0f);  // the diffuse term's max(n·l, 0) and the specular's n·l > 0
+}
+
 struct FirstHit {
   bool hit = false;
   float depth = kInf;
@@ -105,18 +125,20 @@ class Tracer {
     for (size_t i = 0; i < lights_.size(); ++i) {
       const raster::LightSource& L = lights_[i];
       if (L.type == raster::LightType::Ambient) continue;
-      if (!light_needs_shadow_ray(L, hit.point, n)) {
+      glm::vec3 to_light;
+      float dist = kInf;
+      const bool positional = L.type != raster::LightType::Directional;
+      const glm::vec3 dl = positional ? L.position - hit.point : glm::vec3(0);
+      const float dl_len = positional ? glm::length(dl) : 0.0f;
+      if (!needs_shadow_ray(L, dl, dl_len, n)) {
         shadow_[i] = 0.0f;  // (unused: the light's term is 0 for any factor)
         continue;
       }
-      glm::vec3 to_light;
-      float dist = kInf;
-      if (L.type == raster::LightType::Directional) {
+      if (!positional) {
         to_light = -L.direction;
       } else {
-        to_light = L.position - hit.point;
-        dist = glm::length(to_light);
-        to_light = dist > 0 ? to_light / dist : glm::vec3(0, 1, 0);
+        dist = dl_len;
+        to_light = dist > 0 ? dl / dist : glm::vec3(0, 1, 0);
       }
       ++stats.shadow;
       Ray sr{offset_ray_origin(hit.point, hit.p_error, hit.geometric_normal, to_light), to_light};
@@ -238,24 +260,9 @@ class Tracer {
 }  // namespace
 
 bool light_needs_shadow_ray(const raster::LightSource& L, glm::vec3 p, glm::vec3 n) {
-  // The same float operations as evaluate_lighting's per-light factors, so the same decisions.
-  if (L.type == raster::LightType::Ambient) return false;
-  glm::vec3 l;
-  float att = 1.0f;
-  if (L.type == raster::LightType::Directional) {
-    l = -L.direction;
-  } else {
-    const glm::vec3 d = L.position - p;
-    const float dist = glm::length(d);
-    l = dist > 0 ? d * (1.0f / dist) : n;
-    const float denom = L.attenuation.x + L.attenuation.y * dist + L.attenuation.z * dist * dist;
-    att = denom > 0 ? 1.0f / denom : 0.0f;
-  }
-  if (!std::isfinite(att)) return true;  // inf · 0 is not 0: leave it to the lighting
-  if (att == 0.0f) return false;
-  if (L.type == raster::LightType::Spot && L.cos_cutoff > -1.0f && !(glm::dot(-l, L.direction) >= L.cos_cutoff))
-    return false;
-  return !(glm::dot(n, l) <= 0.0f);  // the diffuse term's max(n·l, 0) and the specular's n·l > 0
+  const bool positional = L.type != raster::LightType::Directional;
+  const glm::vec3 d = positional ? L.position - p : glm::vec3(0);
+  return needs_shadow_ray(L, d, positional ? glm::length(d) : 0.0f, n);
 }
 
 RenderResult render_whitted(const TraceScene& ts, const scene::Scene& s, const WhittedOptions& opt) {
