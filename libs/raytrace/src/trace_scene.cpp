@@ -403,15 +403,18 @@ bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
   // Triangle and analytic hits keep what they found and fill `hit` once at the end, for the
   // nearest; instance hits fill it directly.
   const AnalyticObject* best_a = nullptr;
-  AnalyticCandidate c, best_c;
+  // Two candidates, the scratch one and the best so far: taking a hit swaps their roles
+  // instead of copying (the copy right after the stores was a store-forwarding stall).
+  AnalyticCandidate cands[2];
+  int cur = 0;  // cands[cur] is the scratch; cands[cur ^ 1] the best once best_a is set
   CsgCandidate csg, best_csg;  // CSG trees' surface hits (the others complete theirs at the end)
   auto take = [&](const AnalyticObject& a) {
     best_a = &a;
-    best_c = c;
+    cur ^= 1;
     if (a.csg) best_csg = csg;
   };
   for (const AnalyticObject& p : planes_)
-    if (analytic_candidate(p, ray, best, c, &csg)) found = true, best = c.t, take(p);
+    if (analytic_candidate(p, ray, best, cands[cur], &csg)) found = true, best = cands[cur].t, take(p);
   uint32_t best_tri = kNoPrim;
   TriangleHit best_th{};
   const detail::Ray4 r4 = tris ? detail::Ray4(ray.origin, ray.direction, wr) : detail::Ray4(ray.origin, ray.direction);
@@ -423,7 +426,7 @@ bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
       if (pack.flags & (1u << lane)) {  // analytic or instance
         if (prim >= num_tris && prim < analytic_end) {
           const AnalyticObject& a = analytic_[prim - num_tris];
-          if (analytic_candidate(a, ray, t, c, &csg)) found = true, t = c.t, best_tri = kNoPrim, take(a);
+          if (analytic_candidate(a, ray, t, cands[cur], &csg)) found = true, t = cands[cur].t, best_tri = kNoPrim, take(a);
         } else if (hit_primitive(prim, ray, &wr, t, hit)) {
           found = true, t = hit.t, best_tri = kNoPrim, best_a = nullptr;
         }
@@ -436,7 +439,7 @@ bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
     }
   });
   if (best_tri != kNoPrim) fill_triangle_hit(triangles_[best_tri], best_th.t, best_th.b0, best_th.b1, best_th.b2, hit);
-  else if (best_a) finish_analytic(*best_a, best_c, &best_csg, hit);
+  else if (best_a) finish_analytic(*best_a, cands[cur ^ 1], &best_csg, hit);
   return found;
 }
 
@@ -576,6 +579,7 @@ CameraRays::CameraRays(const scene::Camera& cam, int width, int height)
       height_(height),
       perspective_(cam.projection == scene::Projection::Perspective) {
   const double aspect = double(width) / double(height);
+  eye_ = glm::vec3(world_from_view_ * glm::dvec4(0.0, 0.0, 0.0, 1.0));  // every perspective ray's origin
   if (perspective_) {
     const double th = std::tan(double(cam.fov_y) * 3.14159265358979323846 / 360.0);
     half_w_ = aspect;  // d = (nx·th·aspect, ny·th, -1), multiplied in camera_ray's order
@@ -597,7 +601,7 @@ Ray CameraRays::operator()(double x, double y) const {
     d_view = {0, 0, -1};
   }
   Ray r;
-  r.origin = glm::vec3(world_from_view_ * glm::dvec4(o_view, 1.0));
+  r.origin = perspective_ ? eye_ : glm::vec3(world_from_view_ * glm::dvec4(o_view, 1.0));
   r.direction = glm::vec3(glm::normalize(glm::dvec3(world_from_view_ * glm::dvec4(d_view, 0.0))));
   return r;
 }

@@ -115,7 +115,7 @@ class Tracer {
     const bool entering = glm::dot(d, hit.geometric_normal) < 0;
     // Two-sided lighting: the normal facing the incoming ray (after the bump or normal map,
     // which tilts the outward normal).
-    const glm::vec3 n_mapped = mapped_normal(m, hit);
+    const glm::vec3 n_mapped = m.normal_map || m.bump_map ? mapped_normal(m, hit) : hit.shading_normal;
     glm::vec3 n = entering ? n_mapped : -n_mapped;
     glm::vec3 tex(1.0f);
     if (m.kd_map) tex = scene::sample(*m.kd_map, m.sampler, hit.uv);

@@ -166,6 +166,7 @@ class CameraRays {
   glm::dmat4 world_from_view_;
   double width_, height_;
   double half_w_, half_h_;  // perspective: aspect, tan(fov/2); orthographic: w/2, h/2
+  glm::vec3 eye_;           // world_from_view_ applied to the view origin, once
   bool perspective_;
 };
 
