@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <new>
 
 #include "cgpipe/core/parallel.hpp"
 #include "cgpipe/core/progress.hpp"
@@ -90,7 +91,10 @@ class Tracer {
   // Radiance along `ray`; `depth` bounces so far; `rec` (optional) receives the ray tree.
   glm::vec3 trace(const Ray& ray, RayKind kind, int depth, float weight, json::Value* rec, FirstHit* first) {
     count(kind, depth);
-    Hit hit;
+    // Storage without Hit's zero-fill (a rep stos per ray): a successful intersect writes
+    // every field and a miss reads none. The bytes implicitly create the Hit (C++20).
+    alignas(Hit) unsigned char hit_bytes[sizeof(Hit)];
+    Hit& hit = *std::launder(reinterpret_cast<Hit*>(hit_bytes));
     const bool found = std::isfinite(ray.direction.x + ray.direction.y + ray.direction.z) &&
                        std::isfinite(ray.origin.x + ray.origin.y + ray.origin.z) && ts_.intersect(ray, kInf, hit);
     if (rec) {
