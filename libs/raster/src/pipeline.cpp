@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <mutex>
 #include <unordered_map>
 
 #if defined(__SSE2__)
@@ -196,16 +197,7 @@ void add_object(const scene::Object& obj, uint32_t object_index, int num_materia
 
 }  // namespace
 
-RasterScene::RasterScene(const scene::Scene& s)
-    : image(s.image),
-      camera(s.camera),
-      shadow_map(s.render.shadow_map),
-      environment(s.environment),
-      materials(s.materials),
-      lights(to_light_sources(s.lights)) {
-  for (size_t i = 0; i < s.objects.size(); ++i)
-    for (RasterMesh& m : prepare_object_meshes(s.objects[i], uint32_t(i), materials)) meshes.push_back(std::move(m));
-}
+// (RasterScene's constructor and destructor are below the frame's types: its FramePool holds them.)
 
 std::vector<RasterMesh> prepare_object_meshes(const scene::Object& obj, uint32_t object_index,
                                               std::span<const scene::Material> materials) {
@@ -223,8 +215,6 @@ std::vector<RasterMesh> prepare_object_meshes(const scene::Object& obj, uint32_t
   }
   return out;
 }
-RasterScene::~RasterScene() = default;
-RasterScene::RasterScene(RasterScene&&) noexcept = default;
 
 uint64_t RasterScene::num_triangles() const {
   uint64_t n = 0;
@@ -396,9 +386,13 @@ struct Frame {
   bool fast_state = false;
   // Deferred tiles: per pixel the slot of its visible triangle (uninitialized; each deferred
   // tile clears its own pixels).
+  bool deferred = false;  // tri_ids holds tri_ids_size slots
   std::unique_ptr<uint32_t[]> tri_ids;
-  std::vector<DrawPrimitive> order;
-  std::vector<uint64_t> mesh_first;  // depth passes (no order): first primitive of each mesh, and the total
+  size_t tri_ids_size = 0;
+  std::vector<DrawPrimitive> order;  // empty with scene_order
+  bool scene_order = false;          // the scene's order (z-buffer, depth passes): meshes in turn, triangles in turn
+  std::vector<uint64_t> mesh_first;  // scene_order: first primitive of each mesh, then the total
+  int64_t num_prims = 0;
   std::vector<Piece> pieces;
   std::vector<Chunk> chunks;
 
@@ -413,7 +407,84 @@ struct Frame {
   bool clear_depth_in_tiles = false, clear_color_in_tiles = false;
   ImageF aov_depth, aov_normal, aov_albedo, aov_overdraw, aov_order;
   uint64_t fragments = 0;
+  RasterStats stats;  // summed by render_frame
 };
+
+}  // namespace
+
+struct RasterScene::FramePool {
+  std::mutex mutex;
+  std::vector<VertexStream> streams;
+  std::vector<Chunk> chunks;
+  ImageF depth_buf;
+  std::unique_ptr<uint32_t[]> tri_ids;
+  size_t tri_ids_size = 0;
+};
+
+// A frame takes the scene's pool (leaving it empty to a frame rendered meanwhile) and gives
+// it back when done. The vectors are cleared, not freed: a frame fills them as a fresh one
+// would, in pages already mapped.
+struct FramePoolAccess {
+  static void take(Frame& f) {
+    RasterScene::FramePool* pool = f.scene->pool_.get();
+    if (!pool) return;
+    {
+      std::lock_guard lock(pool->mutex);
+      f.streams.swap(pool->streams);
+      f.chunks.swap(pool->chunks);
+      f.depth_buf = std::move(pool->depth_buf);
+      f.tri_ids = std::move(pool->tri_ids);
+      f.tri_ids_size = std::exchange(pool->tri_ids_size, 0);
+    }
+    for (VertexStream& vs : f.streams) {
+      vs.clip.clear();
+      vs.world.clear();
+      vs.normal.clear();
+      for (auto* v : {&vs.lit_front, &vs.lit_back, &vs.terms_front, &vs.terms_back}) v->clear();
+      vs.tangent.clear();
+      vs.win.clear();
+      for (auto* v : {&vs.outcode, &vs.win_ok, &vs.used}) v->clear();
+    }
+    for (Chunk& ch : f.chunks) {
+      ch.tris.clear();
+      ch.depth_tris.clear();
+      ch.bary.clear();
+      ch.flat.clear();
+      ch.flat_terms.clear();
+      ch.flat_normal.clear();
+      ch.bins.clear();
+      ch.tile_start.clear();
+      ch.stats = {};
+    }
+  }
+  static void give(Frame& f) {
+    RasterScene::FramePool* pool = f.scene->pool_.get();
+    if (!pool) return;
+    std::lock_guard lock(pool->mutex);
+    pool->streams.swap(f.streams);
+    pool->chunks.swap(f.chunks);
+    pool->depth_buf = std::move(f.depth_buf);
+    pool->tri_ids = std::move(f.tri_ids);
+    pool->tri_ids_size = std::exchange(f.tri_ids_size, 0);
+  }
+};
+
+RasterScene::RasterScene(const scene::Scene& s)
+    : image(s.image),
+      camera(s.camera),
+      shadow_map(s.render.shadow_map),
+      environment(s.environment),
+      materials(s.materials),
+      lights(to_light_sources(s.lights)),
+      pool_(std::make_unique<FramePool>()) {
+  for (size_t i = 0; i < s.objects.size(); ++i)
+    for (RasterMesh& m : prepare_object_meshes(s.objects[i], uint32_t(i), materials)) meshes.push_back(std::move(m));
+}
+RasterScene::~RasterScene() = default;
+RasterScene::RasterScene(RasterScene&&) noexcept = default;
+
+namespace {
+
 
 // -- vertex stage: model, view, projection (vertex_stage, before the front end); normals and
 // per-vertex lighting for Gouraud (vertex_shading, after it, only for the vertices of
@@ -569,13 +640,24 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
   const RasterScene& s = *f.scene;
   Chunk& ch = f.chunks[size_t(chunk_index)];
   const int64_t begin = chunk_index * kChunk;
-  const int64_t end = std::min<int64_t>(begin + kChunk, int64_t(f.order.size()));
+  const int64_t end = std::min<int64_t>(begin + kChunk, f.num_prims);
+  // The scene's order (z-buffer) is not stored: primitive p is triangle p - mesh_first[m] of
+  // the mesh m holding it.
+  uint32_t scene_mesh = 0;
+  if (f.scene_order)
+    scene_mesh = uint32_t(std::upper_bound(f.mesh_first.begin(), f.mesh_first.end(), uint64_t(begin)) - f.mesh_first.begin() - 1);
   const Piece identity{glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)};
   ClippedVertex poly[kMaxClippedVertices];
   ch.tris.reserve(size_t(end - begin));  // most primitives make one triangle in one or two tiles
   ch.bins.reserve(size_t(end - begin) * 2);
   for (int64_t p = begin; p < end; ++p) {
-    const DrawPrimitive& prim = f.order[size_t(p)];
+    DrawPrimitive prim;
+    if (f.scene_order) {
+      while (uint64_t(p) >= f.mesh_first[scene_mesh + 1]) ++scene_mesh;
+      prim = {scene_mesh, uint32_t(uint64_t(p) - f.mesh_first[scene_mesh]), -1};
+    } else {
+      prim = f.order[size_t(p)];
+    }
     const RasterMesh& mesh = s.meshes[prim.mesh];
     const VertexStream& vs = f.streams[prim.mesh];
     uint8_t* const used = f.streams[prim.mesh].used.data();
@@ -2008,7 +2090,7 @@ void back_end_tile(Frame& f, int tile_index, uint64_t& fragments) {
   // Skipping occluded triangles changes nothing but the overdraw count (fragments before the
   // depth test), so hierarchical z is off when that is asked, and without a depth test.
   tr.use_hiz = f.opt.visibility == scene::Visibility::ZBuffer && !(f.aovs & kAovOverdraw);
-  if (f.tri_ids) {
+  if (f.deferred) {
     // Deferred when every triangle is in the fast state and their areas add up to more than
     // kDeferredOverdraw layers of the tile (else shading as they come is cheaper). Either way
     // the image is the same; only the speed differs.
@@ -2077,6 +2159,19 @@ void depth_back_end_tile(Frame& f, int tile_index, uint64_t& fragments) {
   fragments = tr.fragments + kernel_fragments;
 }
 
+RasterStats sum_stats(const Frame& f) {
+  RasterStats st;
+  for (const Chunk& c : f.chunks) {
+    st.primitives += c.stats.primitives;
+    st.clipped += c.stats.clipped;
+    st.culled += c.stats.culled;
+    st.setup += c.stats.setup;
+    st.bin_entries += c.stats.bin_entries;
+  }
+  st.fragments = f.fragments;
+  return st;
+}
+
 void render_frame(Frame& f) {
   const RasterScene& s = *f.scene;
   CGPIPE_CHECK(f.opt.tile_size >= 8 && f.opt.tile_size <= 64);
@@ -2117,18 +2212,19 @@ void render_frame(Frame& f) {
                                                     : planar_shadow_masks(s, f.clip_from_world, cam);
     }
   }
+  FramePoolAccess::take(f);
   vertex_stage(f);
-  int64_t num_primitives;
-  if (f.depth_only) {
-    // Depth passes draw in z-buffer order (the result is the least depth per pixel).
+  // Depth passes and the z-buffer draw in the scene's order (draw_order's, not stored).
+  f.scene_order = f.depth_only || f.opt.visibility == scene::Visibility::ZBuffer;
+  if (f.scene_order) {
     f.mesh_first.assign(1, 0);
     for (const RasterMesh& m : s.meshes) f.mesh_first.push_back(f.mesh_first.back() + m.num_triangles());
-    num_primitives = int64_t(f.mesh_first.back());
+    f.num_prims = int64_t(f.mesh_first.back());
   } else {
     f.order = draw_order(s, f.opt.visibility, f.view_from_world, f.pieces);
-    num_primitives = int64_t(f.order.size());
+    f.num_prims = int64_t(f.order.size());
   }
-  const int64_t num_chunks = (num_primitives + kChunk - 1) / kChunk;
+  const int64_t num_chunks = (f.num_prims + kChunk - 1) / kChunk;
   f.chunks.resize(size_t(num_chunks));
   parallel_for(num_chunks, 1, [&](int64_t b, int64_t e) {
     for (int64_t c = b; c < e; ++c) f.depth_only ? depth_front_end_chunk(f, c) : front_end_chunk(f, c);
@@ -2211,7 +2307,11 @@ void render_frame(Frame& f) {
   const bool deferred =
       f.fast_state && f.opt.deferred != DeferredTiles::Never &&
       std::any_of(f.mesh_state.begin(), f.mesh_state.end(), [](const MeshState& m) { return m.fast; });
-  if (deferred) f.tri_ids.reset(new uint32_t[npix]);
+  f.deferred = deferred;
+  if (deferred && f.tri_ids_size != npix) {
+    f.tri_ids.reset(new uint32_t[npix]);
+    f.tri_ids_size = npix;
+  }
 
   const int num_tiles = f.tiles_x * f.tiles_y;
   std::vector<uint64_t> tile_fragments(size_t(num_tiles), 0);
@@ -2225,20 +2325,10 @@ void render_frame(Frame& f) {
     }
   });
   for (uint64_t v : tile_fragments) f.fragments += v;
+  f.stats = sum_stats(f);
+  FramePoolAccess::give(f);
 }
 
-RasterStats sum_stats(const Frame& f) {
-  RasterStats st;
-  for (const Chunk& c : f.chunks) {
-    st.primitives += c.stats.primitives;
-    st.clipped += c.stats.clipped;
-    st.culled += c.stats.culled;
-    st.setup += c.stats.setup;
-    st.bin_entries += c.stats.bin_entries;
-  }
-  st.fragments = f.fragments;
-  return st;
-}
 
 void move_aovs(Frame& f, RasterImage& out) {
   out.depth = std::move(f.aov_depth);
@@ -2352,7 +2442,7 @@ RasterImage render_raster(const RasterScene& scene, const RasterOptions& opt, in
     f.aovs = opt.aovs;
     render_frame(f);
     out.color = std::move(f.color);
-    out.stats = sum_stats(f);
+    out.stats = f.stats;
     move_aovs(f, out);
     return out;
   }
@@ -2363,7 +2453,7 @@ RasterImage render_raster(const RasterScene& scene, const RasterOptions& opt, in
     setup(f);
     render_frame(f);
     out.color = resolve_ssaa(f.color, width, height, g, opt.aa.filter);
-    out.stats = sum_stats(f);
+    out.stats = f.stats;
   } else {
     Frame f{&scene, opt, width, height, opt.aa.samples};
     setup(f);
@@ -2383,7 +2473,7 @@ RasterImage render_raster(const RasterScene& scene, const RasterOptions& opt, in
         out.color.data()[3 * p + 2] = acc.b;
       }
     });
-    out.stats = sum_stats(f);
+    out.stats = f.stats;
   }
   if (opt.aovs & ~unsigned(kAovShadowMap)) {  // AOVs are point samples at pixel centers, from a pass without AA
     Frame a{&scene, opt, width, height, 1};

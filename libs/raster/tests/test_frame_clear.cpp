@@ -2,7 +2,9 @@
 // samples (clear_tile). Checked against the definition of a cleared frame: every sample no
 // triangle covers shows the background exactly, whatever the tile size, the frame size (tile
 // rows not a multiple of the SIMD width), the anti-aliasing mode and the frame drawn before;
-// the anti-aliasing resolves give the same image on one thread and on several.
+// the anti-aliasing resolves give the same image on one thread and on several. A RasterScene
+// keeps a frame's working memory for the next (its frame pool): a frame after frames of other
+// sizes, states and passes is the one a fresh RasterScene draws.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -112,6 +114,48 @@ TEST(FrameClear, AntiAliasedFramesClearEverySample) {
       one = render_raster(rs, opt, w, h);
     }
     EXPECT_TRUE(one.color == img.color) << int(method);
+  }
+}
+
+// Two meshes (one with no triangle between them, so the scene order spans mesh boundaries in
+// a chunk) at two sizes: every frame of a mixed sequence on one RasterScene is compared with
+// the same frame drawn by a fresh RasterScene.
+TEST(FrameClear, ReusedFramePoolDrawsWhatAFreshSceneDraws) {
+  scene::Scene s = small_sphere_scene(203, 117, {0.2f, 0.4f, 0.6f});
+  s.objects.push_back(object_of(mesh::IndexedMesh{}));
+  glm::mat4 world(0.6f);
+  world[3] = glm::vec4(0.7f, 0.3f, -0.5f, 1.0f);
+  s.objects.push_back(object_of(geodesic_sphere(4), 0, world));
+  RasterScene reused(s);
+  struct Step {
+    int w, h;
+    RasterOptions opt;
+  };
+  std::vector<Step> steps;
+  for (glm::ivec2 size : {glm::ivec2(203, 117), glm::ivec2(64, 300), glm::ivec2(203, 117)}) {
+    RasterOptions gouraud, flat, two_sided, msaa, painter, aov;
+    flat.shading = scene::Shading::Flat;
+    two_sided.cull_backfaces = false;
+    msaa.aa.method = scene::AaMethod::Msaa;
+    msaa.aa.samples = 4;
+    painter.visibility = scene::Visibility::Painter;
+    aov.aovs = kAovDepth | kAovOrder;
+    for (const RasterOptions& o : {gouraud, flat, two_sided, msaa, painter, aov, gouraud})
+      steps.push_back({size.x, size.y, o});
+  }
+  for (size_t i = 0; i < steps.size(); ++i) {
+    const Step& st = steps[i];
+    if (i % 3 == 1) {  // a depth pass in between (render_depth takes the pool too)
+      const DepthImage d = render_depth(reused, glm::mat4(0.5f), 97, 61, {});
+      ASSERT_EQ(d.depth.size(), size_t(97 * 61));
+    }
+    const RasterImage a = render_raster(reused, st.opt, st.w, st.h);
+    const RasterImage b = render_raster(RasterScene(s), st.opt, st.w, st.h);
+    EXPECT_TRUE(a.color == b.color) << "step " << i;
+    EXPECT_TRUE(a.depth == b.depth && a.order == b.order) << "step " << i;
+    EXPECT_EQ(a.stats.setup, b.stats.setup) << "step " << i;
+    EXPECT_EQ(a.stats.bin_entries, b.stats.bin_entries) << "step " << i;
+    EXPECT_GT(a.stats.setup, 100u);
   }
 }
 

@@ -97,8 +97,14 @@ struct RasterScene {
   const VolumeTopologies& volume_topologies() const;
 
  private:
+  friend struct FramePoolAccess;
   mutable std::unique_ptr<BspTree> bsp_;
   mutable std::shared_ptr<const VolumeTopologies> volumes_;  // (shared_ptr: the type stays incomplete here)
+  // The working memory of the last frame (vertex streams, bins, depth buffer), kept for the
+  // next one so that a frame does not fault in tens of megabytes of fresh pages (pipeline.cpp;
+  // a frame rendered while another holds it allocates its own).
+  struct FramePool;
+  std::unique_ptr<FramePool> pool_;
 };
 
 // Float outputs of SPEC.md section 7 (bit flags for RasterOptions::aovs).
