@@ -29,6 +29,7 @@
 #include "cgpipe/raster/rasterizer.hpp"
 #include "cgpipe/raster/mapping.hpp"
 #include "cgpipe/raster/shadows.hpp"
+#include "cgpipe/raster/vertex_batch.hpp"
 #include "cgpipe/scene/texture.hpp"
 #include "depth_kernel.hpp"
 
@@ -288,11 +289,7 @@ struct VertexStream {
   std::vector<uint8_t> outcode;  // clip_outcode of each vertex (shared by its triangles)
   // Window position of each vertex inside the view volume with a finite w (kWinOk in
   // win_ok): what the front end computes for an unclipped triangle, done once per vertex.
-  struct Win {
-    int32_t x, y;  // fixed point
-    float z;       // window depth clamped to [0, 1]
-    float inv_w;
-  };
+  using Win = WindowVertex;  // fixed-point x, y; depth clamped to [0, 1]; 1 / w
   std::vector<Win> win;
   std::vector<uint8_t> win_ok;
   // Set by the front end (relaxed atomic byte stores: every writer stores 1) for the
@@ -503,20 +500,12 @@ void vertex_stage(Frame& f) {
     vs.win.resize(n);
     vs.win_ok.resize(n);
     vs.used.assign(f.depth_only ? 0 : n, 0);
+    const VertexTransform t{mesh.world_from_object, f.clip_from_world, f.viewport, f.volume};
     parallel_for(int64_t(n), 4096, [&](int64_t b, int64_t e) {
-      for (int64_t i = b; i < e; ++i) {
-        glm::vec4 w = mesh.world_from_object * glm::vec4(mesh.positions[size_t(i)], 1.0f);
-        glm::vec3 world = glm::vec3(w) / w.w;
-        vs.world[size_t(i)] = world;
-        const glm::vec4 cv = f.clip_from_world * glm::vec4(world, 1.0f);
-        vs.clip[size_t(i)] = cv;
-        vs.outcode[size_t(i)] = uint8_t(clip_outcode(cv, f.volume));
-        vs.win_ok[size_t(i)] = vs.outcode[size_t(i)] == 0 && std::isfinite(cv.w);
-        if (vs.win_ok[size_t(i)]) {
-          const glm::vec3 win = window_from_clip(f.viewport, cv);  // perspective divide + viewport
-          vs.win[size_t(i)] = {to_fixed(win.x), to_fixed(win.y), std::clamp(win.z, 0.0f, 1.0f), 1.0f / cv.w};
-        }
-      }
+      const size_t i = size_t(b);
+      transform_vertices(t, mesh.positions.data() + i, size_t(e - b),
+                         {vs.world.data() + i, vs.clip.data() + i, vs.outcode.data() + i, vs.win_ok.data() + i,
+                          vs.win.data() + i});
     });
   }
 }
