@@ -624,6 +624,90 @@ inline void bin_triangle(const Frame& f, Chunk& ch, uint32_t ti, const int32_t t
         ch.bins.push_back((uint64_t(ty_ * f.tiles_x + tx_) << 32) | ti);
 }
 
+// The front end's common case, in a loop of its own: scene order, back faces culled, no
+// polygon offset, not flat shaded, and a whole triangle whose three vertices are inside the
+// view volume with window positions from the vertex stage (what front_end_chunk does for such
+// a triangle, step for step). Takes primitives [p, end) of the scene order starting in mesh
+// `mesh`, and returns the first it cannot take (a triangle to clip, with an infinite w, or
+// outside) for the general path, or end.
+int64_t front_end_fast(Frame& f, Chunk& ch, uint32_t& mesh, int64_t p, int64_t end) {
+  const RasterScene& s = *f.scene;
+  const glm::ivec2 sample_lo = f.sample_lo, sample_hi = f.sample_hi;
+  const bool mark_used = !f.depth_only;
+  uint64_t primitives = 0, culled = 0;
+  while (p < end) {
+    while (uint64_t(p) >= f.mesh_first[mesh + 1]) ++mesh;
+    const int64_t mesh_end = std::min(end, int64_t(f.mesh_first[mesh + 1]));
+    const int64_t first = int64_t(f.mesh_first[mesh]);
+    const uint32_t* const indices = s.meshes[mesh].indices.data();
+    VertexStream& vs = f.streams[mesh];
+    const uint8_t* const outcode = vs.outcode.data();
+    const uint8_t* const win_ok = vs.win_ok.data();
+    const VertexStream::Win* const win = vs.win.data();
+    uint8_t* const used = vs.used.data();
+    for (; p < mesh_end; ++p) {
+      const uint32_t t = uint32_t(p - first);
+      const uint32_t* idx = indices + 3 * size_t(t);
+      const uint32_t i0 = idx[0], i1 = idx[1], i2 = idx[2];
+      const unsigned o0 = outcode[i0], o1 = outcode[i1], o2 = outcode[i2];
+      if (o0 & o1 & o2) {  // all outside one plane: rejected
+        ++primitives;
+        continue;
+      }
+      if ((o0 | o1 | o2) != 0 || !(win_ok[i0] & win_ok[i1] & win_ok[i2])) goto general;
+      ++primitives;
+      {
+        const VertexStream::Win &w0 = win[i0], &w1 = win[i1], &w2 = win[i2];
+        const int32_t tx[3] = {w0.x, w1.x, w2.x}, ty[3] = {w0.y, w1.y, w2.y};
+        const int64_t area2 = signed_area2(tx, ty);
+        if (area2 == 0) continue;
+        if (area2 < 0) {  // a back face (clockwise in window space)
+          ++culled;
+          continue;
+        }
+        EdgeSetup e;
+        if (!setup_box(tx, ty, f.width, f.height, e)) continue;
+        if (!tighten_to_samples(e, sample_lo, sample_hi)) continue;
+        TriRecord r;
+        r.xmin = e.xmin;
+        r.ymin = e.ymin;
+        r.xmax = e.xmax;
+        r.ymax = e.ymax;
+        r.area = float(double(e.area2) * (0.5 / double(kSubpixelOne * kSubpixelOne)));
+        for (int j = 0; j < 3; ++j) {
+          r.x[j] = tx[j];
+          r.y[j] = ty[j];
+        }
+        r.z[0] = w0.z;
+        r.z[1] = w1.z;
+        r.z[2] = w2.z;
+        r.inv_w[0] = w0.inv_w;
+        r.inv_w[1] = w1.inv_w;
+        r.inv_w[2] = w2.inv_w;
+        r.mesh = mesh;
+        r.triangle = t;
+        r.order = uint32_t(p);
+        r.back = 0;
+        r.bary = -1;
+        r.flat = -1;
+        if (mark_used) {
+          std::atomic_ref<uint8_t>(used[i0]).store(1, std::memory_order_relaxed);
+          std::atomic_ref<uint8_t>(used[i1]).store(1, std::memory_order_relaxed);
+          std::atomic_ref<uint8_t>(used[i2]).store(1, std::memory_order_relaxed);
+        }
+        const uint32_t ti = uint32_t(ch.tris.size());
+        ch.tris.push_back(r);
+        ++ch.stats.setup;
+        bin_triangle(f, ch, ti, tx, ty, e);
+      }
+    }
+  }
+general:
+  ch.stats.primitives += primitives;
+  ch.stats.culled += culled;
+  return p;
+}
+
 // -- front end: primitive assembly, clipping, divide + viewport, culling, setup, binning
 void front_end_chunk(Frame& f, int64_t chunk_index) {
   const RasterScene& s = *f.scene;
@@ -639,7 +723,13 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
   ClippedVertex poly[kMaxClippedVertices];
   ch.tris.reserve(size_t(end - begin));  // most primitives make one triangle in one or two tiles
   ch.bins.reserve(size_t(end - begin) * 2);
+  const bool fast = f.scene_order && f.opt.cull_backfaces && !f.cull_front && f.offset_factor == 0.0f &&
+                    f.offset_units == 0.0f && (f.opt.shading != scene::Shading::Flat || f.depth_only);
   for (int64_t p = begin; p < end; ++p) {
+    if (fast) {
+      p = front_end_fast(f, ch, scene_mesh, p, end);
+      if (p == end) break;
+    }
     DrawPrimitive prim;
     if (f.scene_order) {
       while (uint64_t(p) >= f.mesh_first[scene_mesh + 1]) ++scene_mesh;

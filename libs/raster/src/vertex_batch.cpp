@@ -41,6 +41,35 @@ void transform_scalar(const VertexTransform& t, const glm::vec3* positions, size
 // order: (m0·x + m1·y) + (m2·z + m3·w) with w = 1 (m3·1 = m3 exactly); the compare
 // predicates keep the scalar NaN behaviour (a NaN distance is outside, NaN depth stays NaN
 // through std::clamp, NaN coordinates go to -kMaxWindowCoord in to_fixed).
+inline __m256 row(const __m256 (&m)[4][4], int r, __m256 x, __m256 y, __m256 z) {
+  return _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(m[0][r], x), _mm256_mul_ps(m[1][r], y)),
+                       _mm256_add_ps(_mm256_mul_ps(m[2][r], z), m[3][r]));
+}
+
+// to_fixed, eight at a time.
+inline __m256i to_fixed8(__m256 v) {
+  const __m256 max_coord = _mm256_set1_ps(kMaxWindowCoord), min_coord = _mm256_set1_ps(-kMaxWindowCoord);
+  v = _mm256_blendv_ps(v, min_coord, _mm256_cmp_ps(v, min_coord, _CMP_NGT_UQ));  // !(v > -max), NaN too
+  v = _mm256_blendv_ps(v, max_coord, _mm256_cmp_ps(v, max_coord, _CMP_GT_OQ));
+  return _mm256_cvtps_epi32(_mm256_mul_ps(v, _mm256_set1_ps(float(kSubpixelOne))));  // exact, rounded to nearest even
+}
+
+// Stores eight 4-vectors (a[k], b[k], c[k], d[k]) at dst.
+inline void transpose_store(__m256 a, __m256 b, __m256 c, __m256 d, float* dst) {
+  const __m256 t0 = _mm256_unpacklo_ps(a, b), t1 = _mm256_unpackhi_ps(a, b);
+  const __m256 t2 = _mm256_unpacklo_ps(c, d), t3 = _mm256_unpackhi_ps(c, d);
+  const __m256 v0 = _mm256_shuffle_ps(t0, t2, 0x44), v1 = _mm256_shuffle_ps(t0, t2, 0xee);
+  const __m256 v2 = _mm256_shuffle_ps(t1, t3, 0x44), v3 = _mm256_shuffle_ps(t1, t3, 0xee);
+  _mm_storeu_ps(dst + 0, _mm256_castps256_ps128(v0));
+  _mm_storeu_ps(dst + 4, _mm256_castps256_ps128(v1));
+  _mm_storeu_ps(dst + 8, _mm256_castps256_ps128(v2));
+  _mm_storeu_ps(dst + 12, _mm256_castps256_ps128(v3));
+  _mm_storeu_ps(dst + 16, _mm256_extractf128_ps(v0, 1));
+  _mm_storeu_ps(dst + 20, _mm256_extractf128_ps(v1, 1));
+  _mm_storeu_ps(dst + 24, _mm256_extractf128_ps(v2, 1));
+  _mm_storeu_ps(dst + 28, _mm256_extractf128_ps(v3, 1));
+}
+
 size_t transform_avx2(const VertexTransform& t, const glm::vec3* positions, size_t n, const VertexOutputs& out) {
   __m256 M[4][4], C[4][4];
   for (int c = 0; c < 4; ++c)
@@ -55,33 +84,8 @@ size_t transform_avx2(const VertexTransform& t, const glm::vec3* positions, size
   const __m256 vpw = _mm256_set1_ps(t.viewport.width), vph = _mm256_set1_ps(t.viewport.height);
   const __m256 vpn = _mm256_set1_ps(t.viewport.depth_near);
   const __m256 vpd = _mm256_set1_ps(t.viewport.depth_far - t.viewport.depth_near);
-  const __m256 max_coord = _mm256_set1_ps(kMaxWindowCoord), min_coord = _mm256_set1_ps(-kMaxWindowCoord);
-  const __m256 sub = _mm256_set1_ps(float(kSubpixelOne));
   const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
   const __m256 flt_max = _mm256_set1_ps(std::numeric_limits<float>::max());
-  auto row = [](const __m256 (&m)[4][4], int r, __m256 x, __m256 y, __m256 z) {
-    return _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(m[0][r], x), _mm256_mul_ps(m[1][r], y)),
-                         _mm256_add_ps(_mm256_mul_ps(m[2][r], z), m[3][r]));
-  };
-  auto to_fixed8 = [&](__m256 v) {
-    v = _mm256_blendv_ps(v, min_coord, _mm256_cmp_ps(v, min_coord, _CMP_NGT_UQ));  // !(v > -max), NaN too
-    v = _mm256_blendv_ps(v, max_coord, _mm256_cmp_ps(v, max_coord, _CMP_GT_OQ));
-    return _mm256_cvtps_epi32(_mm256_mul_ps(v, sub));  // exact product, rounded to nearest even
-  };
-  auto transpose_store = [](__m256 a, __m256 b, __m256 c, __m256 d, float* dst) {  // 8 x (a, b, c, d)
-    const __m256 t0 = _mm256_unpacklo_ps(a, b), t1 = _mm256_unpackhi_ps(a, b);
-    const __m256 t2 = _mm256_unpacklo_ps(c, d), t3 = _mm256_unpackhi_ps(c, d);
-    const __m256 v0 = _mm256_shuffle_ps(t0, t2, 0x44), v1 = _mm256_shuffle_ps(t0, t2, 0xee);
-    const __m256 v2 = _mm256_shuffle_ps(t1, t3, 0x44), v3 = _mm256_shuffle_ps(t1, t3, 0xee);
-    _mm_storeu_ps(dst + 0, _mm256_castps256_ps128(v0));
-    _mm_storeu_ps(dst + 4, _mm256_castps256_ps128(v1));
-    _mm_storeu_ps(dst + 8, _mm256_castps256_ps128(v2));
-    _mm_storeu_ps(dst + 12, _mm256_castps256_ps128(v3));
-    _mm_storeu_ps(dst + 16, _mm256_extractf128_ps(v0, 1));
-    _mm_storeu_ps(dst + 20, _mm256_extractf128_ps(v1, 1));
-    _mm_storeu_ps(dst + 24, _mm256_extractf128_ps(v2, 1));
-    _mm_storeu_ps(dst + 28, _mm256_extractf128_ps(v3, 1));
-  };
   size_t i = 0;
   for (; i + 8 <= n; i += 8) {
     const float* p = &positions[i].x;

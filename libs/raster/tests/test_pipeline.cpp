@@ -166,6 +166,35 @@ TEST(Pipeline, ZBufferPainterAndBspAgreeWithoutCyclicOverlap) {
   EXPECT_LE(count_differing(z.color, b.color, 1e-4f), 3);
 }
 
+// The z-buffer's scene order takes the front end's fast loop for whole triangles inside the
+// view volume (back faces culled, Gouraud); painter's order takes the general path for every
+// triangle. Without cyclic overlap both draw the same image and set up the same triangles,
+// with a mesh crossing the screen edge and one crossing the near plane (clipped, the general
+// path inside the fast loop's chunks) and a tessellated sphere (many tiny triangles).
+TEST(Pipeline, FastFrontEndMatchesTheGeneralPath) {
+  scene::Scene s = base_scene(160, 110);
+  s.camera.eye = {0.6f, 0.4f, 4.0f};
+  s.camera.near = 0.5f;
+  s.objects.push_back(object_of(quad_mesh({-3.0f, -1.2f, -2.0f}, {3.0f, -1.2f, -2.0f}, {3.0f, 1.5f, -2.0f},
+                                          {-3.0f, 1.5f, -2.0f})));  // crosses the screen edges
+  s.objects.push_back(object_of(quad_mesh({-2.0f, -1.0f, 6.0f}, {2.0f, -1.0f, 6.0f}, {2.0f, -1.0f, -1.5f},
+                                          {-2.0f, -1.0f, -1.5f})));  // a floor reaching behind the eye
+  s.objects.push_back(object_of(geodesic_sphere(5, 0.5f), 0, xform3d::translate({0.3f, 0.2f, 0.5f})));
+  RasterOptions opt;
+  opt.shading = scene::Shading::Gouraud;
+  RasterImage z = render(s, opt);
+  opt.visibility = scene::Visibility::Painter;
+  RasterImage p = render(s, opt);
+  EXPECT_EQ(count_differing(z.color, p.color), 0);
+  EXPECT_GT(z.stats.clipped, 0u);
+  EXPECT_GT(z.stats.culled, 1000u);
+  EXPECT_EQ(z.stats.primitives, p.stats.primitives);
+  EXPECT_EQ(z.stats.culled, p.stats.culled);
+  EXPECT_EQ(z.stats.clipped, p.stats.clipped);
+  EXPECT_EQ(z.stats.setup, p.stats.setup);
+  EXPECT_EQ(z.stats.bin_entries, p.stats.bin_entries);
+}
+
 TEST(Pipeline, BspResolvesInterpenetratingQuadsLikeTheZBuffer) {
   scene::Scene s = base_scene(120, 90);
   s.camera.eye = {0.3f, 0.5f, 3.0f};

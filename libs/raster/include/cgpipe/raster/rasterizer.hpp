@@ -12,6 +12,7 @@
 
 #include <glm/vec2.hpp>
 
+#include <algorithm>
 #include <cstdint>
 
 namespace cgpipe::raster {
@@ -96,7 +97,19 @@ bool setup_edges(const int32_t x[3], const int32_t y[3], int screen_w, int scree
 // bounding box, for samples at fixed-point offsets within [lo, hi] of their pixel (per axis;
 // lo = hi = (128, 128): pixel centers). Returns false when no pixel is left: the triangle
 // covers no sample (small-triangle culling). The coverage inside the box is unchanged.
-bool tighten_to_samples(EdgeSetup& e, glm::ivec2 lo, glm::ivec2 hi);
+inline bool tighten_to_samples(EdgeSetup& e, glm::ivec2 lo, glm::ivec2 hi) {
+  // Pixel i has samples at i·256 + [lo, hi]; it can own one inside [f0, f1] when
+  // i·256 + hi >= f0 and i·256 + lo <= f1, i.e. ceil((f0 - hi) / 256) <= i <= floor((f1 - lo) / 256).
+  auto axis = [](int32_t f0, int32_t f1, int32_t l, int32_t h, int& imin, int& imax) {
+    const int64_t first = -((-(int64_t(f0) - h)) >> kSubpixelBits);  // ceil division by 256
+    const int64_t last = (int64_t(f1) - l) >> kSubpixelBits;          // floor division
+    imin = int(std::max<int64_t>(imin, first));
+    imax = int(std::min<int64_t>(imax, last));
+  };
+  axis(std::min({e.x[0], e.x[1], e.x[2]}), std::max({e.x[0], e.x[1], e.x[2]}), lo.x, hi.x, e.xmin, e.xmax);
+  axis(std::min({e.y[0], e.y[1], e.y[2]}), std::max({e.y[0], e.y[1], e.y[2]}), lo.y, hi.y, e.ymin, e.ymax);
+  return e.xmin <= e.xmax && e.ymin <= e.ymax;
+}
 
 // Twice the signed area (fixed point) of (x, y): > 0 counter-clockwise.
 inline int64_t signed_area2(const int32_t x[3], const int32_t y[3]) {
