@@ -1382,6 +1382,28 @@ struct TileRaster {
     }
   }
 
+  // prepare() for write_fast_fragment: a whole triangle (r.bary < 0) of a mesh in the fast
+  // state reads only depth, 1 / w and the vertex colours (Gouraud) or the face's (flat); the
+  // same values prepare() gives them (0 + value, as its sums).
+  template <scene::Shading kShade>
+  void prepare_fast(const Chunk& ch, const TriRecord& r) {
+    for (int k = 0; k < 3; ++k) {
+      z[k] = r.z[k];
+      inv_w[k] = r.inv_w[k];
+    }
+    if constexpr (kShade == scene::Shading::Gouraud) {
+      const VertexStream& vs = f.streams[r.mesh];
+      const uint32_t* idx = &f.mesh_state[r.mesh].mesh->indices[3 * size_t(r.triangle)];
+      const LightingResult* lit = r.back ? vs.lit_back.data() : vs.lit_front.data();
+      for (int k = 0; k < 3; ++k) {
+        mod[k] = glm::vec3(0.0f) + lit[idx[k]].modulated;
+        unmod[k] = glm::vec3(0.0f) + lit[idx[k]].unmodulated;
+      }
+    } else {
+      flat = ch.flat[size_t(r.flat)];
+    }
+  }
+
   // s for shadowing light bit j (light index li) at world point p with normal n, pixel pix.
   inline float shadow_factor(int j, int li, glm::vec3 p, glm::vec3 n, size_t pix) const {
     switch (f.shadows) {
@@ -1942,7 +1964,10 @@ struct TileRaster {
     }
     if (nh == 0) return;
     fragments += uint64_t(nh);
-    prepare(ch, r);
+    if (r.bary < 0)
+      prepare_fast<kShade>(ch, r);
+    else
+      prepare(ch, r);
     float* const depth = f.depth;
     float* const color = f.color.data();
     const float ia = inv_area;
