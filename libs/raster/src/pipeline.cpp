@@ -26,6 +26,7 @@
 #include "cgpipe/core/transform3d.hpp"
 #include "cgpipe/raster/bsp.hpp"
 #include "cgpipe/raster/homogeneous_clip.hpp"
+#include "cgpipe/raster/lighting_batch.hpp"
 #include "cgpipe/raster/rasterizer.hpp"
 #include "cgpipe/raster/mapping.hpp"
 #include "cgpipe/raster/shadows.hpp"
@@ -531,6 +532,16 @@ void vertex_shading(Frame& f) {
     vs.tangent.resize(tangents ? n : 0);
     const glm::mat3 tangent_from_object(mesh.world_from_object);
     const float handedness = glm::determinant(tangent_from_object) < 0 ? -1.0f : 1.0f;
+    if (gouraud && !terms && !tangents) {  // normals and lighting only: light_vertices (SIMD)
+      const VertexLighting vl{mat, s.lights, f.reflection, f.eye, mesh.normal_from_object};
+      parallel_for(int64_t(n), 4096, [&](int64_t b, int64_t e) {
+        const size_t i = size_t(b);
+        light_vertices(vl, vs.world.data() + i, mesh.normals.data() + i, vs.used.data() + i, size_t(e - b),
+                       vs.normal.data() + i, vs.lit_front.data() + i,
+                       f.opt.cull_backfaces ? nullptr : vs.lit_back.data() + i);
+      });
+      continue;
+    }
     parallel_for(int64_t(n), 4096, [&](int64_t b, int64_t e) {
       for (int64_t i = b; i < e; ++i) {
         if (!vs.used[size_t(i)]) continue;
