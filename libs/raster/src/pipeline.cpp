@@ -434,14 +434,14 @@ struct FramePoolAccess {
       f.tri_ids = std::move(pool->tri_ids);
       f.tri_ids_size = std::exchange(pool->tri_ids_size, 0);
     }
+    // The per-vertex arrays every frame resizes to its vertex count and writes where it reads
+    // them (clip, world, outcode, win_ok; win where win_ok; normal and lit_front at the used
+    // vertices) keep their size: resizing them again constructs nothing, no zero-fill of tens
+    // of megabytes. The others are cleared (their emptiness tells what the frame computed).
     for (VertexStream& vs : f.streams) {
-      vs.clip.clear();
-      vs.world.clear();
-      vs.normal.clear();
-      for (auto* v : {&vs.lit_front, &vs.lit_back, &vs.terms_front, &vs.terms_back}) v->clear();
+      for (auto* v : {&vs.lit_back, &vs.terms_front, &vs.terms_back}) v->clear();
       vs.tangent.clear();
-      vs.win.clear();
-      for (auto* v : {&vs.outcode, &vs.win_ok, &vs.used}) v->clear();
+      vs.used.clear();
     }
     for (Chunk& ch : f.chunks) {
       ch.tris.clear();
