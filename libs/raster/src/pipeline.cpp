@@ -583,6 +583,26 @@ inline bool triangle_meets_tile(const EdgeSetup& e, int x0, int y0, int x1, int 
   return true;
 }
 
+// Small-triangle culling at the samples: with one sample per pixel, a triangle whose box has
+// at most kSampleTestBox pixels is dropped when it covers none of their centers (the back end's
+// coverage test, exact in integers: it would draw nothing). Most triangles of a dense mesh
+// are that small, and a third of them cover no pixel center. Sets e's edge functions.
+constexpr int kSampleTestBox = 4;
+inline bool covers_a_center(const Frame& f, EdgeSetup& e, const int32_t tx[3], const int32_t ty[3]) {
+  if (f.samples != 1 || (e.xmax - e.xmin + 1) * (e.ymax - e.ymin + 1) > kSampleTestBox) return true;
+  setup_edge_functions(tx, ty, e);
+  for (int y = e.ymin; y <= e.ymax; ++y) {
+    const int64_t py = int64_t(y) * kSubpixelOne + kSubpixelOne / 2;
+    for (int x = e.xmin; x <= e.xmax; ++x) {
+      const int64_t px = int64_t(x) * kSubpixelOne + kSubpixelOne / 2;
+      const int64_t e0 = e.a[0] * px + e.b[0] * py + e.c[0] - e.bias[0], e1 = e.a[1] * px + e.b[1] * py + e.c[1] - e.bias[1],
+                    e2 = e.a[2] * px + e.b[2] * py + e.c[2] - e.bias[2];
+      if ((e0 | e1 | e2) >= 0) return true;
+    }
+  }
+  return false;
+}
+
 // glPolygonOffset: the depth slope m = max(|dz/dx|, |dz/dy|) of the window-space plane of
 // the fixed-point triangle (tx, ty, z), then z += factor · m + units · r with r = 2^-24; the
 // fragment depth is clamped to [0, 1] (OpenGL 4.6 14.6.5), not the vertex's: the plane keeps
@@ -679,6 +699,7 @@ int64_t front_end_fast(Frame& f, Chunk& ch, uint32_t& mesh, int64_t p, int64_t e
         EdgeSetup e;
         if (!setup_box(tx, ty, f.width, f.height, e)) continue;
         if (!tighten_to_samples(e, sample_lo, sample_hi)) continue;
+        if (!covers_a_center(f, e, tx, ty)) continue;
         TriRecord r;
         r.xmin = e.xmin;
         r.ymin = e.ymin;
@@ -825,6 +846,7 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
       if (!setup_box(tx, ty, f.width, f.height, e)) continue;
       // Small-triangle culling: a triangle whose box holds no sample is dropped here.
       if (!tighten_to_samples(e, f.sample_lo, f.sample_hi)) continue;
+      if (!covers_a_center(f, e, tx, ty)) continue;
       TriRecord r;
       r.xmin = e.xmin;
       r.ymin = e.ymin;

@@ -59,35 +59,43 @@ TEST(Pipeline, ClosedConvexMeshCoversEachPixelOnceFrontAndOnceBack) {
   EXPECT_GT(covered, 2000);
 }
 
+// A grid of 31² cells (triangles of a few pixels) and one of 300² (triangles of a tenth of a
+// pixel: most cover no pixel center and are dropped before binning, covers_a_center).
 TEST(Pipeline, FullScreenJitteredGridHasNoCracksAndNoDoubleCoverage) {
-  scene::Scene s = base_scene(123, 77);
-  s.camera.projection = scene::Projection::Orthographic;
-  s.camera.ortho_height = 2.0f;
-  s.camera.eye = {0, 0, 1};
-  s.camera.target = {0, 0, 0};
-  Pcg32 rng(11);
-  const int G = 31;
-  mesh::IndexedMesh m;
-  const float half_w = float(s.image.width) / float(s.image.height) + 0.1f, half_h = 1.1f;
-  for (int j = 0; j <= G; ++j)
-    for (int i = 0; i <= G; ++i) {
-      bool inner = i > 0 && j > 0 && i < G && j < G;
-      float jx = inner ? (rng.uniform_float() - 0.5f) * 0.04f : 0, jy = inner ? (rng.uniform_float() - 0.5f) * 0.04f : 0;
-      m.positions.push_back({-half_w + 2 * half_w * i / G + jx, -half_h + 2 * half_h * j / G + jy, 0});
+  scene::Scene s0 = base_scene(123, 77);
+  s0.camera.projection = scene::Projection::Orthographic;
+  s0.camera.ortho_height = 2.0f;
+  s0.camera.eye = {0, 0, 1};
+  s0.camera.target = {0, 0, 0};
+  for (const int G : {31, 300}) {
+    scene::Scene s = s0;
+    Pcg32 rng(11);
+    mesh::IndexedMesh m;
+    const float half_w = float(s.image.width) / float(s.image.height) + 0.1f, half_h = 1.1f;
+    const float jitter = 0.04f * 31.0f / float(G);
+    for (int j = 0; j <= G; ++j)
+      for (int i = 0; i <= G; ++i) {
+        bool inner = i > 0 && j > 0 && i < G && j < G;
+        float jx = inner ? (rng.uniform_float() - 0.5f) * jitter : 0, jy = inner ? (rng.uniform_float() - 0.5f) * jitter : 0;
+        m.positions.push_back({-half_w + 2 * half_w * i / G + jx, -half_h + 2 * half_h * j / G + jy, 0});
+      }
+    for (int j = 0; j < G; ++j)
+      for (int i = 0; i < G; ++i) {
+        uint32_t a = j * (G + 1) + i, b = a + 1, c = a + G + 1, d = c + 1;
+        m.add_face({a, b, d});
+        m.add_face({a, d, c});
+      }
+    s.objects.push_back(object_of(m));
+    for (auto kind : {scene::RasterizerKind::Edge, scene::RasterizerKind::Scanline}) {
+      RasterOptions opt;
+      opt.rasterizer = kind;
+      opt.aovs = kAovOverdraw;
+      RasterImage img = render(s, opt);
+      for (float v : img.overdraw.values()) ASSERT_EQ(v, 1.0f) << "grid " << G;
+      // Every pixel center is covered once; the triangles set up are at most those covering one.
+      EXPECT_EQ(img.stats.fragments, uint64_t(s.image.width) * uint64_t(s.image.height));
+      if (G == 300) EXPECT_LE(img.stats.setup, img.stats.fragments) << "grid " << G;
     }
-  for (int j = 0; j < G; ++j)
-    for (int i = 0; i < G; ++i) {
-      uint32_t a = j * (G + 1) + i, b = a + 1, c = a + G + 1, d = c + 1;
-      m.add_face({a, b, d});
-      m.add_face({a, d, c});
-    }
-  s.objects.push_back(object_of(m));
-  for (auto kind : {scene::RasterizerKind::Edge, scene::RasterizerKind::Scanline}) {
-    RasterOptions opt;
-    opt.rasterizer = kind;
-    opt.aovs = kAovOverdraw;
-    RasterImage img = render(s, opt);
-    for (float v : img.overdraw.values()) ASSERT_EQ(v, 1.0f);
   }
 }
 
