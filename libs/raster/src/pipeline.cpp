@@ -325,6 +325,10 @@ struct Chunk {
   std::vector<glm::vec3> flat_normal;
   std::vector<uint64_t> bins;  // (tile << 32) | triangle, sorted
   std::vector<uint32_t> tile_start;  // bins of tile t: [tile_start[t], tile_start[t + 1])
+  // With deferred tiles possible (Frame::deferred), per tile: the sum of the binned triangles'
+  // areas, each capped at its box's part in the tile, and whether one is not in the fast state.
+  std::vector<float> tile_area;
+  std::vector<uint8_t> tile_slow;
   RasterStats stats;
 };
 
@@ -452,6 +456,8 @@ struct FramePoolAccess {
       ch.flat_normal.clear();
       ch.bins.clear();
       ch.tile_start.clear();
+      ch.tile_area.clear();
+      ch.tile_slow.clear();
       ch.stats = {};
     }
   }
@@ -636,23 +642,34 @@ void sort_bins(const Frame& f, Chunk& ch) {
 }
 
 // The tiles a triangle with pixel box [xmin, xmax] x [ymin, ymax] reaches, as bins of
-// triangle ti (edge functions tested for boxes over several tiles).
+// triangle ti (edge functions tested for boxes over several tiles); with rec, and deferred tiles
+// possible, each tile's sums for the deferred choice (Chunk::tile_area, tile_slow).
 inline void bin_triangle(const Frame& f, Chunk& ch, uint32_t ti, const int32_t tx[3], const int32_t ty[3],
-                         EdgeSetup& e) {
+                         EdgeSetup& e, const TriRecord* rec = nullptr) {
   // (Boxes are non-negative: a shift divides by a power-of-two tile size.)
   const int tx0 = f.tile_shift >= 0 ? e.xmin >> f.tile_shift : e.xmin / f.tile;
   const int tx1 = f.tile_shift >= 0 ? e.xmax >> f.tile_shift : e.xmax / f.tile;
   const int ty0 = f.tile_shift >= 0 ? e.ymin >> f.tile_shift : e.ymin / f.tile;
   const int ty1 = f.tile_shift >= 0 ? e.ymax >> f.tile_shift : e.ymax / f.tile;
-  if (tx0 == tx1 && ty0 == ty1) {
-    ch.bins.push_back((uint64_t(ty0 * f.tiles_x + tx0) << 32) | ti);
+  auto add = [&](int tx_, int ty_) {
+    const int t = ty_ * f.tiles_x + tx_;
+    ch.bins.push_back((uint64_t(t) << 32) | ti);
+    if (rec && f.deferred) {  // (depth passes never defer)
+      const TriRecord& r = *rec;
+      const int box = (std::min(r.xmax + 1, std::min(f.width, (tx_ + 1) * f.tile)) - std::max(r.xmin, tx_ * f.tile)) *
+                      (std::min(r.ymax + 1, std::min(f.height, (ty_ + 1) * f.tile)) - std::max(r.ymin, ty_ * f.tile));
+      ch.tile_area[size_t(t)] += std::min(float(box), r.area);
+      if (!f.mesh_state[r.mesh].fast) ch.tile_slow[size_t(t)] = 1;
+    }
+  };
+  if (tx0 == tx1 && ty0 == ty1) {  // one tile: no edge test
+    add(tx0, ty0);
     return;
   }
   setup_edge_functions(tx, ty, e);
   for (int ty_ = ty0; ty_ <= ty1; ++ty_)
     for (int tx_ = tx0; tx_ <= tx1; ++tx_)
-      if (triangle_meets_tile(e, tx_ * f.tile, ty_ * f.tile, (tx_ + 1) * f.tile, (ty_ + 1) * f.tile))
-        ch.bins.push_back((uint64_t(ty_ * f.tiles_x + tx_) << 32) | ti);
+      if (triangle_meets_tile(e, tx_ * f.tile, ty_ * f.tile, (tx_ + 1) * f.tile, (ty_ + 1) * f.tile)) add(tx_, ty_);
 }
 
 // The front end's common case, in a loop of its own: scene order, back faces culled, no
@@ -730,7 +747,7 @@ int64_t front_end_fast(Frame& f, Chunk& ch, uint32_t& mesh, int64_t p, int64_t e
         const uint32_t ti = uint32_t(ch.tris.size());
         ch.tris.push_back(r);
         ++ch.stats.setup;
-        bin_triangle(f, ch, ti, tx, ty, e);
+        bin_triangle(f, ch, ti, tx, ty, e, &ch.tris.back());
       }
     }
   }
@@ -754,6 +771,10 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
   const Piece identity{glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)};
   ClippedVertex poly[kMaxClippedVertices];
   ch.tris.reserve(size_t(end - begin));  // most primitives make one triangle in one or two tiles
+  if (f.deferred) {
+    ch.tile_area.assign(size_t(f.tiles_x) * size_t(f.tiles_y), 0.0f);
+    ch.tile_slow.assign(size_t(f.tiles_x) * size_t(f.tiles_y), 0);
+  }
   ch.bins.reserve(size_t(end - begin) * 2);
   const bool fast = f.scene_order && f.opt.cull_backfaces && !f.cull_front && f.offset_factor == 0.0f &&
                     f.offset_units == 0.0f && (f.opt.shading != scene::Shading::Flat || f.depth_only);
@@ -900,7 +921,7 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
       const uint32_t ti = uint32_t(ch.tris.size());
       ch.tris.push_back(r);
       ++ch.stats.setup;
-      bin_triangle(f, ch, ti, tx, ty, e);
+      bin_triangle(f, ch, ti, tx, ty, e, &ch.tris.back());
     }
   }
   sort_bins(f, ch);
@@ -2233,19 +2254,15 @@ void back_end_tile(Frame& f, int tile_index, uint64_t& fragments) {
     // the image is the same; only the speed differs.
     const double tile_px = double(tr.tx1 - tr.tx0) * double(tr.ty1 - tr.ty0);
     const float enough = f.opt.deferred == DeferredTiles::Always ? -1.0f : float(kDeferredOverdraw * tile_px);
-    float area = 0;  // pixels, each triangle's area capped at its box's part in the tile
+    float area = 0;  // pixels, each triangle's area capped at its box's part in the tile (summed by the front end)
     bool all_fast = true;
     size_t count = 0;
     for (const Chunk& ch : f.chunks) {
       const uint32_t b = ch.tile_start[size_t(tile_index)], e = ch.tile_start[size_t(tile_index) + 1];
+      if (e == b) continue;
       count += e - b;
-      for (uint32_t i = b; i < e && all_fast; ++i) {
-        const TriRecord& r = ch.tris[uint32_t(ch.bins[i] & 0xffffffffu)];
-        all_fast = f.mesh_state[r.mesh].fast;
-        const int box = (std::min(r.xmax + 1, tr.tx1) - std::max(r.xmin, tr.tx0)) *
-                        (std::min(r.ymax + 1, tr.ty1) - std::max(r.ymin, tr.ty0));
-        area += std::min(float(box), r.area);
-      }
+      area += ch.tile_area[size_t(tile_index)];
+      all_fast = all_fast && !ch.tile_slow[size_t(tile_index)];
     }
     if (all_fast && count > 0 && area > enough) {
       std::vector<TileRaster::Slot> slots;
@@ -2349,30 +2366,15 @@ void render_frame(Frame& f) {
                                                     : planar_shadow_masks(s, f.clip_from_world, cam);
     }
   }
-  FramePoolAccess::take(f);
-  vertex_stage(f);
-  // Depth passes and the z-buffer draw in the scene's order (draw_order's, not stored).
-  f.scene_order = f.depth_only || f.opt.visibility == scene::Visibility::ZBuffer;
-  if (f.scene_order) {
-    f.mesh_first.assign(1, 0);
-    for (const RasterMesh& m : s.meshes) f.mesh_first.push_back(f.mesh_first.back() + m.num_triangles());
-    f.num_prims = int64_t(f.mesh_first.back());
-  } else {
-    f.order = draw_order(s, f.opt.visibility, f.view_from_world, f.pieces);
-    f.num_prims = int64_t(f.order.size());
-  }
-  const int64_t num_chunks = (f.num_prims + kChunk - 1) / kChunk;
-  f.chunks.resize(size_t(num_chunks));
-  parallel_for(num_chunks, 1, [&](int64_t b, int64_t e) {
-    for (int64_t c = b; c < e; ++c) f.depth_only ? depth_front_end_chunk(f, c) : front_end_chunk(f, c);
-  });
+  // What each mesh's material asks of the back end, and whether tiles may be deferred: known
+  // before the front end, which sums each tile's triangle areas for that choice.
   if (!f.depth_only) {
-    vertex_shading(f);
     f.mesh_state.resize(s.meshes.size());
     for (size_t m = 0; m < s.meshes.size(); ++m) {
       MeshState& ms = f.mesh_state[m];
       const RasterMesh& mesh = s.meshes[m];
-      const bool has_tangents = !f.streams[m].tangent.empty();
+      // (vertex_shading fills the stream's tangents exactly when the mesh has them.)
+      const bool has_tangents = !mesh.tangents.empty() && !mesh.positions.empty();
       ms.mesh = &mesh;
       ms.material = &s.materials[size_t(mesh.material)];
       ms.surface = surface_of(*ms.material);
@@ -2395,6 +2397,33 @@ void render_frame(Frame& f) {
       ms.need_uv = ms.textured || ms.bump;
       ms.fast = !ms.rich && !ms.textured;
     }
+  }
+  // Deferred tiles need the fast state frame-wide (one sample, color only, z-buffer, flat or
+  // Gouraud); back_end_tile decides per tile.
+  f.fast_state = !f.depth_only && f.samples == 1 && f.aovs == 0 && f.want_color &&
+                 f.opt.visibility == scene::Visibility::ZBuffer && f.opt.shading != scene::Shading::Phong;
+  f.deferred = f.fast_state && f.opt.deferred != DeferredTiles::Never &&
+               std::any_of(f.mesh_state.begin(), f.mesh_state.end(), [](const MeshState& m) { return m.fast; });
+
+  FramePoolAccess::take(f);
+  vertex_stage(f);
+  // Depth passes and the z-buffer draw in the scene's order (draw_order's, not stored).
+  f.scene_order = f.depth_only || f.opt.visibility == scene::Visibility::ZBuffer;
+  if (f.scene_order) {
+    f.mesh_first.assign(1, 0);
+    for (const RasterMesh& m : s.meshes) f.mesh_first.push_back(f.mesh_first.back() + m.num_triangles());
+    f.num_prims = int64_t(f.mesh_first.back());
+  } else {
+    f.order = draw_order(s, f.opt.visibility, f.view_from_world, f.pieces);
+    f.num_prims = int64_t(f.order.size());
+  }
+  const int64_t num_chunks = (f.num_prims + kChunk - 1) / kChunk;
+  f.chunks.resize(size_t(num_chunks));
+  parallel_for(num_chunks, 1, [&](int64_t b, int64_t e) {
+    for (int64_t c = b; c < e; ++c) f.depth_only ? depth_front_end_chunk(f, c) : front_end_chunk(f, c);
+  });
+  if (!f.depth_only) {
+    vertex_shading(f);
   }
 
   const size_t npix = size_t(f.width) * size_t(f.height);
@@ -2437,15 +2466,7 @@ void render_frame(Frame& f) {
   if (f.aovs & kAovOverdraw) f.aov_overdraw.reset(f.width, f.height, 1, 0.0f);
   if (f.aovs & kAovOrder) f.aov_order.reset(f.width, f.height, 1, -1.0f);
   if (f.object_out) f.object_out->assign(npix, 0u);
-  // Deferred tiles need the fast state frame-wide (one sample, color only, z-buffer, flat or
-  // Gouraud); back_end_tile decides per tile.
-  f.fast_state = !f.depth_only && f.samples == 1 && f.aovs == 0 && f.want_color &&
-                 f.opt.visibility == scene::Visibility::ZBuffer && f.opt.shading != scene::Shading::Phong;
-  const bool deferred =
-      f.fast_state && f.opt.deferred != DeferredTiles::Never &&
-      std::any_of(f.mesh_state.begin(), f.mesh_state.end(), [](const MeshState& m) { return m.fast; });
-  f.deferred = deferred;
-  if (deferred && f.tri_ids_size != npix) {
+  if (f.deferred && f.tri_ids_size != npix) {
     f.tri_ids.reset(new uint32_t[npix]);
     f.tri_ids_size = npix;
   }
