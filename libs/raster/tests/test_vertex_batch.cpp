@@ -76,7 +76,9 @@ TEST(VertexBatch, Avx2PathMatchesScalarPathBitForBit) {
             ASSERT_TRUE(same_bits(a.win[i], b.win[i])) << "vertex " << i << " of " << n;
           }
         }
-        if (n >= 1000) EXPECT_GT(ok, n / 10);
+        if (n >= 1000) {
+          EXPECT_GT(ok, n / 10);
+        }
       }
 }
 
