@@ -104,7 +104,9 @@ TEST(LightingBatch, Avx2PathMatchesScalarPathBitForBit) {
             ASSERT_TRUE(same_bits(r, fb[i])) << "vertex " << i;
           }
         }
-  if (__builtin_cpu_supports("avx2")) EXPECT_GT(simd_runs, 0);
+  if (__builtin_cpu_supports("avx2")) {
+    EXPECT_GT(simd_runs, 0);
+  }
 }
 
 // A non-integer shininess is std::pow's: the scalar path is taken for it.

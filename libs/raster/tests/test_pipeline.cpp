@@ -94,7 +94,9 @@ TEST(Pipeline, FullScreenJitteredGridHasNoCracksAndNoDoubleCoverage) {
       for (float v : img.overdraw.values()) ASSERT_EQ(v, 1.0f) << "grid " << G;
       // Every pixel center is covered once; the triangles set up are at most those covering one.
       EXPECT_EQ(img.stats.fragments, uint64_t(s.image.width) * uint64_t(s.image.height));
-      if (G == 300) EXPECT_LE(img.stats.setup, img.stats.fragments) << "grid " << G;
+      if (G == 300) {
+        EXPECT_LE(img.stats.setup, img.stats.fragments) << "grid " << G;
+      }
     }
   }
 }
