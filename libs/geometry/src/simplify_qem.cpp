@@ -56,6 +56,8 @@ class QemDecimator {
   void heap_loop(uint32_t target, SimplifyResult& result);  // the sequential loop on heap_
   // Performs the checked collapse c (error err, removing `removed` faces); to_vertex(c.h) stays.
   void collapse(const Candidate& c, double err, uint32_t removed, SimplifyResult& result);
+  // After m_.collapse(c.h): the kept vertex v1 takes c's position and quadric; the counts.
+  void settle(VertexHandle v1, const Candidate& c, double err, uint32_t removed, SimplifyResult& result);
   glm::dvec3 pos(VertexHandle v) const { return glm::dvec3(m_.position(v)); }
   void init_quadrics();
   void add_constraint(HalfedgeHandle h, FaceHandle f);
@@ -266,13 +268,18 @@ void QemDecimator::collapse(const Candidate& c, double err, uint32_t removed,
   dm_.region_normal[v1.idx] += dm_.region_normal[m_.from_vertex(c.h).idx];
   carry_attributes(c.h, c.p);
   m_.collapse(c.h);
+  settle(v1, c, err, removed, result);
+  for (VertexHandle w : m_.vertices(v1)) dm_.classify(w);
+}
+
+void QemDecimator::settle(VertexHandle v1, const Candidate& c, double err, uint32_t removed,
+                          SimplifyResult& result) {
   m_.position(v1) = glm::vec3(c.p);
   quadrics_[v1.idx] = c.q;
   dm_.faces -= removed;
   ++result.steps;
   result.error = std::max(result.error, err);
   dm_.classify(v1);
-  for (VertexHandle w : m_.vertices(v1)) dm_.classify(w);
 }
 
 // Collapses in passes (after meshoptimizer's simplifier, Kapoulkine, which sorts candidate
@@ -449,12 +456,7 @@ void QemDecimator::heap_loop(uint32_t target, SimplifyResult& result) {
     m_.collapse(c.h);
     for (mesh::EdgeHandle s : sides)
       if (m_.is_deleted(s)) heap_.erase(s.idx);
-    m_.position(v1) = glm::vec3(c.p);
-    quadrics_[v1.idx] = c.q;
-    dm_.faces -= removed;
-    ++result.steps;
-    result.error = std::max(result.error, err);
-    dm_.classify(v1);
+    settle(v1, c, err, removed, result);
     for (VertexHandle w : m_.vertices(v1)) {
       // The pushes below read each neighbour's quadric (88 bytes, scattered): start the loads.
       const char* qw = reinterpret_cast<const char*>(&quadrics_[w.idx]);

@@ -7,6 +7,8 @@
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
+
+#include "avx2_load.hpp"
 #define CGPIPE_LIGHT_AVX2 1
 #endif
 
@@ -42,23 +44,6 @@ bool exponents_ok(const VertexLighting& l) {
 #pragma GCC push_options
 #pragma GCC target("avx2")  // (not "fma": each product rounds as the scalar one)
 
-// Eight packed vec3 (24 floats at p) as x, y, z vectors: four at a time with 128-bit loads and
-// shuffles (cheaper than gathers on many CPUs).
-inline void load_vec3x8(const float* p, __m256& x, __m256& y, __m256& z) {
-  __m128 xs[2], ys[2], zs[2];
-  for (int h = 0; h < 2; ++h) {
-    const float* q = p + 12 * h;
-    const __m128 a = _mm_loadu_ps(q), b = _mm_loadu_ps(q + 4), c = _mm_loadu_ps(q + 8);
-    const __m128 t0 = _mm_shuffle_ps(b, c, _MM_SHUFFLE(2, 1, 3, 2));  // x2 y2 x3 y3
-    const __m128 t1 = _mm_shuffle_ps(a, b, _MM_SHUFFLE(1, 0, 2, 1));  // y0 z0 y1 z1
-    xs[h] = _mm_shuffle_ps(a, t0, _MM_SHUFFLE(2, 0, 3, 0));
-    ys[h] = _mm_shuffle_ps(t1, t0, _MM_SHUFFLE(3, 1, 2, 0));
-    zs[h] = _mm_shuffle_ps(t1, c, _MM_SHUFFLE(3, 0, 3, 1));
-  }
-  x = _mm256_set_m128(xs[1], xs[0]);
-  y = _mm256_set_m128(ys[1], ys[0]);
-  z = _mm256_set_m128(zs[1], zs[0]);
-}
 
 struct V3 {
   __m256 x, y, z;
@@ -188,7 +173,7 @@ size_t light_avx2(const VertexLighting& l, const glm::vec3* world, const glm::ve
     std::memcpy(&any, used + i, 8);
     if (!any) continue;
     V3 on;
-    load_vec3x8(&normals[i].x, on.x, on.y, on.z);
+    detail::load_vec3x8(&normals[i].x, on.x, on.y, on.z);
     // glm's mat3 · vec3: (m0·x + m1·y) + m2·z per row.
     V3 nrm;
     nrm.x = add(add(mul(bc(N[0][0]), on.x), mul(bc(N[1][0]), on.y)), mul(bc(N[2][0]), on.z));
@@ -205,7 +190,7 @@ size_t light_avx2(const VertexLighting& l, const glm::vec3* world, const glm::ve
     for (int j = 0; j < 8; ++j)
       if (used[i + size_t(j)]) normal_out[i + size_t(j)] = {bx[j], by[j], bz[j]};
     V3 p;
-    load_vec3x8(&world[i].x, p.x, p.y, p.z);
+    detail::load_vec3x8(&world[i].x, p.x, p.y, p.z);
     V3 mod, unmod;
     evaluate8(l, p, nrm, mod, unmod);
     store8(mod, unmod, used + i, front + i);

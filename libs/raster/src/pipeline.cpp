@@ -609,6 +609,27 @@ inline bool covers_a_center(const Frame& f, EdgeSetup& e, const int32_t tx[3], c
   return false;
 }
 
+// The box of a counter-clockwise fixed-point triangle, tightened to the samples (small-
+// triangle culling) and, with one sample, to a covered pixel center; then the record's window
+// position, box and area. False when the triangle covers no sample. (e's edge functions are
+// set where covers_a_center tests a small box, else by binning for boxes over several tiles.)
+inline bool setup_record(const Frame& f, const int32_t tx[3], const int32_t ty[3], glm::ivec2 sample_lo,
+                         glm::ivec2 sample_hi, EdgeSetup& e, TriRecord& r) {
+  if (!setup_box(tx, ty, f.width, f.height, e)) return false;
+  if (!tighten_to_samples(e, sample_lo, sample_hi)) return false;
+  if (!covers_a_center(f, e, tx, ty)) return false;
+  r.xmin = e.xmin;
+  r.ymin = e.ymin;
+  r.xmax = e.xmax;
+  r.ymax = e.ymax;
+  r.area = float(double(e.area2) * (0.5 / double(kSubpixelOne * kSubpixelOne)));
+  for (int j = 0; j < 3; ++j) {
+    r.x[j] = tx[j];
+    r.y[j] = ty[j];
+  }
+  return true;
+}
+
 // glPolygonOffset: the depth slope m = max(|dz/dx|, |dz/dy|) of the window-space plane of
 // the fixed-point triangle (tx, ty, z), then z += factor · m + units · r with r = 2^-24; the
 // fragment depth is clamped to [0, 1] (OpenGL 4.6 14.6.5), not the vertex's: the plane keeps
@@ -714,19 +735,8 @@ int64_t front_end_fast(Frame& f, Chunk& ch, uint32_t& mesh, int64_t p, int64_t e
           continue;
         }
         EdgeSetup e;
-        if (!setup_box(tx, ty, f.width, f.height, e)) continue;
-        if (!tighten_to_samples(e, sample_lo, sample_hi)) continue;
-        if (!covers_a_center(f, e, tx, ty)) continue;
         TriRecord r;
-        r.xmin = e.xmin;
-        r.ymin = e.ymin;
-        r.xmax = e.xmax;
-        r.ymax = e.ymax;
-        r.area = float(double(e.area2) * (0.5 / double(kSubpixelOne * kSubpixelOne)));
-        for (int j = 0; j < 3; ++j) {
-          r.x[j] = tx[j];
-          r.y[j] = ty[j];
-        }
+        if (!setup_record(f, tx, ty, sample_lo, sample_hi, e, r)) continue;
         r.z[0] = w0.z;
         r.z[1] = w1.z;
         r.z[2] = w2.z;
@@ -863,20 +873,9 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
         std::swap(ty[1], ty[2]);
       }
       EdgeSetup e;
-      // The box first; the edge functions only for boxes over several tiles (binning tests them).
-      if (!setup_box(tx, ty, f.width, f.height, e)) continue;
-      // Small-triangle culling: a triangle whose box holds no sample is dropped here.
-      if (!tighten_to_samples(e, f.sample_lo, f.sample_hi)) continue;
-      if (!covers_a_center(f, e, tx, ty)) continue;
       TriRecord r;
-      r.xmin = e.xmin;
-      r.ymin = e.ymin;
-      r.xmax = e.xmax;
-      r.ymax = e.ymax;
-      r.area = float(double(e.area2) * (0.5 / double(kSubpixelOne * kSubpixelOne)));
+      if (!setup_record(f, tx, ty, f.sample_lo, f.sample_hi, e, r)) continue;
       for (int j = 0; j < 3; ++j) {
-        r.x[j] = tx[j];
-        r.y[j] = ty[j];
         r.z[j] = wz[sv[j]];
         r.inv_w[j] = iw[sv[j]];
       }

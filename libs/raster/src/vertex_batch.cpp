@@ -9,6 +9,8 @@
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
+
+#include "avx2_load.hpp"
 #define CGPIPE_VERTEX_AVX2 1
 #endif
 
@@ -41,23 +43,6 @@ void transform_scalar(const VertexTransform& t, const glm::vec3* positions, size
 // order: (m0·x + m1·y) + (m2·z + m3·w) with w = 1 (m3·1 = m3 exactly); the compare
 // predicates keep the scalar NaN behaviour (a NaN distance is outside, NaN depth stays NaN
 // through std::clamp, NaN coordinates go to -kMaxWindowCoord in to_fixed).
-// Eight packed vec3 (24 floats at p) as x, y, z vectors: four at a time with 128-bit loads and
-// shuffles (cheaper than gathers on many CPUs).
-inline void load_vec3x8(const float* p, __m256& x, __m256& y, __m256& z) {
-  __m128 xs[2], ys[2], zs[2];
-  for (int h = 0; h < 2; ++h) {
-    const float* q = p + 12 * h;
-    const __m128 a = _mm_loadu_ps(q), b = _mm_loadu_ps(q + 4), c = _mm_loadu_ps(q + 8);
-    const __m128 t0 = _mm_shuffle_ps(b, c, _MM_SHUFFLE(2, 1, 3, 2));  // x2 y2 x3 y3
-    const __m128 t1 = _mm_shuffle_ps(a, b, _MM_SHUFFLE(1, 0, 2, 1));  // y0 z0 y1 z1
-    xs[h] = _mm_shuffle_ps(a, t0, _MM_SHUFFLE(2, 0, 3, 0));
-    ys[h] = _mm_shuffle_ps(t1, t0, _MM_SHUFFLE(3, 1, 2, 0));
-    zs[h] = _mm_shuffle_ps(t1, c, _MM_SHUFFLE(3, 0, 3, 1));
-  }
-  x = _mm256_set_m128(xs[1], xs[0]);
-  y = _mm256_set_m128(ys[1], ys[0]);
-  z = _mm256_set_m128(zs[1], zs[0]);
-}
 
 inline __m256 row(const __m256 (&m)[4][4], int r, __m256 x, __m256 y, __m256 z) {
   return _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(m[0][r], x), _mm256_mul_ps(m[1][r], y)),
@@ -106,7 +91,7 @@ size_t transform_avx2(const VertexTransform& t, const glm::vec3* positions, size
   size_t i = 0;
   for (; i + 8 <= n; i += 8) {
     __m256 x, y, z;
-    load_vec3x8(&positions[i].x, x, y, z);
+    detail::load_vec3x8(&positions[i].x, x, y, z);
     const __m256 hw = row(M, 3, x, y, z);
     const __m256 wx = _mm256_div_ps(row(M, 0, x, y, z), hw), wy = _mm256_div_ps(row(M, 1, x, y, z), hw),
                  wz = _mm256_div_ps(row(M, 2, x, y, z), hw);

@@ -1,0 +1,27 @@
+// Shared by the AVX2 vertex and lighting paths (vertex_batch.cpp, lighting_batch.cpp; x86
+// only): compiled for AVX2 (target attribute), called from their AVX2 code.
+#pragma once
+
+#include <immintrin.h>
+
+namespace cgpipe::raster::detail {
+
+// Eight packed vec3 (24 floats at p) as x, y, z vectors: four at a time with 128-bit loads and
+// shuffles (cheaper than gathers on many CPUs).
+__attribute__((target("avx2"))) inline void load_vec3x8(const float* p, __m256& x, __m256& y, __m256& z) {
+  __m128 xs[2], ys[2], zs[2];
+  for (int h = 0; h < 2; ++h) {
+    const float* q = p + 12 * h;
+    const __m128 a = _mm_loadu_ps(q), b = _mm_loadu_ps(q + 4), c = _mm_loadu_ps(q + 8);
+    const __m128 t0 = _mm_shuffle_ps(b, c, _MM_SHUFFLE(2, 1, 3, 2));  // x2 y2 x3 y3
+    const __m128 t1 = _mm_shuffle_ps(a, b, _MM_SHUFFLE(1, 0, 2, 1));  // y0 z0 y1 z1
+    xs[h] = _mm_shuffle_ps(a, t0, _MM_SHUFFLE(2, 0, 3, 0));
+    ys[h] = _mm_shuffle_ps(t1, t0, _MM_SHUFFLE(3, 1, 2, 0));
+    zs[h] = _mm_shuffle_ps(t1, c, _MM_SHUFFLE(3, 0, 3, 1));
+  }
+  x = _mm256_set_m128(xs[1], xs[0]);
+  y = _mm256_set_m128(ys[1], ys[0]);
+  z = _mm256_set_m128(zs[1], zs[0]);
+}
+
+}  // namespace cgpipe::raster::detail
