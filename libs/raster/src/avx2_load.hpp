@@ -1,5 +1,6 @@
 // Shared by the AVX2 vertex and lighting paths (vertex_batch.cpp, lighting_batch.cpp; x86
-// only): compiled for AVX2 (target attribute), called from their AVX2 code.
+// only): a packed-vec3 load compiled for AVX2 (target attribute), called from their AVX2 code,
+// and the CPU check that guards them.
 #pragma once
 
 #include <immintrin.h>
@@ -22,6 +23,12 @@ __attribute__((target("avx2"))) inline void load_vec3x8(const float* p, __m256& 
   x = _mm256_set_m128(xs[1], xs[0]);
   y = _mm256_set_m128(ys[1], ys[0]);
   z = _mm256_set_m128(zs[1], zs[0]);
+}
+
+// Whether the CPU runs AVX2 (checked once).
+inline bool cpu_has_avx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
 }
 
 }  // namespace cgpipe::raster::detail

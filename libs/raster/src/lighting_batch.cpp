@@ -203,10 +203,7 @@ size_t light_avx2(const VertexLighting& l, const glm::vec3* world, const glm::ve
 }
 #pragma GCC pop_options
 
-bool cpu_has_avx2() {
-  static const bool has = __builtin_cpu_supports("avx2");
-  return has;
-}
+using detail::cpu_has_avx2;
 #endif
 
 }  // namespace

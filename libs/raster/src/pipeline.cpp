@@ -609,6 +609,29 @@ inline bool covers_a_center(const Frame& f, EdgeSetup& e, const int32_t tx[3], c
   return false;
 }
 
+// Triangle c (clip space) clipped to the view volume (or c itself when it is inside every
+// plane and finite: clip_triangle's trivial accept), and the polygon's window positions: fixed
+// point x, y and depth clamped to [0, 1]. Returns the vertex count (0: nothing left).
+inline int clip_to_window(const Frame& f, const glm::vec4 c[3], bool clipped, ClippedVertex poly[kMaxClippedVertices],
+                          int32_t* wx, int32_t* wy, float* wz) {
+  int n;
+  if (!clipped && std::isfinite(c[0].w) && std::isfinite(c[1].w) && std::isfinite(c[2].w)) {
+    poly[0] = {c[0], glm::vec3(1, 0, 0)};
+    poly[1] = {c[1], glm::vec3(0, 1, 0)};
+    poly[2] = {c[2], glm::vec3(0, 0, 1)};
+    n = 3;
+  } else {
+    n = clip_triangle(c, f.volume, poly);
+  }
+  for (int v = 0; v < n; ++v) {
+    const glm::vec3 win = window_from_clip(f.viewport, poly[v].clip);  // perspective divide + viewport
+    wx[v] = to_fixed(win.x);
+    wy[v] = to_fixed(win.y);
+    wz[v] = std::clamp(win.z, 0.0f, 1.0f);
+  }
+  return n;
+}
+
 // The box of a counter-clockwise fixed-point triangle, tightened to the samples (small-
 // triangle culling) and, with one sample, to a covered pixel center; then the record's window
 // position, box and area. False when the triangle covers no sample. (e's edge functions are
@@ -838,17 +861,8 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
     } else {
       if (prim.piece < 0)
         for (int k = 0; k < 3; ++k) c[k] = vs.clip[idx[k]];
-      if (!clipped && std::isfinite(c[0].w) && std::isfinite(c[1].w) && std::isfinite(c[2].w)) {
-        for (int k = 0; k < 3; ++k) poly[k] = {c[k], identity[k]};
-        n = 3;
-      } else {
-        n = clip_triangle(c, f.volume, poly);
-      }
+      n = clip_to_window(f, c, clipped, poly, wx, wy, wz);
       for (int v = 0; v < n; ++v) {
-        glm::vec3 win = window_from_clip(f.viewport, poly[v].clip);  // perspective divide + viewport
-        wx[v] = to_fixed(win.x);
-        wy[v] = to_fixed(win.y);
-        wz[v] = std::clamp(win.z, 0.0f, 1.0f);
         iw[v] = 1.0f / poly[v].clip.w;
         const glm::vec3& b = poly[v].bary;
         src_bary[v] = b.x * B[0] + b.y * B[1] + b.z * B[2];
@@ -935,7 +949,6 @@ void depth_front_end_chunk(Frame& f, int64_t chunk_index) {
   Chunk& ch = f.chunks[size_t(chunk_index)];
   const uint64_t begin = uint64_t(chunk_index) * kChunk;
   const uint64_t end = std::min<uint64_t>(begin + kChunk, f.mesh_first.back());
-  const Piece identity{glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)};
   const bool offset = f.offset_factor != 0.0f || f.offset_units != 0.0f;
   CGPIPE_CHECK(f.samples == 1 && f.sample_lo == glm::ivec2(kSubpixelOne / 2));  // pixel centers (the box below)
   ClippedVertex poly[kMaxClippedVertices];
@@ -968,18 +981,7 @@ void depth_front_end_chunk(Frame& f, int64_t chunk_index) {
         if (o0 & o1 & o2) continue;  // all outside one plane: clip_triangle's trivial reject
         const bool clipped = (o0 | o1 | o2) != 0;
         const glm::vec4 c[3] = {vs.clip[idx[0]], vs.clip[idx[1]], vs.clip[idx[2]]};
-        if (!clipped && std::isfinite(c[0].w) && std::isfinite(c[1].w) && std::isfinite(c[2].w)) {
-          for (int k = 0; k < 3; ++k) poly[k] = {c[k], identity[k]};
-          n = 3;
-        } else {
-          n = clip_triangle(c, f.volume, poly);
-        }
-        for (int v = 0; v < n; ++v) {
-          const glm::vec3 win = window_from_clip(f.viewport, poly[v].clip);  // perspective divide + viewport
-          wx[v] = to_fixed(win.x);
-          wy[v] = to_fixed(win.y);
-          wz[v] = std::clamp(win.z, 0.0f, 1.0f);
-        }
+        n = clip_to_window(f, c, clipped, poly, wx, wy, wz);
         ch.stats.clipped += clipped && n > 0 ? 1 : 0;
       }
       for (int k = 1; k + 1 < n; ++k) {

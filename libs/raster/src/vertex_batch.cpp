@@ -137,10 +137,7 @@ size_t transform_avx2(const VertexTransform& t, const glm::vec3* positions, size
 }
 #pragma GCC pop_options
 
-bool cpu_has_avx2() {
-  static const bool has = __builtin_cpu_supports("avx2");
-  return has;
-}
+using detail::cpu_has_avx2;
 #endif
 
 }  // namespace
