@@ -9,12 +9,21 @@
 
 #include "cgpipe/core/check.hpp"
 #include "cgpipe/core/error.hpp"
+#include "cgpipe/core/parallel.hpp"
 
 namespace cgpipe {
 namespace {
 
 bool is_alpha(int channel, int channels) {
   return (channels == 2 && channel == 1) || (channels == 4 && channel == 3);
+}
+
+// std::lround for 0 <= x < 2^52, without the library call: x - trunc(x) is exact there, and
+// a fraction of exactly 0.5 rounds away from zero as lround does. (floor(x + 0.5) is not
+// the same: 0.49999999999999994 + 0.5 rounds to 1.)
+inline int round_non_negative(double x) {
+  const int r = int(x);
+  return x - double(r) >= 0.5 ? r + 1 : r;
 }
 
 }  // namespace
@@ -61,14 +70,19 @@ Image8 to_8bit(const ImageF& img, const QuantizeOptions& opt) {
     v = std::min(v, 1.0f);
     return (opt.encoding == Encoding::Srgb && !is_alpha(c, nc)) ? srgb_encode(v) : v;
   };
-  auto store = [&](int q) { return uint8_t(std::lround(q * to_byte)); };
+  auto store = [&](int q) { return uint8_t(round_non_negative(q * to_byte)); };
 
   if (opt.dither == Dither::None) {
-    for (int y = 0; y < h; ++y) {
-      const float* s = img.row(y);
-      uint8_t* d = out.row(y);
-      for (int i = 0; i < w * nc; ++i) d[i] = store(int(std::lround(double(encoded(s[i], i % nc)) * top)));
-    }
+    // Each value on its own: rows in parallel. (encoded(...) is in [0, 1], so the products
+    // are non-negative and small.)
+    parallel_for(h, 16, [&](int64_t y0, int64_t y1) {
+      for (int y = int(y0); y < int(y1); ++y) {
+        const float* s = img.row(y);
+        uint8_t* d = out.row(y);
+        for (int x = 0; x < w; ++x, s += nc, d += nc)
+          for (int c = 0; c < nc; ++c) d[c] = store(round_non_negative(double(encoded(s[c], c)) * top));
+      }
+    });
   } else if (opt.dither == Dither::Ordered) {
     const int n = opt.bayer_size;
     const double inv = 1.0 / double(n * n);

@@ -4,6 +4,7 @@
 // implementation and its mean-preserving property.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -39,6 +40,31 @@ TEST(Quantize, RoundingAtExactBoundaries) {
   EXPECT_EQ(q1(std::numeric_limits<float>::infinity()), 255);
   EXPECT_EQ(q1(-std::numeric_limits<float>::infinity()), 0);
   EXPECT_EQ(q1(std::numeric_limits<float>::quiet_NaN()), 0);
+}
+
+// A whole image (rows quantized in parallel) against the definition per value with the
+// library's lround: linear and sRGB, 256 and 7 levels, values spread over [-0.1, 1.1].
+TEST(Quantize, ImageMatchesDefinitionPerValue) {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<float> u(-0.1f, 1.1f);
+  ImageF img(301, 203, 3);
+  for (int y = 0; y < img.height(); ++y)
+    for (int x = 0; x < img.width(); ++x)
+      for (int c = 0; c < 3; ++c) img.at(x, y, c) = (x + y) % 17 == 0 ? float(x % 256) / 255.0f : u(rng);
+  for (Encoding enc : {Encoding::Linear, Encoding::Srgb})
+    for (int levels : {256, 7}) {
+      const Image8 out = to_8bit(img, {.encoding = enc, .levels = levels});
+      const int top = levels - 1;
+      for (int y = 0; y < img.height(); ++y)
+        for (int x = 0; x < img.width(); ++x)
+          for (int c = 0; c < 3; ++c) {
+            float v = img.at(x, y, c);
+            v = !(v > 0.0f) ? 0.0f : std::min(v, 1.0f);
+            if (enc == Encoding::Srgb) v = srgb_encode(v);
+            const long q = std::lround(double(v) * top);
+            ASSERT_EQ(out.at(x, y, c), uint8_t(std::lround(double(q) * (255.0 / top)))) << x << "," << y << "," << c;
+          }
+    }
 }
 
 TEST(Quantize, ToFloatInverse) {
