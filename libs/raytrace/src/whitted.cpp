@@ -5,6 +5,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <optional>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -155,7 +156,10 @@ class Tracer {
         opt_.reflection == scene::Reflection::Phong ? raster::Reflection::Phong : raster::Reflection::BlinnPhong;
     const glm::vec3 local = raster::evaluate_lighting(in, sm, lights_, refl, shadow_).total(tex);
     glm::vec3 color = local;
-    json::Value::Array children;
+    // The ray tree's children, only when recording (no JSON values built or destroyed per ray
+    // otherwise).
+    std::optional<json::Value::Array> children;
+    if (rec) children.emplace();
     if (depth < opt_.max_depth) {
       // Child rays leave by the mapped normal while it faces the ray; where a bump tilts it
       // away, by the interpolated one.
@@ -170,9 +174,13 @@ class Tracer {
         const float w = weight * factor;
         if (!(factor > 0) || !(w >= opt_.min_weight)) return;
         Ray cr{offset_ray_origin(hit.point, hit.p_error, ng_facing, dir), dir};
+        if (!rec) {
+          color += factor * trace(cr, k, depth + 1, w, nullptr, nullptr);
+          return;
+        }
         json::Value sub;
-        color += factor * trace(cr, k, depth + 1, w, rec ? &sub : nullptr, nullptr);
-        if (rec) children.push_back(std::move(sub));
+        color += factor * trace(cr, k, depth + 1, w, &sub, nullptr);
+        children->push_back(std::move(sub));
       };
       // An environment-mapped material mirrors as the rasterizer's environment map does:
       // weight `reflect`, or 1 when that is 0 (the reflected ray sees the environment where
@@ -186,10 +194,10 @@ class Tracer {
         const bool tir = fr.total;
         const float F = tir ? 1.0f : fr.unpolarized();
         if (rec) rec->set("fresnel", double(F));
-        const size_t before = children.size();
+        const size_t before = rec ? children->size() : 0;
         child(RayKind::Reflected, r_dir, reflect + m.transmit * F);
         if (tir) {
-          if (rec && children.size() > before) children.back().set("tir", true);
+          if (rec && children->size() > before) children->back().set("tir", true);
         } else {
           glm::vec3 t_dir = glm::normalize(eta * d + (eta * cos_i - fr.cos_t) * nc);
           child(RayKind::Refracted, t_dir, m.transmit * (1 - F));
@@ -201,7 +209,7 @@ class Tracer {
           const float sin2_t = eta * eta * std::max(0.0f, 1 - cos_i * cos_i);
           if (sin2_t >= 1) {
             child(RayKind::Reflected, r_dir, m.transmit);  // total internal reflection
-            if (rec && !children.empty()) children.back().set("tir", true);
+            if (rec && !children->empty()) children->back().set("tir", true);
           } else {
             const float cos_t = std::sqrt(1 - sin2_t);
             glm::vec3 t_dir = glm::normalize(eta * d + (eta * cos_i - cos_t) * nc);
@@ -219,7 +227,7 @@ class Tracer {
       rec->set("hit", std::move(h));
       rec->set("local", vec_json(local));
       rec->set("color", vec_json(color));
-      rec->set("children", json::Value(std::move(children)));
+      rec->set("children", json::Value(std::move(*children)));
     }
     return color;
   }
