@@ -5,6 +5,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <bit>
 #include <optional>
 #include <cmath>
 #include <limits>
@@ -281,7 +282,7 @@ RenderResult render_whitted(const TraceScene& ts, const scene::Scene& s, const W
   const int w = s.image.width, h = s.image.height;
   CGPIPE_CHECK(opt.tile_size >= 1);
   RenderResult out;
-  out.color.reset(w, h, 3);
+  out.color.reset_uninitialized(w, h, 3);  // every pixel is written below
   const bool aovs = opt.aovs;
   if (aovs) {
     out.depth.reset(w, h, 1, kInf);
@@ -293,6 +294,10 @@ RenderResult render_whitted(const TraceScene& ts, const scene::Scene& s, const W
   glm::ivec2 grid(1, 1);
   if (opt.aa.method != scene::AaMethod::None && opt.aa.samples > 1) grid = raster::ssaa_grid(opt.aa.samples);
   const Pcg32 root(opt.seed);
+  // Sample offsets (i + u) / grid: for power-of-two grids (2x2, 4x4, ...) the same value by a
+  // multiplication (1 / grid is exact then).
+  const bool pow2 = std::has_single_bit(unsigned(grid.x)) && std::has_single_bit(unsigned(grid.y));
+  const double inv_gx = 1.0 / grid.x, inv_gy = 1.0 / grid.y;
   std::vector<RayStats> tile_stats(size_t(tx) * size_t(ty));
   const CameraRays camera_ray(s.camera, w, h);
   parallel_for(int64_t(tx) * ty, 1, [&](int64_t b, int64_t e) {
@@ -310,8 +315,10 @@ RenderResult render_whitted(const TraceScene& ts, const scene::Scene& s, const W
             Pcg32 rng = root.split(uint64_t(y) * uint64_t(w) + uint64_t(x));
             for (int j = 0; j < grid.y; ++j)
               for (int i = 0; i < grid.x; ++i) {
-                const double sx = x + (i + rng.uniform_double()) / grid.x;
-                const double sy = y + (j + rng.uniform_double()) / grid.y;
+                const double ux = i + rng.uniform_double();
+                const double uy = j + rng.uniform_double();
+                const double sx = x + (pow2 ? ux * inv_gx : ux / grid.x);
+                const double sy = y + (pow2 ? uy * inv_gy : uy / grid.y);
                 c += tracer.trace(camera_ray(sx, sy), RayKind::Primary, 0, 1.0f, nullptr, nullptr);
               }
             c /= float(grid.x * grid.y);
