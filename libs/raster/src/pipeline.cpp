@@ -1337,6 +1337,26 @@ struct TileRaster {
   const LightingResult* flat_terms = nullptr;  // flat with shadows: per shadowing light
   mutable std::vector<float> shadow_buf;       // s_i per scene light
 
+  // The span loops' per-triangle constants (edge steps, depths, 1/w, colors); e, covered,
+  // first, last and the row pointers are the caller's.
+  template <scene::Shading kShade>
+  SpanInput span_constants(const glm::vec3& flat_color) const {
+    SpanInput in;
+    for (int i = 0; i < 3; ++i) {
+      in.s[i] = e.a[i] * kSubpixelOne;
+      in.z[i] = z[i];
+      in.inv_w[i] = inv_w[i];
+      for (int c = 0; c < 3; ++c) {
+        in.mod[i][c] = mod[i][c];
+        in.unmod[i][c] = unmod[i][c];
+      }
+      in.flat[i] = flat_color[i];
+    }
+    in.inv_area = inv_area;
+    in.gouraud = kShade == scene::Shading::Gouraud;
+    return in;
+  }
+
   inline void lambdas(int64_t px, int64_t py, float l[3]) const {
     for (int i = 0; i < 3; ++i) l[i] = float(e.a[i] * px + e.b[i] * py + e.c[i]) * inv_area;
   }
@@ -1643,20 +1663,8 @@ struct TileRaster {
         exact = exact && ev[i] > -kExact && ev[i] < kExact && end > -kExact && end < kExact;
       }
       if (exact) {
-        SpanInput in;
-        for (int i = 0; i < 3; ++i) {
-          in.e[i] = ev[i];
-          in.s[i] = sv[i];
-          in.z[i] = z[i];
-          in.inv_w[i] = inv_w[i];
-          for (int c = 0; c < 3; ++c) {
-            in.mod[i][c] = mod[i][c];
-            in.unmod[i][c] = unmod[i][c];
-          }
-          in.flat[i] = flat_color[i];
-        }
-        in.inv_area = ia;
-        in.gouraud = kShade == scene::Shading::Gouraud;
+        SpanInput in = span_constants<kShade>(flat_color);
+        for (int i = 0; i < 3; ++i) in.e[i] = ev[i];
         in.covered = covered;
         in.first = first;
         in.last = last;
@@ -2097,21 +2105,9 @@ struct TileRaster {
     const int y0 = std::max(e.ymin, ty0), y1 = std::min(e.ymax, ty1 - 1);
     if (x0 > x1 || y0 > y1) return;
     const int n = x1 - x0 + 1;
-    SpanInput in;
     glm::vec3 flat_color(0);
     if constexpr (kShade == scene::Shading::Flat) flat_color = flat.total(glm::vec3(1.0f));
-    for (int i = 0; i < 3; ++i) {
-      in.s[i] = e.a[i] * kSubpixelOne;
-      in.z[i] = z[i];
-      in.inv_w[i] = inv_w[i];
-      for (int c = 0; c < 3; ++c) {
-        in.mod[i][c] = mod[i][c];
-        in.unmod[i][c] = unmod[i][c];
-      }
-      in.flat[i] = flat_color[i];
-    }
-    in.inv_area = inv_area;
-    in.gouraud = kShade == scene::Shading::Gouraud;
+    SpanInput in = span_constants<kShade>(flat_color);
     float* const color = f.color.data();
     constexpr int64_t kExact = int64_t(1) << 52;
     for (int y = y0; y <= y1; ++y) {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cgpipe/core/rng.hpp"
+#include "cgpipe/raster/pipeline.hpp"
 #include "cgpipe/scene/scene.hpp"
 
 namespace cgpipe::raster::testing {
@@ -70,6 +71,12 @@ inline scene::Scene base_scene(int w, int h) {
                       .specular = glm::vec3(0)});
   s.lights.push_back({.type = scene::LightType::Directional, .direction = glm::normalize(glm::vec3(-1, -1, -1))});
   return s;
+}
+
+// The scene rendered at its own image size.
+inline RasterImage render(const scene::Scene& s, const RasterOptions& opt) {
+  RasterScene rs(s);
+  return render_raster(rs, opt, s.image.width, s.image.height);
 }
 
 }  // namespace cgpipe::raster::testing

@@ -31,10 +31,18 @@ using testing::base_scene;
 using testing::geodesic_sphere;
 using testing::object_of;
 using testing::quad_mesh;
+using testing::render;
 
-RasterImage render(const scene::Scene& s, RasterOptions opt) {
-  RasterScene rs(s);
-  return render_raster(rs, opt, s.image.width, s.image.height);
+// Half-pixel lattice coordinates (hx, hy) in fixed point (8 sub-pixel bits), counter-clockwise.
+void ccw_fixed_point(const int64_t hx[3], const int64_t hy[3], int64_t x[3], int64_t y[3]) {
+  for (int k = 0; k < 3; ++k) {
+    x[k] = hx[k] * 128;
+    y[k] = hy[k] * 128;
+  }
+  if ((x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]) < 0) {
+    std::swap(x[1], x[2]);
+    std::swap(y[1], y[2]);
+  }
 }
 
 // n screen-filling quads of distinct colors, each followed by a coincident twin of another
@@ -118,15 +126,8 @@ TEST(FastPaths, TinyTrianglesFollowTheTopLeftRule) {
       opt.cull_backfaces = false;
       opt.deferred = DeferredTiles::Never;
       const RasterImage img = render(s, opt);
-      int64_t x[3], y[3];  // fixed point, counter-clockwise
-      for (int k = 0; k < 3; ++k) {
-        x[k] = hx[k] * 128;
-        y[k] = hy[k] * 128;
-      }
-      if ((x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]) < 0) {
-        std::swap(x[1], x[2]);
-        std::swap(y[1], y[2]);
-      }
+      int64_t x[3], y[3];
+      ccw_fixed_point(hx, hy, x, y);
       for (int py = 0; py < 64; ++py)
         for (int px = 0; px < 64; ++px) {
           const bool want = covered_by_definition(x, y, px * 256 + 128, py * 256 + 128);
@@ -173,15 +174,8 @@ TEST(FastPaths, DepthPassCoverageFollowsTheTopLeftRule) {
     s.objects.push_back(object_of(m));
     const RasterScene rs(s);
     const DepthImage d = render_depth(rs, clip_from_world, W, W, {});
-    int64_t x[3], y[3];  // fixed point, counter-clockwise
-    for (int k = 0; k < 3; ++k) {
-      x[k] = hx[k] * 128;
-      y[k] = hy[k] * 128;
-    }
-    if ((x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]) < 0) {
-      std::swap(x[1], x[2]);
-      std::swap(y[1], y[2]);
-    }
+    int64_t x[3], y[3];
+    ccw_fixed_point(hx, hy, x, y);
     for (int py = 0; py < W; ++py)
       for (int px = 0; px < W; ++px) {
         const int64_t sx = px * 256 + 128, sy = py * 256 + 128;

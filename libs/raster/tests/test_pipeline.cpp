@@ -20,11 +20,7 @@ using testing::base_scene;
 using testing::geodesic_sphere;
 using testing::object_of;
 using testing::quad_mesh;
-
-RasterImage render(const scene::Scene& s, RasterOptions opt) {
-  RasterScene rs(s);
-  return render_raster(rs, opt, s.image.width, s.image.height);
-}
+using testing::render;
 
 int64_t count_differing(const ImageF& a, const ImageF& b, float tol = 0) {
   EXPECT_EQ(a.size(), b.size());

@@ -140,6 +140,27 @@ inline int hit_boxes(const Bvh4Node& n, const Ray4& r, float t_max, float tn[4])
   return (t0 <= t1).mask();
 }
 
+// The watertight test's shear, edge functions and distance bound for four (ray, triangle)
+// pairs lane by lane: vertices relative to the lane's ray origin in the ray's (kx, ky, kz)
+// axis order, its shear (sx, sy, sz); the lanes that may hit with 0 < t < t_max.
+inline int watertight_lanes(F4 Ax, F4 Ay, F4 Az, F4 Bx, F4 By, F4 Bz, F4 Cx, F4 Cy, F4 Cz, F4 sx, F4 sy, F4 sz,
+                            F4 t_max) {
+  const F4 ax = Ax - sx * Az, ay = Ay - sy * Az;
+  const F4 bx = Bx - sx * Bz, by = By - sy * Bz;
+  const F4 cx = Cx - sx * Cz, cy = Cy - sy * Cz;
+  const F4 u = cx * by - cy * bx, v = ax * cy - ay * cx, w = bx * ay - by * ax;
+  const F4 zero = F4::all(0.0f);
+  const F4 any_zero = (u == zero) | (v == zero) | (w == zero);
+  const F4 any_neg = (u < zero) | (v < zero) | (w < zero);
+  const F4 any_pos = (u > zero) | (v > zero) | (w > zero);
+  const F4 det = u + v + w;
+  const F4 t_scaled = u * (sz * Az) + v * (sz * Bz) + w * (sz * Cz);
+  const F4 limit = t_max * det;
+  const F4 in_pos = (det > zero) & (t_scaled > zero) & (t_scaled < limit);
+  const F4 in_neg = (det < zero) & (t_scaled < zero) & (t_scaled > limit);
+  return (any_zero | ((any_neg ^ any_pos) & (in_pos | in_neg))).mask();
+}
+
 // Lanes of a pack that may hold a triangle hit with 0 < t < t_max: every lane the scalar
 // watertight test accepts (the same float operations in the same order), and the lanes
 // with an edge function exactly 0, which the scalar test settles (double fallback, tie rule).
@@ -151,20 +172,7 @@ inline int triangle_candidates(const PrimPack4& p, const Ray4& r, float t_max) {
            Bz = F4::load(p.v[1][r.kz]) - r.o[r.kz];
   const F4 Cx = F4::load(p.v[2][r.kx]) - r.o[r.kx], Cy = F4::load(p.v[2][r.ky]) - r.o[r.ky],
            Cz = F4::load(p.v[2][r.kz]) - r.o[r.kz];
-  const F4 ax = Ax - r.sx * Az, ay = Ay - r.sy * Az;
-  const F4 bx = Bx - r.sx * Bz, by = By - r.sy * Bz;
-  const F4 cx = Cx - r.sx * Cz, cy = Cy - r.sy * Cz;
-  const F4 u = cx * by - cy * bx, v = ax * cy - ay * cx, w = bx * ay - by * ax;
-  const F4 zero = F4::all(0.0f);
-  const F4 any_zero = (u == zero) | (v == zero) | (w == zero);
-  const F4 any_neg = (u < zero) | (v < zero) | (w < zero);
-  const F4 any_pos = (u > zero) | (v > zero) | (w > zero);
-  const F4 det = u + v + w;
-  const F4 t_scaled = u * (r.sz * Az) + v * (r.sz * Bz) + w * (r.sz * Cz);
-  const F4 limit = F4::all(t_max) * det;
-  const F4 in_pos = (det > zero) & (t_scaled > zero) & (t_scaled < limit);
-  const F4 in_neg = (det < zero) & (t_scaled < zero) & (t_scaled > limit);
-  return (any_zero | ((any_neg ^ any_pos) & (in_pos | in_neg))).mask();
+  return watertight_lanes(Ax, Ay, Az, Bx, By, Bz, Cx, Cy, Cz, r.sx, r.sy, r.sz, F4::all(t_max));
 }
 
 // Nearest-hit traversal. leaf(pack, best) tests a pack and lowers best on hits. The nearest
@@ -292,20 +300,7 @@ inline int packet_triangle_candidates(const PrimPack4& pk, int lane, const Packe
   const F4 Ax = vtx(0, p.kx) - p.o[p.kx], Ay = vtx(0, p.ky) - p.o[p.ky], Az = vtx(0, p.kz) - p.o[p.kz];
   const F4 Bx = vtx(1, p.kx) - p.o[p.kx], By = vtx(1, p.ky) - p.o[p.ky], Bz = vtx(1, p.kz) - p.o[p.kz];
   const F4 Cx = vtx(2, p.kx) - p.o[p.kx], Cy = vtx(2, p.ky) - p.o[p.ky], Cz = vtx(2, p.kz) - p.o[p.kz];
-  const F4 ax = Ax - p.sx * Az, ay = Ay - p.sy * Az;
-  const F4 bx = Bx - p.sx * Bz, by = By - p.sy * Bz;
-  const F4 cx = Cx - p.sx * Cz, cy = Cy - p.sy * Cz;
-  const F4 u = cx * by - cy * bx, v = ax * cy - ay * cx, w = bx * ay - by * ax;
-  const F4 zero = F4::all(0.0f);
-  const F4 any_zero = (u == zero) | (v == zero) | (w == zero);
-  const F4 any_neg = (u < zero) | (v < zero) | (w < zero);
-  const F4 any_pos = (u > zero) | (v > zero) | (w > zero);
-  const F4 det = u + v + w;
-  const F4 t_scaled = u * (p.sz * Az) + v * (p.sz * Bz) + w * (p.sz * Cz);
-  const F4 limit = t_max * det;
-  const F4 in_pos = (det > zero) & (t_scaled > zero) & (t_scaled < limit);
-  const F4 in_neg = (det < zero) & (t_scaled < zero) & (t_scaled > limit);
-  return (any_zero | ((any_neg ^ any_pos) & (in_pos | in_neg))).mask();
+  return watertight_lanes(Ax, Ay, Az, Bx, By, Bz, Cx, Cy, Cz, p.sx, p.sy, p.sz, t_max);
 }
 
 // Nearest-hit traversal of four rays together: a child is entered when any ray enters its
