@@ -1062,6 +1062,15 @@ __attribute__((always_inline)) inline F4 next_depths4(D4 ed[3], const D4 sd[3], 
   return zf;
 }
 
+// Four pixels' colors (c: r, g, b lanes) stored interleaved at dst.
+inline void store_rgb4(float* dst, const F4 c[3]) {
+  for (int j = 0; j < 4; ++j) {
+    dst[3 * j] = c[0][j];
+    dst[3 * j + 1] = c[1][j];
+    dst[3 * j + 2] = c[2][j];
+  }
+}
+
 // The colors of four pixels from their screen-space barycentrics l_i (Gouraud: made
 // perspective-correct, then the per-vertex lighting interpolated; flat: the constant).
 __attribute__((always_inline)) inline void span_colors(const SpanInput& in, F4 l0, F4 l1, F4 l2, F4 c[3]) {
@@ -1109,11 +1118,7 @@ void color_span(const SpanInput& in) {
     span_colors(in, l0, l1, l2, c);
     float* dst = in.color + 3 * size_t(k);
     if (lanes == 0xF && k + 3 <= in.last) {
-      for (int j = 0; j < 4; ++j) {
-        dst[3 * j] = c[0][j];
-        dst[3 * j + 1] = c[1][j];
-        dst[3 * j + 2] = c[2][j];
-      }
+      store_rgb4(dst, c);
       continue;
     }
     for (int j = 0; j < 4; ++j) {
@@ -1163,11 +1168,7 @@ void shade_span(const SpanInput& in) {
     if (full && (pass[0] & pass[1] & pass[2] & pass[3])) {  // all four written: no per-lane tests
       std::memcpy(in.depth + k, &zf, sizeof(zf));
       float* dst = in.color + 3 * size_t(k);
-      for (int j = 0; j < 4; ++j) {
-        dst[3 * j] = c[0][j];
-        dst[3 * j + 1] = c[1][j];
-        dst[3 * j + 2] = c[2][j];
-      }
+      store_rgb4(dst, c);
       continue;
     }
     for (int j = 0; j < 4; ++j) {
