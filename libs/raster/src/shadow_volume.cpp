@@ -53,6 +53,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <numeric>
 #include <optional>
 #include <span>
@@ -496,6 +497,9 @@ struct VolumeTopologies {
 };
 
 const VolumeTopologies& RasterScene::volume_topologies() const {
+  // Built once even when frames of one scene render concurrently (the frame pool allows it).
+  static std::mutex build;
+  std::lock_guard lock(build);
   if (volumes_) return *volumes_;
   std::vector<std::vector<const RasterMesh*>> groups;
   {

@@ -3,6 +3,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <mutex>
 #include <cmath>
 #include <limits>
 
@@ -214,6 +215,8 @@ void BspTree::back_to_front(glm::vec3 eye, std::vector<DrawPrimitive>& out, std:
 }
 
 const BspTree& RasterScene::bsp() const {
+  static std::mutex build;  // built once even when frames of one scene render concurrently
+  std::lock_guard lock(build);
   if (!bsp_) bsp_ = std::make_unique<BspTree>(BspTree::build(*this));
   return *bsp_;
 }

@@ -93,7 +93,7 @@ struct RasterScene {
   const BspTree& bsp() const;
   // The stencil shadow volumes' light-independent part (shadow_volume.cpp: each object welded
   // and its edges paired), built on first call. Both caches assume the meshes are not changed
-  // after the first frame.
+  // after the first frame; each is built once, also under concurrent frames.
   const VolumeTopologies& volume_topologies() const;
 
  private:
