@@ -92,15 +92,13 @@ Bbox3f transform_box(const Bbox3f& b, const glm::dmat4& m) {
 // (intersect_t), completed to the surface point, normal and uv (surface_at) and made a
 // world-space Hit (finish_analytic) only for the one that stays nearest; shadow rays never
 // complete theirs. CSG trees find their surface hit at once.
-// No member initializers: both are written before they are read, and zero-filling them on
-// every query cost more than the traversal of a small scene.
+// No member initializers but SurfaceT's (a candidate is constructed once per query, not per
+// test): every field is written before it is read.
 struct AnalyticCandidate {
-  double t_exact, aux;  // SurfaceT's
-  int part;
+  SurfaceT st;      // written by intersect_t (each fills what its surface_at reads)
   glm::dvec3 o, d;  // the ray in object space
   int material;
-  float t;  // t_exact rounded to float, in (0, t_max)
-  SurfaceT st() const { return {t_exact, aux, part}; }
+  float t;  // st.t rounded to float, in (0, t_max)
 };
 struct CsgCandidate {
   glm::dvec3 point, normal, dpdu, dpdv;
@@ -114,17 +112,17 @@ bool analytic_candidate(const AnalyticObject& a, const Ray& ray, float t_max, An
                                   : glm::dvec3(a.object_from_world * glm::dvec4(glm::dvec3(ray.origin), 1.0));
   const glm::dvec3 d = a.identity ? glm::dvec3(ray.direction)
                                   : glm::dvec3(a.object_from_world * glm::dvec4(glm::dvec3(ray.direction), 0.0));
-  const double tm = std::isinf(t_max) ? std::numeric_limits<double>::infinity() : double(t_max);
+  const double tm = double(t_max);  // (exact, infinity included)
   int material = a.material;
   bool ok;
   if (a.csg) {
     CsgHit ch;
     ok = a.csg->intersect(o, d, 0.0, tm, ch);
-    c.t_exact = ch.t;
+    c.st.t = ch.t;
     if (ok && csg_hit) *csg_hit = {ch.point, ch.normal, ch.dpdu, ch.dpdv, ch.uv};
     if (ch.material >= 0) material = ch.material;
   } else {
-    SurfaceT st;
+    SurfaceT& st = c.st;  // intersect_t writes the candidate's own fields (no copy per test)
     ok = std::visit(
         [&](const auto& s) -> bool {
           using S = std::decay_t<decltype(s)>;
@@ -135,12 +133,11 @@ bool analytic_candidate(const AnalyticObject& a, const Ray& ray, float t_max, An
           else return intersect_t(s, o, d, 0.0, tm, st);
         },
         a.shape);
-    c.t_exact = st.t, c.aux = st.aux, c.part = st.part;
   }
   if (!ok) return false;
   c.o = o;
   c.d = d;
-  c.t = float(c.t_exact);
+  c.t = float(c.st.t);
   c.material = material;
   return c.t > 0 && c.t < t_max;
 }
@@ -150,7 +147,7 @@ void finish_analytic(const AnalyticObject& a, const AnalyticCandidate& c, const 
   SurfaceHit sh;
   SurfaceDerivatives sd;
   if (a.csg) {
-    sh.t = c.t_exact;
+    sh.t = c.st.t;
     sh.point = csg_hit->point;
     sh.normal = csg_hit->normal;
     sh.uv = csg_hit->uv;
@@ -161,9 +158,9 @@ void finish_analytic(const AnalyticObject& a, const AnalyticCandidate& c, const 
           using S = std::decay_t<decltype(s)>;
           if constexpr (std::is_same_v<S, scene::Plane> || std::is_same_v<S, scene::Cylinder> ||
                         std::is_same_v<S, scene::Torus>)
-            surface_at(s, a.frame, c.o, c.d, c.st(), sh, a.uv);
+            surface_at(s, a.frame, c.o, c.d, c.st, sh, a.uv);
           else if constexpr (!std::is_same_v<S, std::monostate> && !std::is_same_v<S, scene::Csg>)
-            surface_at(s, c.o, c.d, c.st(), sh, a.uv);
+            surface_at(s, c.o, c.d, c.st, sh, a.uv);
         },
         a.shape);
   }
