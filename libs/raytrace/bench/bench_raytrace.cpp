@@ -2,11 +2,15 @@
 // bunny and on a ~1M-triangle mesh, 1 and 2 threads, against Embree 3 (when found) tracing
 // the same rays in the same run (rtcIntersect1 / rtcOccluded1 single rays, rtcIntersect4 for
 // 2x2 pixel packets), with the hit agreement printed next to the speed; Embree's rtcBuildBVH
-// against build_bvh on the same boxes with the SAH cost of both trees. Best of 3 runs each.
+// against build_bvh on the same boxes with the SAH cost of both trees. Best of 3 runs each,
+// wall and process CPU time (the machine is shared: CPU time is the fairer comparison).
+// Arguments: [--case bunny|sphere-1M] [--threads N] [--no-builder].
 #include <glm/geometric.hpp>
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <new>
@@ -35,13 +39,24 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr int kW = 1920, kH = 1080;
 constexpr int kReps = 3;  // the machine is shared: the best of kReps runs
 
+double cpu_ms() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+
+struct Ms {
+  double wall = 0, cpu = 0;  // best of kReps each
+};
+
 template <class F>
-double best_of(F&& f) {
-  double best = 1e300;
+Ms best_of(F&& f) {
+  Ms best{1e300, 1e300};
   for (int i = 0; i < kReps; ++i) {
-    const double t0 = now_ms();
+    const double t0 = now_ms(), c0 = cpu_ms();
     f();
-    best = std::min(best, now_ms() - t0);
+    best.wall = std::min(best.wall, now_ms() - t0);
+    best.cpu = std::min(best.cpu, cpu_ms() - c0);
   }
   return best;
 }
@@ -53,7 +68,8 @@ struct Case {
 };
 
 struct Timing {
-  double build_ms = 0, primary_ms = 0, shadow_ms = 0, packet_ms = 0;
+  double build_ms = 0;
+  Ms primary_ms, shadow_ms, packet_ms;
   int64_t packet_differ = 0;  // packet hits that differ from the single-ray ones
   int64_t hits = 0, shadow_rays = 0, occluded = 0;
   std::vector<float> t;  // per primary ray (inf = miss)
@@ -97,7 +113,7 @@ struct BuildOnly {
 BuildOnly build_cgpipe(const std::vector<Bbox3f>& boxes) {
   BuildOnly r;
   Bvh b;
-  r.ms = best_of([&] { b = build_bvh(boxes); });
+  r.ms = best_of([&] { b = build_bvh(boxes); }).wall;
   r.sah = sah_cost(b);
   return r;
 }
@@ -323,7 +339,7 @@ BuildOnly build_embree(const std::vector<Bbox3f>& boxes, int threads) {
       return e;
     };
     root = static_cast<ENode*>(rtcBuildBVH(&a));
-  });
+  }).wall;
   Bbox3f all;
   for (const Bbox3f& b : boxes) all.expand(b);
   r.sah = enode_cost(root, all.min, all.max) / half_area(all.min, all.max);
@@ -335,15 +351,27 @@ BuildOnly build_embree(const std::vector<Bbox3f>& boxes, int threads) {
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  std::string only;          // --case NAME: that case only
+  int only_threads = 0;      // --threads N: that count only
+  bool builder = true;       // --no-builder: skip the builder-only comparison
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--case") && i + 1 < argc) only = argv[++i];
+    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) only_threads = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--no-builder")) builder = false;
+    else {
+      std::fprintf(stderr, "usage: %s [--case bunny|sphere-1M] [--threads N] [--no-builder]\n", argv[0]);
+      return 2;
+    }
+  }
   std::vector<Case> cases;
-  {
+  if (only.empty() || only == "bunny") {
     scene::Scene s = scene::scene_from_mesh(std::string(CGPIPE_DATA_DIR) + "/bunny.obj");
     glm::vec3 l = s.lights.size() > 1 ? s.lights[1].position : s.camera.eye + glm::vec3(1, 2, 0);
     if (s.lights.size() > 1 && !s.lights[1].is_positional()) l = s.camera.eye + glm::vec3(1, 3, 1);
     cases.push_back({"bunny", std::move(s), l});
   }
-  {
+  if (only.empty() || only == "sphere-1M") {
     scene::Scene s;
     scene::Object o;
     o.mesh = scene::tessellate(scene::Sphere{{0, 0, 0}, 1.0f}, 1000);  // ~1M triangles
@@ -364,24 +392,27 @@ int main() {
     size_t tris = 0;
     for (const auto& o : c.scene.objects) tris += o.mesh.num_faces();
     for (int threads : {1, 2}) {
+      if (only_threads && threads != only_threads) continue;
       ThreadLimit limit(threads);
-      const std::vector<Bbox3f> boxes = triangle_boxes(c);
-      const BuildOnly bo = build_cgpipe(boxes);
-      std::printf("%s, %d thread(s), builder only (%zu boxes): cgpipe build_bvh %.1f ms (%.2f Mprims/s), SAH %.2f",
-                  c.name.c_str(), threads, boxes.size(), bo.ms, double(boxes.size()) / bo.ms / 1e3, bo.sah);
+      if (builder) {
+        const std::vector<Bbox3f> boxes = triangle_boxes(c);
+        const BuildOnly bo = build_cgpipe(boxes);
+        std::printf("%s, %d thread(s), builder only (%zu boxes): cgpipe build_bvh %.1f ms (%.2f Mprims/s), SAH %.2f",
+                    c.name.c_str(), threads, boxes.size(), bo.ms, double(boxes.size()) / bo.ms / 1e3, bo.sah);
 #ifdef CGPIPE_HAVE_EMBREE
-      const BuildOnly be = build_embree(boxes, threads);
-      std::printf(" | Embree rtcBuildBVH %.1f ms, SAH %.2f | cgpipe/Embree speed %.2fx at %.3fx the SAH cost\n", be.ms,
-                  be.sah, be.ms / bo.ms, bo.sah / be.sah);
+        const BuildOnly be = build_embree(boxes, threads);
+        std::printf(" | Embree rtcBuildBVH %.1f ms, SAH %.2f | cgpipe/Embree speed %.2fx at %.3fx the SAH cost\n",
+                    be.ms, be.sah, be.ms / bo.ms, bo.sah / be.sah);
 #else
-      std::printf("\n");
+        std::printf("\n");
 #endif
+      }
       Timing ours = run_cgpipe(c, rays);
-      const double mr = double(rays.size()) / 1e3;
+      const double mr = double(rays.size()) / 1e3, ms = double(ours.shadow_rays) / 1e3;
       std::printf("%s (%zu tris), %d thread(s): cgpipe build %.1f ms (%.2f Mprims/s), primary %.2f Mrays/s, 2x2 packets "
                   "%.2f Mrays/s (%lld hits differ from single rays), shadow %.2f Mrays/s",
-                  c.name.c_str(), tris, threads, ours.build_ms, tris / ours.build_ms / 1e3, mr / ours.primary_ms,
-                  mr / ours.packet_ms, (long long)ours.packet_differ, ours.shadow_rays / 1e3 / ours.shadow_ms);
+                  c.name.c_str(), tris, threads, ours.build_ms, tris / ours.build_ms / 1e3, mr / ours.primary_ms.wall,
+                  mr / ours.packet_ms.wall, (long long)ours.packet_differ, ms / ours.shadow_ms.wall);
 #ifdef CGPIPE_HAVE_EMBREE
       Timing em = run_embree(c, rays, threads, ours);
       int64_t differ = 0, occ_differ = 0;
@@ -390,12 +421,14 @@ int main() {
                   (std::isfinite(ours.t[i]) && std::abs(ours.t[i] - em.t[i]) > 1e-4f * ours.t[i]);
       occ_differ = std::abs(ours.occluded - em.occluded);
       std::printf(" | Embree build %.1f ms, primary %.2f, 2x2 packets %.2f, shadow %.2f Mrays/s | ratios (cgpipe/Embree "
-                  "speed): build %.2fx, primary %.2fx, packets %.2fx, shadow %.2fx | %lld primary hits differ, occluded "
-                  "%lld vs %lld (diff %lld)\n",
-                  em.build_ms, mr / em.primary_ms, mr / em.packet_ms, ours.shadow_rays / 1e3 / em.shadow_ms,
-                  em.build_ms / ours.build_ms, em.primary_ms / ours.primary_ms, em.packet_ms / ours.packet_ms,
-                  em.shadow_ms / ours.shadow_ms, (long long)differ, (long long)ours.occluded, (long long)em.occluded,
-                  (long long)occ_differ);
+                  "speed): build %.2fx, primary %.2fx, packets %.2fx, shadow %.2fx | CPU-time ratios: primary %.2fx, "
+                  "packets %.2fx, shadow %.2fx | %lld primary hits differ, occluded %lld vs %lld (diff %lld)\n",
+                  em.build_ms, mr / em.primary_ms.wall, mr / em.packet_ms.wall, ms / em.shadow_ms.wall,
+                  em.build_ms / ours.build_ms, em.primary_ms.wall / ours.primary_ms.wall,
+                  em.packet_ms.wall / ours.packet_ms.wall, em.shadow_ms.wall / ours.shadow_ms.wall,
+                  em.primary_ms.cpu / ours.primary_ms.cpu, em.packet_ms.cpu / ours.packet_ms.cpu,
+                  em.shadow_ms.cpu / ours.shadow_ms.cpu, (long long)differ, (long long)ours.occluded,
+                  (long long)em.occluded, (long long)occ_differ);
 #else
       std::printf(" (Embree not found)\n");
 #endif
