@@ -19,12 +19,12 @@ namespace cgpipe::raytrace {
 inline constexpr uint32_t kBvh4Empty = 0xffffffffu;
 inline constexpr uint32_t kBvh4Leaf = 0x80000000u;
 
-struct alignas(16) Bvh4Node {
+struct alignas(64) Bvh4Node {  // two whole cache lines (112 bytes unaligned straddle three half the time)
   float lo[3][4];  // lo[axis][child]; empty children have lo = +inf, hi = -inf
   float hi[3][4];
   uint32_t child[4];
 };
-static_assert(sizeof(Bvh4Node) == 112);
+static_assert(sizeof(Bvh4Node) == 128);
 
 inline constexpr uint32_t kPackLast = 0x100;  // flags: the last pack of its leaf
 inline constexpr uint32_t kPackNoTriangles = 0x200;  // flags: no lane holds a triangle
@@ -33,13 +33,13 @@ inline constexpr uint32_t kNoPrim = 0xffffffffu;
 // Up to four primitives of one leaf, in Bvh::order's order. Triangle lanes hold their
 // vertices; other lanes (analytic primitives: bit i of flags set, or empty: prim kNoPrim)
 // hold NaN vertices, which no triangle test accepts.
-struct alignas(16) PrimPack4 {
+struct alignas(64) PrimPack4 {  // three whole cache lines
   float v[3][3][4];  // v[vertex][axis][lane]
   uint32_t prim[4];
   uint32_t flags;    // bits 0-3: lanes that are not triangles; kPackLast, kPackNoTriangles
   uint32_t pad[3];
 };
-static_assert(sizeof(PrimPack4) == 176);
+static_assert(sizeof(PrimPack4) == 192);
 
 struct Bvh4 {
   std::vector<Bvh4Node> nodes;  // nodes[0] is the root when root is not a leaf
