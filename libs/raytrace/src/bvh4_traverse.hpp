@@ -1,8 +1,10 @@
 // BVH4 traversal kernels (internal): the 4-wide slab test (pbrt-v4's Bounds3::IntersectP
 // with its 1 + 2 gamma(3) widening of t_far, per lane), nearest-hit traversal ordered by the
 // children's entry distance, depth-first any-hit traversal in the binary tree's leaf order,
-// and a 4-wide prefilter of the watertight triangle test that only rejects lanes the scalar
-// test (intersect.cpp) rejects too, so the scalar test decides every hit bit for bit.
+// and a 4-wide watertight triangle test that rejects only lanes the scalar test
+// (intersect.cpp) rejects and completes the lanes it decides with the scalar test's own
+// remaining operations (the scalar test itself only for edge functions exactly 0), so every
+// hit is intersect_triangle's bit for bit.
 #pragma once
 
 #if defined(__SSE2__) || defined(_M_X64)
@@ -140,11 +142,20 @@ inline int hit_boxes(const Bvh4Node& n, const Ray4& r, float t_max, float tn[4])
   return (t0 <= t1).mask();
 }
 
+// What the 4-wide watertight test computed for its candidate lanes (stored only when there
+// are candidates): a lane with no edge function exactly 0 (not in `zero`) is decided by
+// finish_lane from these with intersect_triangle's own remaining operations; lanes in `zero`
+// need the scalar test (its double fallback and tie rule).
+struct LaneHits {
+  alignas(16) float u[4], v[4], w[4], det[4], t_scaled[4];
+  int zero;
+};
+
 // The watertight test's shear, edge functions and distance bound for four (ray, triangle)
 // pairs lane by lane: vertices relative to the lane's ray origin in the ray's (kx, ky, kz)
 // axis order, its shear (sx, sy, sz); the lanes that may hit with 0 < t < t_max.
 inline int watertight_lanes(F4 Ax, F4 Ay, F4 Az, F4 Bx, F4 By, F4 Bz, F4 Cx, F4 Cy, F4 Cz, F4 sx, F4 sy, F4 sz,
-                            F4 t_max) {
+                            F4 t_max, LaneHits& out) {
   const F4 ax = Ax - sx * Az, ay = Ay - sy * Az;
   const F4 bx = Bx - sx * Bz, by = By - sy * Bz;
   const F4 cx = Cx - sx * Cz, cy = Cy - sy * Cz;
@@ -158,21 +169,50 @@ inline int watertight_lanes(F4 Ax, F4 Ay, F4 Az, F4 Bx, F4 By, F4 Bz, F4 Cx, F4 
   const F4 limit = t_max * det;
   const F4 in_pos = (det > zero) & (t_scaled > zero) & (t_scaled < limit);
   const F4 in_neg = (det < zero) & (t_scaled < zero) & (t_scaled > limit);
-  return (any_zero | ((any_neg ^ any_pos) & (in_pos | in_neg))).mask();
+  const int mask = (any_zero | ((any_neg ^ any_pos) & (in_pos | in_neg))).mask();
+  out.zero = any_zero.mask();
+  if (mask) u.store(out.u), v.store(out.v), w.store(out.w), det.store(out.det), t_scaled.store(out.t_scaled);
+  return mask;
+}
+
+// intersect_triangle's end for lane l of a watertight_lanes candidate outside LaneHits::zero
+// (no edge function 0, so its double fallback and tie rule do not apply): the same range
+// test against t_max (lower than or equal to the one the lanes were tested with), division
+// and barycentrics, so the same hit bit for bit.
+inline bool finish_lane(const LaneHits& h, int l, float t_max, TriangleHit& hit) {
+  const float det = h.det[l], t_scaled = h.t_scaled[l];
+  if (det > 0 ? (t_scaled <= 0 || t_scaled >= t_max * det) : (t_scaled >= 0 || t_scaled <= t_max * det))
+    return false;
+  const float inv = 1.0f / det;
+  hit.t = t_scaled * inv;
+  if (!(hit.t > 0) || !(hit.t < t_max)) return false;
+  hit.b0 = h.u[l] * inv;
+  hit.b1 = h.v[l] * inv;
+  hit.b2 = h.w[l] * inv;
+  return true;
 }
 
 // Lanes of a pack that may hold a triangle hit with 0 < t < t_max: every lane the scalar
 // watertight test accepts (the same float operations in the same order), and the lanes
 // with an edge function exactly 0, which the scalar test settles (double fallback, tie rule).
-inline int triangle_candidates(const PrimPack4& p, const Ray4& r, float t_max) {
-  if (p.flags & kPackNoTriangles) return 0;
+inline int triangle_candidates(const PrimPack4& p, const Ray4& r, float t_max, LaneHits& out) {
+  if (p.flags & kPackNoTriangles) return out.zero = 0;
   const F4 Ax = F4::load(p.v[0][r.kx]) - r.o[r.kx], Ay = F4::load(p.v[0][r.ky]) - r.o[r.ky],
            Az = F4::load(p.v[0][r.kz]) - r.o[r.kz];
   const F4 Bx = F4::load(p.v[1][r.kx]) - r.o[r.kx], By = F4::load(p.v[1][r.ky]) - r.o[r.ky],
            Bz = F4::load(p.v[1][r.kz]) - r.o[r.kz];
   const F4 Cx = F4::load(p.v[2][r.kx]) - r.o[r.kx], Cy = F4::load(p.v[2][r.ky]) - r.o[r.ky],
            Cz = F4::load(p.v[2][r.kz]) - r.o[r.kz];
-  return watertight_lanes(Ax, Ay, Az, Bx, By, Bz, Cx, Cy, Cz, r.sx, r.sy, r.sz, F4::all(t_max));
+  return watertight_lanes(Ax, Ay, Az, Bx, By, Bz, Cx, Cy, Cz, r.sx, r.sy, r.sz, F4::all(t_max), out);
+}
+
+// Lane `lane`'s triangle of a pack against the single ray: finish_lane where the 4-wide test
+// decided, else intersect_triangle on the lane's vertices.
+inline bool pack_triangle_hit(const PrimPack4& p, int lane, const LaneHits& h, const WatertightRay& wr, float t_max,
+                              TriangleHit& hit) {
+  if (!(h.zero & (1 << lane))) return finish_lane(h, lane, t_max, hit);
+  auto v = [&](int k) { return glm::vec3(p.v[k][0][lane], p.v[k][1][lane], p.v[k][2][lane]); };
+  return intersect_triangle(wr, v(0), v(1), v(2), t_max, hit);
 }
 
 // Nearest-hit traversal. leaf(pack, best) tests a pack and lowers best on hits. The nearest
@@ -294,13 +334,13 @@ inline int packet_hit_box(const Bvh4Node& n, int c, const Packet4& p, F4 t_max, 
 }
 
 // Rays that may hit triangle `lane` of the pack: triangle_candidates with rays and
-// triangles swapped (the same operations per lane).
-inline int packet_triangle_candidates(const PrimPack4& pk, int lane, const Packet4& p, F4 t_max) {
+// triangles swapped (the same operations per lane; LaneHits lanes are rays).
+inline int packet_triangle_candidates(const PrimPack4& pk, int lane, const Packet4& p, F4 t_max, LaneHits& out) {
   auto vtx = [&](int v, int axis) { return F4::all(pk.v[v][axis][lane]); };
   const F4 Ax = vtx(0, p.kx) - p.o[p.kx], Ay = vtx(0, p.ky) - p.o[p.ky], Az = vtx(0, p.kz) - p.o[p.kz];
   const F4 Bx = vtx(1, p.kx) - p.o[p.kx], By = vtx(1, p.ky) - p.o[p.ky], Bz = vtx(1, p.kz) - p.o[p.kz];
   const F4 Cx = vtx(2, p.kx) - p.o[p.kx], Cy = vtx(2, p.ky) - p.o[p.ky], Cz = vtx(2, p.kz) - p.o[p.kz];
-  return watertight_lanes(Ax, Ay, Az, Bx, By, Bz, Cx, Cy, Cz, p.sx, p.sy, p.sz, t_max);
+  return watertight_lanes(Ax, Ay, Az, Bx, By, Bz, Cx, Cy, Cz, p.sx, p.sy, p.sz, t_max, out);
 }
 
 // Nearest-hit traversal of four rays together: a child is entered when any ray enters its

@@ -207,10 +207,11 @@ bool TraceScene::hit_instance(uint32_t i, const Ray& ray, float t_max, Hit& hit,
   } else {
     const detail::Ray4 r4(local.origin, local.direction, wr);
     detail::traverse_nearest(mesh.bvh4_, r4, best, [&](const PrimPack4& pack, float& t) {
-      for (int m = detail::triangle_candidates(pack, r4, t); m; m &= m - 1) {
+      detail::LaneHits lh;
+      for (int m = detail::triangle_candidates(pack, r4, t, lh); m; m &= m - 1) {
         const int l = detail::first_lane(m);
-        auto v = [&](int k) { return glm::vec3(pack.v[k][0][l], pack.v[k][1][l], pack.v[k][2][l]); };
-        test(pack.prim[l], v(0), v(1), v(2));
+        TriangleHit th;
+        if (detail::pack_triangle_hit(pack, l, lh, wr, best, th)) best = th.t, best_tri = pack.prim[l], best_th = th;
       }
       t = best;
     });

@@ -417,7 +417,8 @@ bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
   const detail::Ray4 r4 = tris ? detail::Ray4(ray.origin, ray.direction, wr) : detail::Ray4(ray.origin, ray.direction);
   const size_t num_tris = triangles_.size(), analytic_end = num_tris + analytic_.size();
   detail::traverse_nearest(bvh4_, r4, best, [&](const PrimPack4& pack, float& t) {
-    for (int mask = detail::triangle_candidates(pack, r4, t) | int(pack.flags & 0xf); mask; mask &= mask - 1) {
+    detail::LaneHits lh;
+    for (int mask = detail::triangle_candidates(pack, r4, t, lh) | int(pack.flags & 0xf); mask; mask &= mask - 1) {
       const int lane = detail::first_lane(mask);
       const uint32_t prim = pack.prim[lane];
       if (pack.flags & (1u << lane)) {  // analytic or instance
@@ -430,8 +431,7 @@ bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
         continue;
       }
       TriangleHit th;
-      auto v = [&](int k) { return glm::vec3(pack.v[k][0][lane], pack.v[k][1][lane], pack.v[k][2][lane]); };
-      if (intersect_triangle(wr, v(0), v(1), v(2), t, th))
+      if (detail::pack_triangle_hit(pack, lane, lh, wr, t, th))
         found = true, t = th.t, best_tri = prim, best_th = th, best_a = nullptr;
     }
   });
@@ -504,10 +504,13 @@ void TraceScene::intersect4(const Ray* rays, float t_max, Hit* hits, bool* found
       const glm::vec3 v0(pack.v[0][0][j], pack.v[0][1][j], pack.v[0][2][j]);
       const glm::vec3 v1(pack.v[1][0][j], pack.v[1][1][j], pack.v[1][2][j]);
       const glm::vec3 v2(pack.v[2][0][j], pack.v[2][1][j], pack.v[2][2][j]);
-      for (int m = detail::packet_triangle_candidates(pack, j, p, detail::F4::load(t)); m; m &= m - 1) {
+      detail::LaneHits lh;  // lanes are rays
+      for (int m = detail::packet_triangle_candidates(pack, j, p, detail::F4::load(t), lh); m; m &= m - 1) {
         const int i = detail::first_lane(m);
         TriangleHit th;
-        if (intersect_triangle(wr[i], v0, v1, v2, t[i], th)) found[i] = true, t[i] = th.t, best_tri[i] = prim, best_th[i] = th;
+        const bool hit = lh.zero & (1 << i) ? intersect_triangle(wr[i], v0, v1, v2, t[i], th)
+                                            : detail::finish_lane(lh, i, t[i], th);
+        if (hit) found[i] = true, t[i] = th.t, best_tri[i] = prim, best_th[i] = th;
       }
     }
   });
@@ -542,13 +545,15 @@ bool TraceScene::visit_hits(const Ray& ray, float t_max, HitVisitor visit) const
   const detail::Ray4 r4 = tris ? detail::Ray4(ray.origin, ray.direction, wr) : detail::Ray4(ray.origin, ray.direction);
   AnalyticCandidate c;
   return detail::traverse_any(bvh4_, r4, t_max, [&](const PrimPack4& pack) {
-    for (int mask = detail::triangle_candidates(pack, r4, t_max) | int(pack.flags & 0xf); mask; mask &= mask - 1) {
-      const uint32_t prim = pack.prim[detail::first_lane(mask)];
+    detail::LaneHits lh;
+    for (int mask = detail::triangle_candidates(pack, r4, t_max, lh) | int(pack.flags & 0xf); mask; mask &= mask - 1) {
+      const int lane = detail::first_lane(mask);
+      const uint32_t prim = pack.prim[lane];
       int object, material;
       if (prim < triangles_.size()) {
         const WorldTriangle& tri = triangles_[prim];
         TriangleHit th;
-        if (!intersect_triangle(wr, tri.v[0], tri.v[1], tri.v[2], t_max, th)) continue;
+        if (!detail::pack_triangle_hit(pack, lane, lh, wr, t_max, th)) continue;
         object = tri.object;
         material = tri.material;
       } else if (prim < triangles_.size() + analytic_.size()) {
