@@ -323,14 +323,17 @@ struct Packet4 {
 inline int packet_hit_box(const Bvh4Node& n, int c, const Packet4& p, F4 t_max, F4& t0) {
   const F4 widen = F4::all(1 + 2 * gamma_bound(3));
   t0 = F4::all(0.0f);
-  F4 t1 = t_max;
+  F4 tf = F4::all(std::numeric_limits<float>::infinity());
+  // The widening multiplies the smallest far distance once: rounding is monotone, so
+  // min(f_a * w) = min(f_a) * w, and NaN distances are skipped either way (t_max when all
+  // are); the mask is that of widening each axis as hit_boxes does.
   for (int a = 0; a < 3; ++a) {
     const F4 near = F4::all(p.neg[a] ? n.hi[a][c] : n.lo[a][c]);
     const F4 far = F4::all(p.neg[a] ? n.lo[a][c] : n.hi[a][c]);
     t0 = F4::max_keep((near - p.o[a]) * p.inv[a], t0);
-    t1 = F4::min_keep(((far - p.o[a]) * p.inv[a]) * widen, t1);
+    tf = F4::min_keep((far - p.o[a]) * p.inv[a], tf);
   }
-  return (t0 <= t1).mask();
+  return (t0 <= F4::min_keep(tf * widen, t_max)).mask();
 }
 
 // Rays that may hit triangle `lane` of the pack: triangle_candidates with rays and
