@@ -42,6 +42,10 @@ struct F4 {
   static F4 min_keep(F4 x, F4 keep) { return {_mm_min_ps(x.m, keep.m)}; }
   int mask() const { return _mm_movemask_ps(m); }
   void store(float* p) const { _mm_storeu_ps(p, m); }
+  float hmin() const {  // the smallest lane (no NaN lanes)
+    const __m128 a = _mm_min_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
+    return _mm_cvtss_f32(_mm_min_ps(a, _mm_shuffle_ps(a, a, _MM_SHUFFLE(1, 0, 3, 2))));
+  }
 };
 #else
 struct F4 {  // portable fallback with the same semantics
@@ -94,6 +98,7 @@ struct F4 {  // portable fallback with the same semantics
   void store(float* p) const {
     for (int i = 0; i < 4; ++i) p[i] = v[i];
   }
+  float hmin() const { return std::min(std::min(v[0], v[1]), std::min(v[2], v[3])); }
 };
 #endif
 
@@ -319,8 +324,9 @@ struct Packet4 {
   F4 sx, sy, sz;    // per ray
 };
 
-// Rays (lanes) that enter child c's box within [0, t_max[lane]]; their entry distances in t0.
-inline int packet_hit_box(const Bvh4Node& n, int c, const Packet4& p, F4 t_max, F4& t0) {
+// Rays (lanes) that enter child c's box within [0, t_max[lane]] (all ones); their entry
+// distances in t0.
+inline F4 packet_hit_box(const Bvh4Node& n, int c, const Packet4& p, F4 t_max, F4& t0) {
   const F4 widen = F4::all(1 + 2 * gamma_bound(3));
   t0 = F4::all(0.0f);
   F4 tf = F4::all(std::numeric_limits<float>::infinity());
@@ -333,7 +339,7 @@ inline int packet_hit_box(const Bvh4Node& n, int c, const Packet4& p, F4 t_max, 
     t0 = F4::max_keep((near - p.o[a]) * p.inv[a], t0);
     tf = F4::min_keep((far - p.o[a]) * p.inv[a], tf);
   }
-  return (t0 <= F4::min_keep(tf * widen, t_max)).mask();
+  return t0 <= F4::min_keep(tf * widen, t_max);
 }
 
 // Rays that may hit triangle `lane` of the pack: triangle_candidates with rays and
@@ -363,18 +369,16 @@ inline void traverse_packet(const Bvh4& b, const Packet4& p, float best[4], Leaf
     while (!(node & kBvh4Leaf)) {
       const Bvh4Node& n = b.nodes[node];
       const F4 t_max = F4::load(best);
+      const F4 inf = F4::all(std::numeric_limits<float>::infinity());
       Entry hit[4];
       int count = 0;
       for (int c = 0; c < 4; ++c) {
         if (n.child[c] == kBvh4Empty) continue;
         F4 t0;
-        const int rays = packet_hit_box(n, c, p, t_max, t0);
-        if (!rays) continue;
-        alignas(16) float t[4];
-        t0.store(t);
-        float tmin = std::numeric_limits<float>::infinity();
-        for (int r = 0; r < 4; ++r)
-          if (rays & (1 << r)) tmin = std::min(tmin, t[r]);
+        const F4 rays = packet_hit_box(n, c, p, t_max, t0);
+        if (!rays.mask()) continue;
+        // the smallest entry distance of the rays that enter (t0 is never NaN: max_keep from 0)
+        const float tmin = (inf ^ (rays & (t0 ^ inf))).hmin();
         // insertion by distance, farthest first
         int at = count++;
         while (at > 0 && hit[at - 1].t < tmin) {
