@@ -13,6 +13,7 @@
 #endif
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <utility>
@@ -41,6 +42,10 @@ struct F4 {
   static F4 max_keep(F4 x, F4 keep) { return {_mm_max_ps(x.m, keep.m)}; }
   static F4 min_keep(F4 x, F4 keep) { return {_mm_min_ps(x.m, keep.m)}; }
   int mask() const { return _mm_movemask_ps(m); }
+  int signs() const { return _mm_movemask_ps(m); }  // the lanes' sign bits
+  static F4 bit_xor(F4 a, F4 b) { return {_mm_xor_ps(a.m, b.m)}; }
+  static F4 bit_or(F4 a, F4 b) { return {_mm_or_ps(a.m, b.m)}; }
+  static F4 bit_and(F4 a, F4 b) { return {_mm_and_ps(a.m, b.m)}; }
   void store(float* p) const { _mm_storeu_ps(p, m); }
   float hmin() const {  // the smallest lane (no NaN lanes)
     const __m128 a = _mm_min_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
@@ -95,6 +100,26 @@ struct F4 {  // portable fallback with the same semantics
     for (int i = 0; i < 4; ++i) m |= on(v[i]) << i;
     return m;
   }
+  int signs() const {
+    int m = 0;
+    for (int i = 0; i < 4; ++i) m |= int(std::signbit(v[i])) << i;
+    return m;
+  }
+  template <class Op>
+  static F4 bitwise(F4 a, F4 b, Op op) {
+    F4 r;
+    for (int i = 0; i < 4; ++i) {
+      uint32_t x, y;
+      __builtin_memcpy(&x, &a.v[i], 4);
+      __builtin_memcpy(&y, &b.v[i], 4);
+      x = op(x, y);
+      __builtin_memcpy(&r.v[i], &x, 4);
+    }
+    return r;
+  }
+  static F4 bit_xor(F4 a, F4 b) { return bitwise(a, b, [](uint32_t x, uint32_t y) { return x ^ y; }); }
+  static F4 bit_or(F4 a, F4 b) { return bitwise(a, b, [](uint32_t x, uint32_t y) { return x | y; }); }
+  static F4 bit_and(F4 a, F4 b) { return bitwise(a, b, [](uint32_t x, uint32_t y) { return x & y; }); }
   void store(float* p) const {
     for (int i = 0; i < 4; ++i) p[i] = v[i];
   }
@@ -167,14 +192,18 @@ inline int watertight_lanes(F4 Ax, F4 Ay, F4 Az, F4 Bx, F4 By, F4 Bz, F4 Cx, F4 
   const F4 u = cx * by - cy * bx, v = ax * cy - ay * cx, w = bx * ay - by * ax;
   const F4 zero = F4::all(0.0f);
   const F4 any_zero = (u == zero) | (v == zero) | (w == zero);
-  const F4 any_neg = (u < zero) | (v < zero) | (w < zero);
-  const F4 any_pos = (u > zero) | (v > zero) | (w > zero);
   const F4 det = u + v + w;
   const F4 t_scaled = u * (sz * Az) + v * (sz * Bz) + w * (sz * Cz);
   const F4 limit = t_max * det;
-  const F4 in_pos = (det > zero) & (t_scaled > zero) & (t_scaled < limit);
-  const F4 in_neg = (det < zero) & (t_scaled < zero) & (t_scaled > limit);
-  const int mask = (any_zero | ((any_neg ^ any_pos) & (in_pos | in_neg))).mask();
+  // The scalar test's conditions for lanes without a zero edge function, in fewer operations:
+  // u, v, w of one sign (some negative and some positive otherwise: differing sign bits;
+  // NaN lanes fail below), so det has that sign too (a sum of nonzero values of one sign);
+  // then det > 0 ? 0 < t_scaled < limit : limit < t_scaled < 0 is the first form with
+  // t_scaled and limit negated when det is negative (flipping their sign bits).
+  const int mixed = F4::bit_or(F4::bit_xor(u, v), F4::bit_xor(u, w)).signs();
+  const F4 det_sign = F4::bit_and(det, F4::all(-0.0f));
+  const F4 ts = F4::bit_xor(t_scaled, det_sign), lim = F4::bit_xor(limit, det_sign);
+  const int mask = any_zero.mask() | (~mixed & ((ts > zero) & (ts < lim)).mask());
   out.zero = any_zero.mask();
   if (mask) u.store(out.u), v.store(out.v), w.store(out.w), det.store(out.det), t_scaled.store(out.t_scaled);
   return mask;
