@@ -7,7 +7,10 @@
 // hit is intersect_triangle's bit for bit.
 #pragma once
 
-#if defined(__SSE2__) || defined(_M_X64)
+// CGPIPE_BVH4_PORTABLE (defined before including) selects the portable F4 even where SSE2
+// exists, in an inline namespace of its own (no clash with the SSE definitions elsewhere in
+// the program): the tests run the portable kernels on x86 too.
+#if (defined(__SSE2__) || defined(_M_X64)) && !defined(CGPIPE_BVH4_PORTABLE)
 #include <emmintrin.h>
 #define CGPIPE_BVH4_SSE 1
 #endif
@@ -22,6 +25,9 @@
 #include "cgpipe/raytrace/intersect.hpp"
 
 namespace cgpipe::raytrace::detail {
+#ifdef CGPIPE_BVH4_PORTABLE
+inline namespace portable {
+#endif
 
 #ifdef CGPIPE_BVH4_SSE
 struct F4 {
@@ -31,6 +37,8 @@ struct F4 {
   friend F4 operator+(F4 a, F4 b) { return {_mm_add_ps(a.m, b.m)}; }
   friend F4 operator-(F4 a, F4 b) { return {_mm_sub_ps(a.m, b.m)}; }
   friend F4 operator*(F4 a, F4 b) { return {_mm_mul_ps(a.m, b.m)}; }
+  // & | ^ combine comparison masks (the portable F4 does lane-wise logic); bit_and, bit_or
+  // and bit_xor are bitwise on any values
   friend F4 operator&(F4 a, F4 b) { return {_mm_and_ps(a.m, b.m)}; }
   friend F4 operator|(F4 a, F4 b) { return {_mm_or_ps(a.m, b.m)}; }
   friend F4 operator^(F4 a, F4 b) { return {_mm_xor_ps(a.m, b.m)}; }
@@ -407,7 +415,7 @@ inline void traverse_packet(const Bvh4& b, const Packet4& p, float best[4], Leaf
         const F4 rays = packet_hit_box(n, c, p, t_max, t0);
         if (!rays.mask()) continue;
         // the smallest entry distance of the rays that enter (t0 is never NaN: max_keep from 0)
-        const float tmin = (inf ^ (rays & (t0 ^ inf))).hmin();
+        const float tmin = F4::bit_xor(inf, F4::bit_and(rays, F4::bit_xor(t0, inf))).hmin();
         // insertion by distance, farthest first
         int at = count++;
         while (at > 0 && hit[at - 1].t < tmin) {
@@ -436,4 +444,7 @@ inline void traverse_packet(const Bvh4& b, const Packet4& p, float best[4], Leaf
   }
 }
 
+#ifdef CGPIPE_BVH4_PORTABLE
+}  // namespace portable
+#endif
 }  // namespace cgpipe::raytrace::detail
