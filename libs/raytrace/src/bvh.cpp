@@ -1,103 +1,199 @@
-// Binned SAH build: per node, the centroid bounds are cut into `bins` equal bins on each
-// axis, primitives counted into them, and the cheapest of the bins-1 planes chosen by
-// sweeping prefix/suffix boxes; the partition pass grows both children's boxes and centroid
-// boxes as it goes (2 passes per node: bin, partition). Primitive references
-// (box + index, 32 bytes) are read contiguously. Big subtrees build their halves in parallel, each into its
-// own node array, concatenated afterwards (left subtree first), so the result is the same
-// for any thread count.
+// Binned SAH build: per node, the centroid bounds are cut into `nb` equal bins on each axis
+// (Embree's mapping: bin = floor((c - lo) * 0.99 nb / extent)), primitives counted into them,
+// and the cheapest of the nb - 1 planes per axis chosen by sweeping prefix/suffix boxes; the
+// partition pass grows both children's boxes and centroid boxes as it goes (2 passes per node:
+// bin, partition). Primitive references (box with index and single flag in the fourth lanes,
+// 32 bytes) are read contiguously with 4-wide SSE min/max; centroids are kept doubled
+// (lo + hi) so no multiply is needed (scaling by 2 is exact: the bins are those of the
+// centroids). Big subtrees build their halves in parallel, each into its own node array,
+// concatenated afterwards (left subtree first), so the result is the same for any thread count.
 #include "cgpipe/raytrace/bvh.hpp"
 
 #include <tbb/parallel_invoke.h>
 
 #include <algorithm>
-#include <array>
+#include <cstring>
 #include <limits>
 
-#include <glm/common.hpp>
+#if defined(__SSE2__) || defined(_M_X64)
+#include <emmintrin.h>
+#define CGPIPE_BVH_BUILD_SSE 1
+#endif
 
 #include "cgpipe/core/check.hpp"
 
 namespace cgpipe::raytrace {
 namespace {
 
-float area(const Bbox3f& b) {
-  if (b.empty()) return 0;
-  glm::vec3 d = b.max - b.min;
-  return 2 * (d.x * d.y + d.y * d.z + d.z * d.x);
-}
-
 constexpr int kSahDepth = 64;  // + at most 32 median levels: depth < kMaxBvhDepth
+constexpr int kMaxBins = 64;
+constexpr float kBinScale = 0.99f;  // Embree's: the last bin is not the only one to hold the max centroid
+constexpr float kInf = std::numeric_limits<float>::infinity();
 
-// The bin of a centroid coordinate; robust to tiny extents (k = inf: 0 * inf is NaN -> bin 0).
-inline int bin_of(float c, float lo, float k, int nb) {
-  const float f = (c - lo) * k;
-  return f >= float(nb - 1) ? nb - 1 : f > 0 ? int(f) : 0;
-}
+// Four floats: xyz and a lane that carries primitive data (ignored by every result).
+#ifdef CGPIPE_BVH_BUILD_SSE
+struct F4 {
+  __m128 m;
+  static F4 load(const float* p) { return {_mm_load_ps(p)}; }
+  static F4 all(float x) { return {_mm_set1_ps(x)}; }
+  static F4 xyz0(float x, float y, float z) { return {_mm_set_ps(0, z, y, x)}; }
+  void store(float* p) const { _mm_store_ps(p, m); }
+  friend F4 operator+(F4 a, F4 b) { return {_mm_add_ps(a.m, b.m)}; }
+  friend F4 operator-(F4 a, F4 b) { return {_mm_sub_ps(a.m, b.m)}; }
+  friend F4 operator*(F4 a, F4 b) { return {_mm_mul_ps(a.m, b.m)}; }
+  friend F4 min(F4 a, F4 b) { return {_mm_min_ps(a.m, b.m)}; }
+  friend F4 max(F4 a, F4 b) { return {_mm_max_ps(a.m, b.m)}; }
+  // xyz of a, lane 3 zero (the primitive data there would be a denormal in arithmetic).
+  F4 xyz() const { return {_mm_and_ps(m, _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1)))}; }
+  // The bin per lane: clamp(f, 0, top) truncated; NaN (0 * inf for a zero extent) is bin 0.
+  void bins(F4 top, int32_t out[4]) const {
+    const __m128 f = _mm_min_ps(_mm_max_ps(m, _mm_setzero_ps()), top.m);
+    _mm_store_si128(reinterpret_cast<__m128i*>(out), _mm_cvttps_epi32(f));
+  }
+};
+#else
+struct F4 {
+  float v[4];
+  static F4 load(const float* p) { return {{p[0], p[1], p[2], p[3]}}; }
+  static F4 all(float x) { return {{x, x, x, x}}; }
+  static F4 xyz0(float x, float y, float z) { return {{x, y, z, 0}}; }
+  void store(float* p) const { std::memcpy(p, v, sizeof v); }
+  template <class Op>
+  static F4 map(F4 a, F4 b, Op op) {
+    return {{op(a.v[0], b.v[0]), op(a.v[1], b.v[1]), op(a.v[2], b.v[2]), op(a.v[3], b.v[3])}};
+  }
+  friend F4 operator+(F4 a, F4 b) { return map(a, b, [](float x, float y) { return x + y; }); }
+  friend F4 operator-(F4 a, F4 b) { return map(a, b, [](float x, float y) { return x - y; }); }
+  friend F4 operator*(F4 a, F4 b) { return map(a, b, [](float x, float y) { return x * y; }); }
+  // As minps/maxps: the second operand unless the first is strictly smaller (greater).
+  friend F4 min(F4 a, F4 b) { return map(a, b, [](float x, float y) { return x < y ? x : y; }); }
+  friend F4 max(F4 a, F4 b) { return map(a, b, [](float x, float y) { return x > y ? x : y; }); }
+  F4 xyz() const { return {{v[0], v[1], v[2], 0}}; }
+  void bins(F4 top, int32_t out[4]) const {
+    for (int i = 0; i < 4; ++i) {
+      const float f = v[i] > 0 ? v[i] : 0;
+      out[i] = int32_t(f < top.v[i] ? f : top.v[i]);
+    }
+  }
+};
+#endif
 
-// A primitive's box with its index in the fourth lanes: the build reads and partitions
-// these contiguously instead of going through `order`.
-struct PrimRef {
-  glm::vec3 lo;
+// A primitive's box with its index and single flag in the fourth lanes: the build reads and
+// partitions these contiguously instead of going through `order`.
+struct alignas(16) PrimRef {
+  float lo[3];
   uint32_t id;
-  glm::vec3 hi;
+  float hi[3];
   uint32_t single;  // 1: intersected alone (BvhOptions::first_single), 0: in blocks
-  glm::vec3 centroid() const { return (lo + hi) * 0.5f; }  // = Bbox3f::center()
+  F4 vlo() const { return F4::load(lo); }
+  F4 vhi() const { return F4::load(hi); }
+  F4 centroid2() const { return (vlo() + vhi()).xyz(); }  // 2 x Bbox3f::center()
 };
+static_assert(sizeof(PrimRef) == 32);
 
-// min/max as given (Bbox3f(a, b) would sort the corners of an empty bin into an infinite box).
-Bbox3f box_of(glm::vec3 lo, glm::vec3 hi) {
-  Bbox3f b;
-  b.min = lo, b.max = hi;
-  return b;
+// Half the surface area of the box [lo, hi] (xyz lanes); empty boxes are never asked.
+float half_area(F4 lo, F4 hi) {
+  alignas(16) float d[4];
+  (hi - lo).store(d);
+  return d[0] * d[1] + d[1] * d[2] + d[2] * d[0];
 }
 
-struct Bounds2 {  // a node's box and its centroids' box, and how many singles it holds
-  Bbox3f box, cbox;
-  uint32_t singles = 0;
-};
-
-struct Grow {  // running box and centroid box
-  glm::vec3 lo{std::numeric_limits<float>::infinity()}, hi{-std::numeric_limits<float>::infinity()};
-  glm::vec3 clo = lo, chi = hi;
+struct Bounds2 {  // a node's box and its doubled centroids' box, and how many singles it holds
+  F4 lo = F4::all(kInf), hi = F4::all(-kInf), clo = F4::all(kInf), chi = F4::all(-kInf);
   uint32_t singles = 0;
   void add(const PrimRef& p) {
+    const F4 a = p.vlo(), b = p.vhi(), c = (a + b).xyz();
+    lo = min(lo, a), hi = max(hi, b), clo = min(clo, c), chi = max(chi, c);
     singles += p.single;
-    lo = glm::min(lo, p.lo);
-    hi = glm::max(hi, p.hi);
-    const glm::vec3 c = p.centroid();
-    clo = glm::min(clo, c);
-    chi = glm::max(chi, c);
-  }
-  Bounds2 bounds() const {
-    Bounds2 b;
-    b.box.min = lo, b.box.max = hi, b.cbox.min = clo, b.cbox.max = chi;
-    b.singles = singles;
-    return b;
   }
 };
 
 Bounds2 bounds_of(const PrimRef* r, uint32_t n) {
-  Grow g;
+  Bounds2 g;
   for (uint32_t i = 0; i < n; ++i) g.add(r[i]);
-  return g.bounds();
+  return g;
 }
 
+struct Bin {
+  F4 lo, hi;
+};
+
+struct Split {
+  float cost;
+  int axis = -1, pos = 0;  // left: bins <= pos on axis
+};
+
 struct Builder {
-  std::vector<PrimRef>& refs;
+  PrimRef* refs;
   BvhOptions opt;
 
   // The intersection cost of n primitives of which s are singles.
-  float blocks(uint32_t n, uint32_t s = 0) const {
+  float blocks(uint32_t n, uint32_t s) const {
     return float((n - s + uint32_t(opt.leaf_block) - 1) / uint32_t(opt.leaf_block) + s);
+  }
+
+  // Bins refs[begin, end) on all three axes at once and sweeps each axis for the cheapest
+  // plane below `best.cost`. kSingles: count singles per bin too (nodes that hold any).
+  template <bool kSingles>
+  void find_split(uint32_t begin, uint32_t end, const Bounds2& nb, int nbins, F4 scale, F4 top, Split& best) const {
+    Bin bins[3][kMaxBins];
+    uint32_t cnt[3][kMaxBins], scnt[kSingles ? 3 : 1][kSingles ? kMaxBins : 1];
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < nbins; ++b) {
+        bins[a][b] = {F4::all(kInf), F4::all(-kInf)};
+        cnt[a][b] = 0;
+        if constexpr (kSingles) scnt[a][b] = 0;
+      }
+    const F4 clo = nb.clo;
+    for (uint32_t i = begin; i < end; ++i) {
+      const PrimRef& p = refs[i];
+      const F4 lo = p.vlo(), hi = p.vhi();
+      alignas(16) int32_t bi[4];
+      (((lo + hi).xyz() - clo) * scale).bins(top, bi);
+      for (int a = 0; a < 3; ++a) {
+        Bin& b = bins[a][bi[a]];
+        b.lo = min(b.lo, lo), b.hi = max(b.hi, hi);
+        ++cnt[a][bi[a]];
+        if constexpr (kSingles) scnt[a][bi[a]] += p.single;
+      }
+    }
+    const uint32_t n = end - begin;
+    const float inv_area = 1.0f / std::max(2 * half_area(nb.lo, nb.hi), 1e-30f);
+    alignas(16) float ext[4];
+    (nb.chi - nb.clo).store(ext);
+    for (int axis = 0; axis < 3; ++axis) {
+      if (!(ext[axis] > 0)) continue;
+      float right_cost[kMaxBins];
+      F4 lo = F4::all(kInf), hi = F4::all(-kInf);
+      uint32_t c = 0, sc = 0;
+      for (int b = nbins - 1; b > 0; --b) {
+        lo = min(lo, bins[axis][b].lo), hi = max(hi, bins[axis][b].hi);
+        c += cnt[axis][b];
+        if constexpr (kSingles) sc += scnt[axis][b];
+        right_cost[b] = c ? blocks(c, sc) * 2 * half_area(lo, hi) : 0;
+      }
+      lo = F4::all(kInf), hi = F4::all(-kInf);
+      c = 0, sc = 0;
+      for (int b = 0; b + 1 < nbins; ++b) {
+        lo = min(lo, bins[axis][b].lo), hi = max(hi, bins[axis][b].hi);
+        c += cnt[axis][b];
+        if constexpr (kSingles) sc += scnt[axis][b];
+        if (c == 0 || c == n) continue;
+        const float cost = 1.0f + (blocks(c, sc) * 2 * half_area(lo, hi) + right_cost[b + 1]) * inv_area;
+        if (cost < best.cost) best.cost = cost, best.axis = axis, best.pos = b;
+      }
+    }
   }
 
   // Builds refs[begin, end) (bounds given) into `out` (indices local to out; right-child
   // offsets local too, shifted by the caller when appending).
-  void build(uint32_t begin, uint32_t end, const Bounds2& nb, std::vector<BvhNode>& out, int depth) {
-    const Bbox3f& bounds = nb.box;
-    const Bbox3f& cbounds = nb.cbox;
+  void build(uint32_t begin, uint32_t end, const Bounds2& nb, std::vector<BvhNode>& out, int depth) const {
     const uint32_t me = uint32_t(out.size());
-    out.push_back(BvhNode{bounds.min, begin, bounds.max, 0, 0, 0});
+    {
+      alignas(16) float lo[4], hi[4];
+      nb.lo.store(lo), nb.hi.store(hi);
+      out.push_back(BvhNode{{lo[0], lo[1], lo[2]}, begin, {hi[0], hi[1], hi[2]}, 0, 0, 0});
+    }
     const uint32_t n = end - begin;
     auto make_leaf = [&] {
       out[me].offset = begin;
@@ -107,89 +203,53 @@ struct Builder {
     if (n <= 1 || (nb.singles == 0 && n <= uint32_t(std::min(opt.leaf_block, opt.max_leaf_size)))) return make_leaf();
 
     // Best binned split over the three axes, binned in one pass; small nodes use fewer bins
-    // (as Embree's builder does: 4 + n / 8).
-    const int nb_ = std::clamp(int(std::min<uint32_t>(4 + n / 8, uint32_t(opt.bins))), 2, 64);
-    float best_cost = blocks(n, nb.singles);  // leaf cost
-    int best_axis = -1, best_split = 0;
-    const glm::vec3 ext = cbounds.max - cbounds.min;
-    PrimRef* r = refs.data();
-    if (depth < kSahDepth && (ext.x > 0 || ext.y > 0 || ext.z > 0)) {
+    // (as Embree's builder does). A node too big for a leaf takes the best plane even when
+    // the SAH prefers a leaf (Embree's rule); only when there is none, the median.
+    const int nbins = std::clamp(int(std::min<uint32_t>(4 + n / 8, uint32_t(opt.bins))), 2, kMaxBins);
+    Split best{n <= uint32_t(opt.max_leaf_size) ? blocks(n, nb.singles) : kInf};
+    alignas(16) float ext[4], clo[4];
+    (nb.chi - nb.clo).store(ext);
+    nb.clo.store(clo);
+    float k[3];
+    for (int a = 0; a < 3; ++a) k[a] = kBinScale * float(nbins) / ext[a];  // inf for a zero extent
+    if (depth < kSahDepth && (ext[0] > 0 || ext[1] > 0 || ext[2] > 0)) {
       // Below depth kSahDepth only median splits: the depth stays under kMaxBvhDepth (traversal stack).
-      std::array<glm::vec3, 64> blo[3], bhi[3];
-      std::array<uint32_t, 64> cnt[3], scnt[3];
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < nb_; ++b) {
-          blo[a][size_t(b)] = glm::vec3(std::numeric_limits<float>::infinity());
-          bhi[a][size_t(b)] = glm::vec3(-std::numeric_limits<float>::infinity());
-          cnt[a][size_t(b)] = 0;
-          scnt[a][size_t(b)] = 0;
-        }
-      glm::vec3 k;
-      for (int a = 0; a < 3; ++a) k[a] = float(nb_) / ext[a];
-      for (uint32_t i = begin; i < end; ++i) {
-        const PrimRef& p = r[i];
-        const glm::vec3 c = p.centroid();
-        for (int a = 0; a < 3; ++a) {
-          const size_t bi = size_t(bin_of(c[a], cbounds.min[a], k[a], nb_));
-          ++cnt[a][bi];
-          scnt[a][bi] += p.single;
-          blo[a][bi] = glm::min(blo[a][bi], p.lo);
-          bhi[a][bi] = glm::max(bhi[a][bi], p.hi);
-        }
-      }
-      const float inv_area = 1.0f / std::max(area(bounds), 1e-30f);
-      for (int axis = 0; axis < 3; ++axis) {
-        if (!(ext[axis] > 0)) continue;
-        std::array<float, 64> right_cost;
-        Bbox3f acc;
-        uint32_t c = 0, sc = 0;
-        for (int b = nb_ - 1; b > 0; --b) {
-          acc.expand(box_of(blo[axis][size_t(b)], bhi[axis][size_t(b)]));
-          c += cnt[axis][size_t(b)];
-          sc += scnt[axis][size_t(b)];
-          right_cost[size_t(b)] = blocks(c, sc) * area(acc);
-        }
-        acc = Bbox3f();
-        c = 0, sc = 0;
-        for (int b = 0; b + 1 < nb_; ++b) {
-          acc.expand(box_of(blo[axis][size_t(b)], bhi[axis][size_t(b)]));
-          c += cnt[axis][size_t(b)];
-          sc += scnt[axis][size_t(b)];
-          if (c == 0 || c == n) continue;
-          const float cost = 1.0f + (blocks(c, sc) * area(acc) + right_cost[size_t(b + 1)]) * inv_area;
-          if (cost < best_cost) best_cost = cost, best_axis = axis, best_split = b;
-        }
-      }
+      const F4 scale = F4::xyz0(k[0], k[1], k[2]), top = F4::all(float(nbins - 1));
+      if (nb.singles) find_split<true>(begin, end, nb, nbins, scale, top, best);
+      else find_split<false>(begin, end, nb, nbins, scale, top, best);
     }
     uint32_t mid = begin;
     int axis = 0;
     Bounds2 lb, rb;
-    if (best_axis >= 0) {
-      axis = best_axis;
-      const float k = float(nb_) / ext[axis];
-      const float lo = cbounds.min[axis];
-      auto left = [&](const PrimRef& p) { return bin_of(p.centroid()[axis], lo, k, nb_) <= best_split; };
+    PrimRef* r = refs;
+    if (best.axis >= 0) {
+      axis = best.axis;
+      const float ka = k[axis], lo = clo[axis], top = float(nbins - 1);
+      const int pos = best.pos;
+      auto left = [&](const PrimRef& p) {
+        float f = (p.lo[axis] + p.hi[axis] - lo) * ka;  // the binning's float operations
+        f = f > 0 ? f : 0;
+        return int(f < top ? f : top) <= pos;
+      };
       // Two-pointer partition that grows each side's bounds as its elements settle (one pass).
       PrimRef *a = r + begin, *b = r + end;
-      Grow gl, gr;
       for (;;) {
-        while (a < b && left(*a)) gl.add(*a++);
-        while (a < b && !left(b[-1])) gr.add(*--b);
+        while (a < b && left(*a)) lb.add(*a++);
+        while (a < b && !left(b[-1])) rb.add(*--b);
         if (a >= b) break;
         std::swap(*a, b[-1]);
-        gl.add(*a++);
-        gr.add(*--b);
+        lb.add(*a++);
+        rb.add(*--b);
       }
       mid = uint32_t(a - r);
-      lb = gl.bounds(), rb = gr.bounds();
     }
-    if (best_axis < 0 || mid == begin || mid == end) {
+    if (best.axis < 0 || mid == begin || mid == end) {
       if (n <= uint32_t(opt.max_leaf_size)) return make_leaf();
-      // SAH prefers a leaf (or all centroids coincide): split at the median of the widest axis.
-      axis = ext.x >= ext.y ? (ext.x >= ext.z ? 0 : 2) : (ext.y >= ext.z ? 1 : 2);
+      // No plane separates the centroids (or all coincide): split at the median of the widest axis.
+      axis = ext[0] >= ext[1] ? (ext[0] >= ext[2] ? 0 : 2) : (ext[1] >= ext[2] ? 1 : 2);
       mid = begin + n / 2;
       std::nth_element(r + begin, r + mid, r + end, [&](const PrimRef& a, const PrimRef& b) {
-        const float ca = a.centroid()[axis], cb = b.centroid()[axis];
+        const float ca = a.lo[axis] + a.hi[axis], cb = b.lo[axis] + b.hi[axis];
         return ca < cb || (ca == cb && a.id < b.id);
       });
       lb = bounds_of(r + begin, mid - begin), rb = bounds_of(r + mid, end - mid);
@@ -221,6 +281,12 @@ struct Builder {
   }
 };
 
+float area(const Bbox3f& b) {
+  if (b.empty()) return 0;
+  glm::vec3 d = b.max - b.min;
+  return 2 * (d.x * d.y + d.y * d.z + d.z * d.x);
+}
+
 }  // namespace
 
 Bvh build_bvh(std::span<const Bbox3f> boxes, const BvhOptions& opt) {
@@ -229,10 +295,13 @@ Bvh build_bvh(std::span<const Bbox3f> boxes, const BvhOptions& opt) {
   CGPIPE_CHECK(opt.leaf_block >= 1 && opt.leaf_block <= 64);
   std::vector<PrimRef> refs;
   refs.reserve(boxes.size());
-  for (uint32_t i = 0; i < boxes.size(); ++i)
-    if (!boxes[i].empty()) refs.push_back(PrimRef{boxes[i].min, i, boxes[i].max, i >= opt.first_single ? 1u : 0u});
+  for (uint32_t i = 0; i < boxes.size(); ++i) {
+    const Bbox3f& b = boxes[i];
+    if (!b.empty())
+      refs.push_back(PrimRef{{b.min.x, b.min.y, b.min.z}, i, {b.max.x, b.max.y, b.max.z}, i >= opt.first_single ? 1u : 0u});
+  }
   if (refs.empty()) return bvh;
-  Builder b{refs, opt};
+  Builder b{refs.data(), opt};
   bvh.nodes.reserve(2 * refs.size() / size_t(opt.leaf_block) + 1);
   b.build(0, uint32_t(refs.size()), bounds_of(refs.data(), uint32_t(refs.size())), bvh.nodes, 0);
   bvh.order.resize(refs.size());
