@@ -123,6 +123,35 @@ struct Split {
   int axis = -1, pos = 0;  // left: bins <= pos on axis
 };
 
+// Two-pointer partition of [a, b) by `left` that grows each side's bounds as its elements
+// settle (one pass); returns the first element of the right side. The bounds grow in locals:
+// the reference stores could alias members of lb and rb (__m128 may alias anything).
+template <class Left>
+PrimRef* partition(PrimRef* a, PrimRef* b, Left left, Bounds2& lb, Bounds2& rb) {
+  F4 llo = F4::all(kInf), lhi = F4::all(-kInf), lclo = llo, lchi = lhi;
+  F4 rlo = llo, rhi = lhi, rclo = llo, rchi = lhi;
+  uint32_t ls = 0, rs = 0;
+  auto add_left = [&](const PrimRef& p) {
+    const F4 x = p.vlo(), y = p.vhi(), c = (x + y).xyz();
+    llo = min(llo, x), lhi = max(lhi, y), lclo = min(lclo, c), lchi = max(lchi, c), ls += p.single;
+  };
+  auto add_right = [&](const PrimRef& p) {
+    const F4 x = p.vlo(), y = p.vhi(), c = (x + y).xyz();
+    rlo = min(rlo, x), rhi = max(rhi, y), rclo = min(rclo, c), rchi = max(rchi, c), rs += p.single;
+  };
+  for (;;) {
+    while (a < b && left(*a)) add_left(*a++);
+    while (a < b && !left(b[-1])) add_right(*--b);
+    if (a >= b) break;
+    std::swap(*a, b[-1]);
+    add_left(*a++);
+    add_right(*--b);
+  }
+  lb.lo = llo, lb.hi = lhi, lb.clo = lclo, lb.chi = lchi, lb.singles = ls;
+  rb.lo = rlo, rb.hi = rhi, rb.clo = rclo, rb.chi = rchi, rb.singles = rs;
+  return a;
+}
+
 struct Builder {
   PrimRef* refs;
   BvhOptions opt;
@@ -224,23 +253,11 @@ struct Builder {
     PrimRef* r = refs;
     if (best.axis >= 0) {
       axis = best.axis;
-      const float ka = k[axis], lo = clo[axis], top = float(nbins - 1);
-      const int pos = best.pos;
-      auto left = [&](const PrimRef& p) {
-        float f = (p.lo[axis] + p.hi[axis] - lo) * ka;  // the binning's float operations
-        f = f > 0 ? f : 0;
-        return int(f < top ? f : top) <= pos;
-      };
-      // Two-pointer partition that grows each side's bounds as its elements settle (one pass).
-      PrimRef *a = r + begin, *b = r + end;
-      for (;;) {
-        while (a < b && left(*a)) lb.add(*a++);
-        while (a < b && !left(b[-1])) rb.add(*--b);
-        if (a >= b) break;
-        std::swap(*a, b[-1]);
-        lb.add(*a++);
-        rb.add(*--b);
-      }
+      // bin <= pos  <=>  clamp(f, 0, nbins - 1) < pos + 1  <=>  !(f >= pos + 1) (NaN: bin 0),
+      // with f from the binning's float operations.
+      const float ka = k[axis], lo = clo[axis], limit = float(best.pos + 1);
+      auto left = [=](const PrimRef& p) { return !((p.lo[axis] + p.hi[axis] - lo) * ka >= limit); };
+      PrimRef* a = partition(r + begin, r + end, left, lb, rb);
       mid = uint32_t(a - r);
     }
     if (best.axis < 0 || mid == begin || mid == end) {
