@@ -155,6 +155,9 @@ PrimRef* partition(PrimRef* a, PrimRef* b, Left left, Bounds2& lb, Bounds2& rb) 
 struct Builder {
   PrimRef* refs;
   BvhOptions opt;
+  // leaf_block = 2^block_shift (when pow2): the sweeps' block counts shift instead of dividing.
+  bool pow2 = (opt.leaf_block & (opt.leaf_block - 1)) == 0;
+  uint32_t block_shift = uint32_t(__builtin_ctz(uint32_t(opt.leaf_block)));
 
   // The intersection cost of n primitives of which s are singles.
   float blocks(uint32_t n, uint32_t s) const {
@@ -163,7 +166,7 @@ struct Builder {
 
   // Bins refs[begin, end) on all three axes at once and sweeps each axis for the cheapest
   // plane below `best.cost`. kSingles: count singles per bin too (nodes that hold any).
-  template <bool kSingles>
+  template <bool kSingles, bool kPow2>
   void find_split(uint32_t begin, uint32_t end, const Bounds2& nb, int nbins, F4 scale, F4 top, Split& best) const {
     Bin bins[3][kMaxBins];
     uint32_t cnt[3][kMaxBins], scnt[kSingles ? 3 : 1][kSingles ? kMaxBins : 1];
@@ -187,6 +190,11 @@ struct Builder {
       }
     }
     const uint32_t n = end - begin;
+    const uint32_t add = uint32_t(opt.leaf_block) - 1, shift = block_shift;
+    auto blocks = [&](uint32_t c, uint32_t sc) {
+      if constexpr (kPow2) return float(((c - sc + add) >> shift) + sc);
+      else return this->blocks(c, sc);
+    };
     const float inv_area = 1.0f / std::max(2 * half_area(nb.lo, nb.hi), 1e-30f);
     alignas(16) float ext[4];
     (nb.chi - nb.clo).store(ext);
@@ -244,8 +252,13 @@ struct Builder {
     if (depth < kSahDepth && (ext[0] > 0 || ext[1] > 0 || ext[2] > 0)) {
       // Below depth kSahDepth only median splits: the depth stays under kMaxBvhDepth (traversal stack).
       const F4 scale = F4::xyz0(k[0], k[1], k[2]), top = F4::all(float(nbins - 1));
-      if (nb.singles) find_split<true>(begin, end, nb, nbins, scale, top, best);
-      else find_split<false>(begin, end, nb, nbins, scale, top, best);
+      if (nb.singles) {
+        if (pow2) find_split<true, true>(begin, end, nb, nbins, scale, top, best);
+        else find_split<true, false>(begin, end, nb, nbins, scale, top, best);
+      } else {
+        if (pow2) find_split<false, true>(begin, end, nb, nbins, scale, top, best);
+        else find_split<false, false>(begin, end, nb, nbins, scale, top, best);
+      }
     }
     uint32_t mid = begin;
     int axis = 0;
