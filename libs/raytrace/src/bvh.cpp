@@ -9,11 +9,14 @@
 // concatenated afterwards (left subtree first), so the result is the same for any thread count.
 #include "cgpipe/raytrace/bvh.hpp"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_invoke.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <cstring>
 #include <limits>
+#include <memory>
 
 #if defined(__SSE2__) || defined(_M_X64)
 #include <emmintrin.h>
@@ -27,6 +30,7 @@ namespace {
 
 constexpr int kSahDepth = 64;  // + at most 32 median levels: depth < kMaxBvhDepth
 constexpr int kMaxBins = 64;
+constexpr uint32_t kParallelBinning = 1u << 16;
 constexpr float kBinScale = 0.99f;  // Embree's: the last bin is not the only one to hold the max centroid
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
@@ -152,6 +156,14 @@ PrimRef* partition(PrimRef* a, PrimRef* b, Left left, Bounds2& lb, Bounds2& rb) 
   return a;
 }
 
+// A subtree built by one task: its nodes depth-first; a node whose halves were built in
+// parallel is marked pad = kHasParts, with its halves at parts[offset] and parts[offset + 1].
+struct Part {
+  std::vector<BvhNode> nodes;
+  std::vector<std::unique_ptr<Part>> parts;
+};
+constexpr uint8_t kHasParts = 1;
+
 struct Builder {
   PrimRef* refs;
   BvhOptions opt;
@@ -166,29 +178,67 @@ struct Builder {
 
   // Bins refs[begin, end) on all three axes at once and sweeps each axis for the cheapest
   // plane below `best.cost`. kSingles: count singles per bin too (nodes that hold any).
-  template <bool kSingles, bool kPow2>
-  void find_split(uint32_t begin, uint32_t end, const Bounds2& nb, int nbins, F4 scale, F4 top, Split& best) const {
-    Bin bins[3][kMaxBins];
+  // Per-bin boxes and counts of one node's primitives on each axis.
+  template <bool kSingles>
+  struct Bins {
+    Bin box[3][kMaxBins];
     uint32_t cnt[3][kMaxBins], scnt[kSingles ? 3 : 1][kSingles ? kMaxBins : 1];
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < nbins; ++b) {
-        bins[a][b] = {F4::all(kInf), F4::all(-kInf)};
-        cnt[a][b] = 0;
-        if constexpr (kSingles) scnt[a][b] = 0;
-      }
-    const F4 clo = nb.clo;
-    for (uint32_t i = begin; i < end; ++i) {
-      const PrimRef& p = refs[i];
-      const F4 lo = p.vlo(), hi = p.vhi();
-      alignas(16) int32_t bi[4];
-      (((lo + hi).xyz() - clo) * scale).bins(top, bi);
-      for (int a = 0; a < 3; ++a) {
-        Bin& b = bins[a][bi[a]];
-        b.lo = min(b.lo, lo), b.hi = max(b.hi, hi);
-        ++cnt[a][bi[a]];
-        if constexpr (kSingles) scnt[a][bi[a]] += p.single;
+    void clear(int nbins) {
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < nbins; ++b) {
+          box[a][b] = {F4::all(kInf), F4::all(-kInf)};
+          cnt[a][b] = 0;
+          if constexpr (kSingles) scnt[a][b] = 0;
+        }
+    }
+    void merge(const Bins& o, int nbins) {  // exact in any order: min, max, integer sums
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < nbins; ++b) {
+          box[a][b].lo = min(box[a][b].lo, o.box[a][b].lo), box[a][b].hi = max(box[a][b].hi, o.box[a][b].hi);
+          cnt[a][b] += o.cnt[a][b];
+          if constexpr (kSingles) scnt[a][b] += o.scnt[a][b];
+        }
+    }
+    void add(const PrimRef* r, uint32_t begin, uint32_t end, F4 clo, F4 scale, F4 top) {
+      for (uint32_t i = begin; i < end; ++i) {
+        const PrimRef& p = r[i];
+        const F4 lo = p.vlo(), hi = p.vhi();
+        alignas(16) int32_t bi[4];
+        (((lo + hi).xyz() - clo) * scale).bins(top, bi);
+        for (int a = 0; a < 3; ++a) {
+          Bin& b = box[a][bi[a]];
+          b.lo = min(b.lo, lo), b.hi = max(b.hi, hi);
+          ++cnt[a][bi[a]];
+          if constexpr (kSingles) scnt[a][bi[a]] += p.single;
+        }
       }
     }
+  };
+
+  // Bins refs[begin, end) on all three axes at once and sweeps each axis for the cheapest
+  // plane below `best.cost`. kSingles: count singles per bin too (nodes that hold any).
+  // Nodes of more than kParallelBinning primitives bin chunks in parallel (the bins are the
+  // same for any split of the work).
+  template <bool kSingles, bool kPow2>
+  void find_split(uint32_t begin, uint32_t end, const Bounds2& nb, int nbins, F4 scale, F4 top, Split& best) const {
+    Bins<kSingles> bins;
+    bins.clear(nbins);
+    if (end - begin > kParallelBinning) {
+      bins = tbb::parallel_reduce(
+          tbb::blocked_range<uint32_t>(begin, end, kParallelBinning / 4), bins,
+          [&](const tbb::blocked_range<uint32_t>& r, Bins<kSingles> acc) {
+            acc.add(refs, r.begin(), r.end(), nb.clo, scale, top);
+            return acc;
+          },
+          [&](Bins<kSingles> x, const Bins<kSingles>& y) {
+            x.merge(y, nbins);
+            return x;
+          });
+    } else {
+      bins.add(refs, begin, end, nb.clo, scale, top);
+    }
+    const auto& cnt = bins.cnt;
+    const auto& scnt = bins.scnt;
     const uint32_t n = end - begin;
     const uint32_t add = uint32_t(opt.leaf_block) - 1, shift = block_shift;
     auto blocks = [&](uint32_t c, uint32_t sc) {
@@ -204,7 +254,7 @@ struct Builder {
       F4 lo = F4::all(kInf), hi = F4::all(-kInf);
       uint32_t c = 0, sc = 0;
       for (int b = nbins - 1; b > 0; --b) {
-        lo = min(lo, bins[axis][b].lo), hi = max(hi, bins[axis][b].hi);
+        lo = min(lo, bins.box[axis][b].lo), hi = max(hi, bins.box[axis][b].hi);
         c += cnt[axis][b];
         if constexpr (kSingles) sc += scnt[axis][b];
         right_cost[b] = c ? blocks(c, sc) * 2 * half_area(lo, hi) : 0;
@@ -212,7 +262,7 @@ struct Builder {
       lo = F4::all(kInf), hi = F4::all(-kInf);
       c = 0, sc = 0;
       for (int b = 0; b + 1 < nbins; ++b) {
-        lo = min(lo, bins[axis][b].lo), hi = max(hi, bins[axis][b].hi);
+        lo = min(lo, bins.box[axis][b].lo), hi = max(hi, bins.box[axis][b].hi);
         c += cnt[axis][b];
         if constexpr (kSingles) sc += scnt[axis][b];
         if (c == 0 || c == n) continue;
@@ -222,9 +272,9 @@ struct Builder {
     }
   }
 
-  // Builds refs[begin, end) (bounds given) into `out` (indices local to out; right-child
-  // offsets local too, shifted by the caller when appending).
-  void build(uint32_t begin, uint32_t end, const Bounds2& nb, std::vector<BvhNode>& out, int depth) const {
+  // Builds refs[begin, end) (bounds given) into `part` (node indices local to it).
+  void build(uint32_t begin, uint32_t end, const Bounds2& nb, Part& part, int depth) const {
+    std::vector<BvhNode>& out = part.nodes;
     const uint32_t me = uint32_t(out.size());
     {
       alignas(16) float lo[4], hi[4];
@@ -286,28 +336,40 @@ struct Builder {
     }
     out[me].axis = uint8_t(axis);
     if (n > uint32_t(opt.parallel_threshold)) {
-      std::vector<BvhNode> left, right;
-      left.reserve(2 * (mid - begin) / std::max(1, opt.leaf_block));
-      right.reserve(2 * (end - mid) / std::max(1, opt.leaf_block));
+      // The halves become parts of their own (no copies while building; flattened once).
+      const uint32_t slot = uint32_t(part.parts.size());
+      part.parts.push_back(std::make_unique<Part>());
+      part.parts.push_back(std::make_unique<Part>());
+      out[me].offset = slot, out[me].pad = kHasParts;
+      Part &left = *part.parts[slot], &right = *part.parts[slot + 1];
+      left.nodes.reserve(2 * (mid - begin) / uint32_t(opt.leaf_block) + 1);
+      right.nodes.reserve(2 * (end - mid) / uint32_t(opt.leaf_block) + 1);
       tbb::parallel_invoke([&] { build(begin, mid, lb, left, depth + 1); },
                            [&] { build(mid, end, rb, right, depth + 1); });
-      append(out, left);
-      out[me].offset = uint32_t(out.size());
-      append(out, right);
     } else {
-      build(begin, mid, lb, out, depth + 1);
+      build(begin, mid, lb, part, depth + 1);
       out[me].offset = uint32_t(out.size());
-      build(mid, end, rb, out, depth + 1);
+      build(mid, end, rb, part, depth + 1);
     }
   }
 
-  static void append(std::vector<BvhNode>& out, const std::vector<BvhNode>& sub) {
-    const uint32_t base = uint32_t(out.size());
-    out.reserve(out.size() + sub.size());
-    for (BvhNode nd : sub) {
-      if (!nd.leaf()) nd.offset += base;
-      out.push_back(nd);
+  // Appends `part` to `out` depth-first, its parts in place of their parents' children, with
+  // right-child offsets made global.
+  static void flatten(const Part& part, std::vector<BvhNode>& out) {
+    std::vector<uint32_t> global(part.nodes.size());
+    for (size_t i = 0; i < part.nodes.size(); ++i) {
+      global[i] = uint32_t(out.size());
+      out.push_back(part.nodes[i]);
+      if (part.nodes[i].pad == kHasParts) {
+        const uint32_t slot = part.nodes[i].offset;
+        flatten(*part.parts[slot], out);
+        out[global[i]].offset = uint32_t(out.size());
+        out[global[i]].pad = 0;
+        flatten(*part.parts[slot + 1], out);
+      }
     }
+    for (size_t i = 0; i < part.nodes.size(); ++i)
+      if (!part.nodes[i].leaf() && part.nodes[i].pad != kHasParts) out[global[i]].offset = global[part.nodes[i].offset];
   }
 };
 
@@ -332,8 +394,15 @@ Bvh build_bvh(std::span<const Bbox3f> boxes, const BvhOptions& opt) {
   }
   if (refs.empty()) return bvh;
   Builder b{refs.data(), opt};
-  bvh.nodes.reserve(2 * refs.size() / size_t(opt.leaf_block) + 1);
-  b.build(0, uint32_t(refs.size()), bounds_of(refs.data(), uint32_t(refs.size())), bvh.nodes, 0);
+  Part root;
+  root.nodes.reserve(2 * refs.size() / size_t(opt.leaf_block) + 1);
+  b.build(0, uint32_t(refs.size()), bounds_of(refs.data(), uint32_t(refs.size())), root, 0);
+  if (root.parts.empty()) {
+    bvh.nodes = std::move(root.nodes);
+  } else {
+    bvh.nodes.reserve(2 * refs.size() / size_t(opt.leaf_block) + 1);
+    Builder::flatten(root, bvh.nodes);
+  }
   bvh.order.resize(refs.size());
   for (size_t i = 0; i < refs.size(); ++i) bvh.order[i] = refs[i].id;
   return bvh;

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
+#include <vector>
 
 #include "cgpipe/core/parallel.hpp"
 #include "cgpipe/core/rng.hpp"
@@ -151,14 +153,141 @@ TEST(Bvh, SinglesGetLeavesOfTheirOwnWhereSahPays) {
   EXPECT_EQ(none.order, plain.order);
 }
 
+// The binned SAH tree by its definition, evaluated directly: per node and candidate plane,
+// both sides' boxes and counts from a loop over the primitives (no bins, no sweeps, no SIMD).
+// Bins: nb = clamp(4 + n / 8, 2, 32) per axis over the doubled centroids c = lo + hi,
+// bin = trunc(clamp((c - cmin) * 0.99 nb / extent, 0, nb - 1)); cost of a split
+// 1 + (blocks(L) area(L) + blocks(R) area(R)) / area(node), blocks = ceil(n / 4) + singles;
+// a leaf when n <= 8 and no plane is cheaper than blocks(n), else the cheapest plane (first in
+// axis-then-plane order), else the median of the widest centroid axis by (c, index).
+struct RefNode {
+  Bbox3f box;
+  std::vector<uint32_t> prims;  // leaves, sorted
+  std::unique_ptr<RefNode> kid[2];
+};
+
+float ref_area(const Bbox3f& b) {
+  const glm::vec3 d = b.max - b.min;
+  return 2 * (d.x * d.y + d.y * d.z + d.z * d.x);
+}
+
+std::unique_ptr<RefNode> ref_build(const std::vector<Bbox3f>& boxes, std::vector<uint32_t> ids, uint32_t first_single) {
+  auto node = std::make_unique<RefNode>();
+  Bbox3f cb;
+  uint32_t singles = 0;
+  auto cen = [&](uint32_t i, int a) { return boxes[i].min[a] + boxes[i].max[a]; };
+  for (uint32_t i : ids) {
+    node->box.expand(boxes[i]);
+    cb.expand(boxes[i].min + boxes[i].max);
+    singles += i >= first_single;
+  }
+  const uint32_t n = uint32_t(ids.size());
+  auto blocks = [&](uint32_t c, uint32_t s) { return float((c - s + 3) / 4 + s); };
+  auto leaf = [&] {
+    node->prims = ids;
+    std::sort(node->prims.begin(), node->prims.end());
+    return std::move(node);
+  };
+  if (n <= 1 || (singles == 0 && n <= 4)) return leaf();
+  const int nb = std::clamp(int(std::min<uint32_t>(4 + n / 8, 32)), 2, 64);
+  const glm::vec3 ext = cb.max - cb.min;
+  float best = n <= 8 ? blocks(n, singles) : std::numeric_limits<float>::infinity();
+  int best_axis = -1, best_pos = 0;
+  auto bin = [&](uint32_t i, int a) {
+    float f = (cen(i, a) - cb.min[a]) * (0.99f * float(nb) / ext[a]);
+    f = f > 0 ? f : 0;
+    return int(f < float(nb - 1) ? f : float(nb - 1));
+  };
+  const float inv_area = 1.0f / std::max(ref_area(node->box), 1e-30f);
+  for (int a = 0; a < 3; ++a) {
+    if (!(ext[a] > 0)) continue;
+    for (int p = 0; p + 1 < nb; ++p) {
+      Bbox3f l, r;
+      uint32_t nl = 0, sl = 0, sr = 0;
+      for (uint32_t i : ids) {
+        const bool left = bin(i, a) <= p;
+        (left ? l : r).expand(boxes[i]);
+        nl += left;
+        (left ? sl : sr) += i >= first_single;
+      }
+      if (nl == 0 || nl == n) continue;
+      const float cost = 1.0f + (blocks(nl, sl) * ref_area(l) + blocks(n - nl, sr) * ref_area(r)) * inv_area;
+      if (cost < best) best = cost, best_axis = a, best_pos = p;
+    }
+  }
+  std::vector<uint32_t> side[2];
+  if (best_axis >= 0) {
+    for (uint32_t i : ids) side[bin(i, best_axis) <= best_pos ? 0 : 1].push_back(i);
+  } else {
+    if (n <= 8) return leaf();
+    const int a = ext.x >= ext.y ? (ext.x >= ext.z ? 0 : 2) : (ext.y >= ext.z ? 1 : 2);
+    std::sort(ids.begin(), ids.end(), [&](uint32_t x, uint32_t y) {
+      return cen(x, a) < cen(y, a) || (cen(x, a) == cen(y, a) && x < y);
+    });
+    side[0].assign(ids.begin(), ids.begin() + n / 2);
+    side[1].assign(ids.begin() + n / 2, ids.end());
+  }
+  for (int k = 0; k < 2; ++k) node->kid[k] = ref_build(boxes, std::move(side[k]), first_single);
+  return node;
+}
+
+void expect_tree_equal(const Bvh& bvh, uint32_t i, const RefNode& ref, int& mismatches) {
+  const BvhNode& n = bvh.nodes[i];
+  if (n.min != ref.box.min || n.max != ref.box.max || n.leaf() != !ref.prims.empty()) {
+    ++mismatches;
+    return;
+  }
+  if (n.leaf()) {
+    std::vector<uint32_t> got(bvh.order.begin() + n.offset, bvh.order.begin() + n.offset + n.count);
+    std::sort(got.begin(), got.end());
+    mismatches += got != ref.prims;
+    return;
+  }
+  expect_tree_equal(bvh, i + 1, *ref.kid[0], mismatches);
+  expect_tree_equal(bvh, n.offset, *ref.kid[1], mismatches);
+}
+
+TEST(Bvh, TreeEqualsTheBinnedSahDefinition) {
+  Pcg32 rng(17);
+  std::vector<Bbox3f> boxes;
+  for (int i = 0; i < 3000; ++i) {  // small and a few large boxes, clustered
+    glm::vec3 c = rvec(rng, -10, 10) * (i % 3 == 0 ? 0.1f : 1.0f);
+    boxes.emplace_back(c, c + rvec(rng, 0, i % 50 == 0 ? 6.0f : 0.4f));
+  }
+  for (int i = 0; i < 40; ++i) boxes.emplace_back(glm::vec3(3), glm::vec3(4 + 0.01f * float(i)));  // nearly equal centroids
+  for (int i = 0; i < 30; ++i) boxes.emplace_back(glm::vec3(-2), glm::vec3(-1));  // equal centroids: median splits
+  const uint32_t first_single = uint32_t(boxes.size());
+  for (int i = 0; i < 50; ++i) {
+    glm::vec3 c = rvec(rng, -12, 12);
+    boxes.emplace_back(c, c + rvec(rng, 0.5f, 2));
+  }
+  for (uint32_t fs : {uint32_t(boxes.size()), first_single}) {
+    std::vector<uint32_t> ids(boxes.size());
+    for (uint32_t i = 0; i < ids.size(); ++i) ids[i] = i;
+    const auto ref = ref_build(boxes, ids, fs);
+    for (int threshold : {64, 1 << 30}) {
+      const Bvh bvh = build_bvh(boxes, {.first_single = fs, .parallel_threshold = threshold});
+      int mismatches = 0;
+      expect_tree_equal(bvh, 0, *ref, mismatches);
+      EXPECT_EQ(mismatches, 0) << "first_single " << fs << " threshold " << threshold;
+    }
+  }
+}
+
 TEST(Bvh, SameTreeForAnyThreadCount) {
+  // More boxes than the builder bins serially (65536), so the top nodes bin in parallel chunks.
   Pcg32 rng(2);
   std::vector<Bbox3f> boxes;
-  for (int i = 0; i < 50000; ++i) {
+  for (int i = 0; i < 150000; ++i) {
     glm::vec3 c = rvec(rng, -10, 10);
     boxes.emplace_back(c, c + rvec(rng, 0, 0.2f));
   }
-  Bvh a, b;
+  auto expect_same = [](const Bvh& a, const Bvh& b) {
+    ASSERT_EQ(a.nodes.size(), b.nodes.size());
+    EXPECT_EQ(a.order, b.order);
+    EXPECT_EQ(0, std::memcmp(a.nodes.data(), b.nodes.data(), a.nodes.size() * sizeof(BvhNode)));
+  };
+  Bvh a, b, serial, fine;
   {
     ThreadLimit one(1);
     a = build_bvh(boxes);
@@ -166,10 +295,13 @@ TEST(Bvh, SameTreeForAnyThreadCount) {
   {
     ThreadLimit two(2);
     b = build_bvh(boxes);
+    // No subtree built apart (one node array) and very many (flattened at the end).
+    serial = build_bvh(boxes, {.parallel_threshold = 1 << 30});
+    fine = build_bvh(boxes, {.parallel_threshold = 16});
   }
-  ASSERT_EQ(a.nodes.size(), b.nodes.size());
-  EXPECT_EQ(a.order, b.order);
-  EXPECT_EQ(0, std::memcmp(a.nodes.data(), b.nodes.data(), a.nodes.size() * sizeof(BvhNode)));
+  expect_same(a, b);
+  expect_same(a, serial);
+  expect_same(a, fine);
 }
 
 TEST(Bvh, NearestHitEqualsBruteForce) {
