@@ -9,9 +9,7 @@
 // concatenated afterwards (left subtree first), so the result is the same for any thread count.
 #include "cgpipe/raytrace/bvh.hpp"
 
-#include <tbb/blocked_range.h>
 #include <tbb/parallel_invoke.h>
-#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <cstring>
@@ -30,7 +28,6 @@ namespace {
 
 constexpr int kSahDepth = 64;  // + at most 32 median levels: depth < kMaxBvhDepth
 constexpr int kMaxBins = 64;
-constexpr uint32_t kParallelBinning = 1u << 16;
 constexpr float kBinScale = 0.99f;  // Embree's: the last bin is not the only one to hold the max centroid
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
@@ -191,14 +188,6 @@ struct Builder {
           if constexpr (kSingles) scnt[a][b] = 0;
         }
     }
-    void merge(const Bins& o, int nbins) {  // exact in any order: min, max, integer sums
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < nbins; ++b) {
-          box[a][b].lo = min(box[a][b].lo, o.box[a][b].lo), box[a][b].hi = max(box[a][b].hi, o.box[a][b].hi);
-          cnt[a][b] += o.cnt[a][b];
-          if constexpr (kSingles) scnt[a][b] += o.scnt[a][b];
-        }
-    }
     void add(const PrimRef* r, uint32_t begin, uint32_t end, F4 clo, F4 scale, F4 top) {
       for (uint32_t i = begin; i < end; ++i) {
         const PrimRef& p = r[i];
@@ -217,26 +206,11 @@ struct Builder {
 
   // Bins refs[begin, end) on all three axes at once and sweeps each axis for the cheapest
   // plane below `best.cost`. kSingles: count singles per bin too (nodes that hold any).
-  // Nodes of more than kParallelBinning primitives bin chunks in parallel (the bins are the
-  // same for any split of the work).
   template <bool kSingles, bool kPow2>
   void find_split(uint32_t begin, uint32_t end, const Bounds2& nb, int nbins, F4 scale, F4 top, Split& best) const {
     Bins<kSingles> bins;
     bins.clear(nbins);
-    if (end - begin > kParallelBinning) {
-      bins = tbb::parallel_reduce(
-          tbb::blocked_range<uint32_t>(begin, end, kParallelBinning / 4), bins,
-          [&](const tbb::blocked_range<uint32_t>& r, Bins<kSingles> acc) {
-            acc.add(refs, r.begin(), r.end(), nb.clo, scale, top);
-            return acc;
-          },
-          [&](Bins<kSingles> x, const Bins<kSingles>& y) {
-            x.merge(y, nbins);
-            return x;
-          });
-    } else {
-      bins.add(refs, begin, end, nb.clo, scale, top);
-    }
+    bins.add(refs, begin, end, nb.clo, scale, top);
     const auto& cnt = bins.cnt;
     const auto& scnt = bins.scnt;
     const uint32_t n = end - begin;
