@@ -266,7 +266,7 @@ struct Builder {
     // Best binned split over the three axes, binned in one pass; small nodes use fewer bins
     // (as Embree's builder does). A node too big for a leaf takes the best plane even when
     // the SAH prefers a leaf (Embree's rule); only when there is none, the median.
-    const int nbins = std::clamp(int(std::min<uint32_t>(4 + n / 8, uint32_t(opt.bins))), 2, kMaxBins);
+    const int nbins = std::clamp(int(std::min<uint32_t>(4 + n / 20, uint32_t(opt.bins))), 2, kMaxBins);
     Split best{n <= uint32_t(opt.max_leaf_size) ? blocks(n, nb.singles) : kInf};
     alignas(16) float ext[4], clo[4];
     (nb.chi - nb.clo).store(ext);

@@ -155,7 +155,7 @@ TEST(Bvh, SinglesGetLeavesOfTheirOwnWhereSahPays) {
 
 // The binned SAH tree by its definition, evaluated directly: per node and candidate plane,
 // both sides' boxes and counts from a loop over the primitives (no bins, no sweeps, no SIMD).
-// Bins: nb = clamp(4 + n / 8, 2, 32) per axis over the doubled centroids c = lo + hi,
+// Bins: nb = clamp(4 + n / 20, 2, 32) per axis over the doubled centroids c = lo + hi,
 // bin = trunc(clamp((c - cmin) * 0.99 nb / extent, 0, nb - 1)); cost of a split
 // 1 + (blocks(L) area(L) + blocks(R) area(R)) / area(node), blocks = ceil(n / 4) + singles;
 // a leaf when n <= 8 and no plane is cheaper than blocks(n), else the cheapest plane (first in
@@ -189,7 +189,7 @@ std::unique_ptr<RefNode> ref_build(const std::vector<Bbox3f>& boxes, std::vector
     return std::move(node);
   };
   if (n <= 1 || (singles == 0 && n <= 4)) return leaf();
-  const int nb = std::clamp(int(std::min<uint32_t>(4 + n / 8, 32)), 2, 64);
+  const int nb = std::clamp(int(std::min<uint32_t>(4 + n / 20, 32)), 2, 64);
   const glm::vec3 ext = cb.max - cb.min;
   float best = n <= 8 ? blocks(n, singles) : std::numeric_limits<float>::infinity();
   int best_axis = -1, best_pos = 0;

@@ -1,8 +1,9 @@
 // Bounding volume hierarchy by the binned surface area heuristic (Wald, "On fast
 // Construction of SAH-based Bounding Volume Hierarchies", 2007; pbrt-v4 7.3): 32 bins per
-// axis at most (all three binned in one pass over contiguous primitive references), subtrees built
-// in parallel (TBB) into their own arrays and concatenated depth-first, so the tree is the
-// same for any thread count. 32-byte nodes, left child next to its parent.
+// axis at most with Embree's bin mapping and counts (all three axes binned in one SSE pass over
+// contiguous 32-byte primitive references), subtrees built in parallel (TBB) into parts of
+// their own, flattened depth-first once, so the tree is the same for any thread count.
+// 32-byte nodes, left child next to its parent.
 #pragma once
 
 #include <cstdint>
@@ -36,7 +37,7 @@ struct Bvh {
 };
 
 struct BvhOptions {
-  int bins = 32;           // 2..64 (at most; nodes of n primitives use 4 + n / 8)
+  int bins = 32;           // 2..64 (at most; nodes of n primitives use 4 + n / 20, as Embree)
   int max_leaf_size = 8;   // leaves larger than this are split even when SAH says no
   // Primitives intersected as one block (the BVH4's 4-triangle packs): a leaf of n costs
   // ceil(n / leaf_block) in the SAH, so leaves of up to leaf_block cost the same as one.
