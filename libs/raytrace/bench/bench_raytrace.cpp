@@ -4,7 +4,8 @@
 // 2x2 pixel packets), with the hit agreement printed next to the speed; Embree's rtcBuildBVH
 // against build_bvh on the same boxes with the SAH cost of both trees. Best of 3 runs each,
 // wall and process CPU time (the machine is shared: CPU time is the fairer comparison).
-// Arguments: [--case bunny|sphere-1M] [--threads N] [--no-builder].
+// Arguments: [--case bunny|sphere-1M] [--threads N] [--no-builder] [--build-only] (the
+// builds alone: the builders on the same boxes and TraceScene, best of 7 runs, no rays).
 #include <glm/geometric.hpp>
 
 #include <algorithm>
@@ -49,10 +50,12 @@ struct Ms {
   double wall = 0, cpu = 0;  // best of kReps each
 };
 
+int g_reps = kReps;
+
 template <class F>
 Ms best_of(F&& f) {
   Ms best{1e300, 1e300};
-  for (int i = 0; i < kReps; ++i) {
+  for (int i = 0; i < g_reps; ++i) {
     const double t0 = now_ms(), c0 = cpu_ms();
     f();
     best.wall = std::min(best.wall, now_ms() - t0);
@@ -107,13 +110,14 @@ std::vector<Bbox3f> triangle_boxes(const Case& c) {
 }
 
 struct BuildOnly {
-  double ms = 0, sah = 0;
+  double ms = 0, cpu = 0, sah = 0;
 };
 
 BuildOnly build_cgpipe(const std::vector<Bbox3f>& boxes) {
   BuildOnly r;
   Bvh b;
-  r.ms = best_of([&] { b = build_bvh(boxes); }).wall;
+  const Ms t = best_of([&] { b = build_bvh(boxes); });
+  r.ms = t.wall, r.cpu = t.cpu;
   r.sah = sah_cost(b);
   return r;
 }
@@ -299,7 +303,7 @@ BuildOnly build_embree(const std::vector<Bbox3f>& boxes, int threads) {
   std::vector<RTCBuildPrimitive> prims(boxes.size());
   BuildOnly r;
   ENode* root = nullptr;
-  r.ms = best_of([&] {
+  const Ms t = best_of([&] {
     for (size_t i = 0; i < boxes.size(); ++i)
       prims[i] = {boxes[i].min.x, boxes[i].min.y, boxes[i].min.z, 0, boxes[i].max.x, boxes[i].max.y, boxes[i].max.z,
                   unsigned(i)};
@@ -339,7 +343,8 @@ BuildOnly build_embree(const std::vector<Bbox3f>& boxes, int threads) {
       return e;
     };
     root = static_cast<ENode*>(rtcBuildBVH(&a));
-  }).wall;
+  });
+  r.ms = t.wall, r.cpu = t.cpu;
   Bbox3f all;
   for (const Bbox3f& b : boxes) all.expand(b);
   r.sah = enode_cost(root, all.min, all.max) / half_area(all.min, all.max);
@@ -355,12 +360,14 @@ int main(int argc, char** argv) {
   std::string only;          // --case NAME: that case only
   int only_threads = 0;      // --threads N: that count only
   bool builder = true;       // --no-builder: skip the builder-only comparison
+  bool build_only = false;   // --build-only: the builds alone (no rays)
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--case") && i + 1 < argc) only = argv[++i];
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) only_threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-builder")) builder = false;
+    else if (!std::strcmp(argv[i], "--build-only")) build_only = true, g_reps = 7;
     else {
-      std::fprintf(stderr, "usage: %s [--case bunny|sphere-1M] [--threads N] [--no-builder]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--case bunny|sphere-1M] [--threads N] [--no-builder] [--build-only]\n", argv[0]);
       return 2;
     }
   }
@@ -397,15 +404,21 @@ int main(int argc, char** argv) {
       if (builder) {
         const std::vector<Bbox3f> boxes = triangle_boxes(c);
         const BuildOnly bo = build_cgpipe(boxes);
-        std::printf("%s, %d thread(s), builder only (%zu boxes): cgpipe build_bvh %.1f ms (%.2f Mprims/s), SAH %.2f",
-                    c.name.c_str(), threads, boxes.size(), bo.ms, double(boxes.size()) / bo.ms / 1e3, bo.sah);
+        std::printf("%s, %d thread(s), builder only (%zu boxes): cgpipe build_bvh %.1f ms (%.2f Mprims/s, cpu %.1f ms), SAH %.2f",
+                    c.name.c_str(), threads, boxes.size(), bo.ms, double(boxes.size()) / bo.ms / 1e3, bo.cpu, bo.sah);
 #ifdef CGPIPE_HAVE_EMBREE
         const BuildOnly be = build_embree(boxes, threads);
-        std::printf(" | Embree rtcBuildBVH %.1f ms, SAH %.2f | cgpipe/Embree speed %.2fx at %.3fx the SAH cost\n",
-                    be.ms, be.sah, be.ms / bo.ms, bo.sah / be.sah);
+        std::printf(" | Embree rtcBuildBVH %.1f ms (cpu %.1f ms), SAH %.2f | cgpipe/Embree speed %.2fx (cpu %.2fx) at %.3fx the SAH cost\n",
+                    be.ms, be.cpu, be.sah, be.ms / bo.ms, be.cpu / bo.cpu, bo.sah / be.sah);
 #else
         std::printf("\n");
 #endif
+      }
+      if (build_only) {
+        const Ms ts = best_of([&] { TraceScene t(c.scene); });
+        std::printf("%s (%zu tris), %d thread(s): TraceScene build %.1f ms (cpu %.1f ms)\n", c.name.c_str(), tris, threads,
+                    ts.wall, ts.cpu);
+        continue;
       }
       Timing ours = run_cgpipe(c, rays);
       const double mr = double(rays.size()) / 1e3, ms = double(ours.shadow_rays) / 1e3;
