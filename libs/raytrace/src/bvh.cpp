@@ -122,23 +122,24 @@ struct Bin {
 struct Split {
   float cost;
   int axis = -1, pos = 0;  // left: bins <= pos on axis
+  F4 llo, lhi, rlo, rhi;   // the sides' boxes (unions of their bins' boxes)
 };
 
-// Two-pointer partition of [a, b) by `left` that grows each side's bounds as its elements
-// settle (one pass); returns the first element of the right side. The bounds grow in locals:
-// the reference stores could alias members of lb and rb (__m128 may alias anything).
+// Two-pointer partition of [a, b) by `left` that grows each side's centroid bounds and
+// singles as its elements settle (one pass; the boxes come from the bins); returns the first
+// element of the right side. The bounds grow in locals: the reference stores could alias
+// members of lb and rb (__m128 may alias anything).
 template <class Left>
 PrimRef* partition(PrimRef* a, PrimRef* b, Left left, Bounds2& lb, Bounds2& rb) {
-  F4 llo = F4::all(kInf), lhi = F4::all(-kInf), lclo = llo, lchi = lhi;
-  F4 rlo = llo, rhi = lhi, rclo = llo, rchi = lhi;
+  F4 lclo = F4::all(kInf), lchi = F4::all(-kInf), rclo = lclo, rchi = lchi;
   uint32_t ls = 0, rs = 0;
   auto add_left = [&](const PrimRef& p) {
-    const F4 x = p.vlo(), y = p.vhi(), c = (x + y).xyz();
-    llo = min(llo, x), lhi = max(lhi, y), lclo = min(lclo, c), lchi = max(lchi, c), ls += p.single;
+    const F4 c = p.centroid2();
+    lclo = min(lclo, c), lchi = max(lchi, c), ls += p.single;
   };
   auto add_right = [&](const PrimRef& p) {
-    const F4 x = p.vlo(), y = p.vhi(), c = (x + y).xyz();
-    rlo = min(rlo, x), rhi = max(rhi, y), rclo = min(rclo, c), rchi = max(rchi, c), rs += p.single;
+    const F4 c = p.centroid2();
+    rclo = min(rclo, c), rchi = max(rchi, c), rs += p.single;
   };
   for (;;) {
     while (a < b && left(*a)) add_left(*a++);
@@ -148,8 +149,8 @@ PrimRef* partition(PrimRef* a, PrimRef* b, Left left, Bounds2& lb, Bounds2& rb) 
     add_left(*a++);
     add_right(*--b);
   }
-  lb.lo = llo, lb.hi = lhi, lb.clo = lclo, lb.chi = lchi, lb.singles = ls;
-  rb.lo = rlo, rb.hi = rhi, rb.clo = rclo, rb.chi = rchi, rb.singles = rs;
+  lb.clo = lclo, lb.chi = lchi, lb.singles = ls;
+  rb.clo = rclo, rb.chi = rchi, rb.singles = rs;
   return a;
 }
 
@@ -244,6 +245,13 @@ struct Builder {
         if (cost < best.cost) best.cost = cost, best.axis = axis, best.pos = b;
       }
     }
+    if (best.axis < 0) return;
+    best.llo = best.rlo = F4::all(kInf), best.lhi = best.rhi = F4::all(-kInf);
+    for (int b = 0; b < nbins; ++b) {
+      const Bin& x = bins.box[best.axis][b];
+      if (b <= best.pos) best.llo = min(best.llo, x.lo), best.lhi = max(best.lhi, x.hi);
+      else best.rlo = min(best.rlo, x.lo), best.rhi = max(best.rhi, x.hi);
+    }
   }
 
   // Builds refs[begin, end) (bounds given) into `part` (node indices local to it).
@@ -295,6 +303,7 @@ struct Builder {
       const float ka = k[axis], lo = clo[axis], limit = float(best.pos + 1);
       auto left = [=](const PrimRef& p) { return !((p.lo[axis] + p.hi[axis] - lo) * ka >= limit); };
       PrimRef* a = partition(r + begin, r + end, left, lb, rb);
+      lb.lo = best.llo, lb.hi = best.lhi, rb.lo = best.rlo, rb.hi = best.rhi;
       mid = uint32_t(a - r);
     }
     if (best.axis < 0 || mid == begin || mid == end) {
