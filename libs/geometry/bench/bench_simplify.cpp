@@ -9,11 +9,13 @@
 // reference the default passes are compared with; not run by default).
 // Filters: --case bunny|noisy, --ratio R, --methods qem,qemseq,vr,meshopt,openmesh,
 // --samples N (mesh_distance samples per side), --repeat N (best of N timings), --small (a
-// quarter of the size: 235k and 328k triangles, for profiling).
+// quarter of the size: 235k and 328k triangles, for profiling), --threads N (0: all cores).
+// Times are wall and process CPU time (all threads) of the simplification alone.
 #include <glm/geometric.hpp>
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -21,6 +23,7 @@
 #include <map>
 #include <string>
 
+#include "cgpipe/core/parallel.hpp"
 #include "cgpipe/core/rng.hpp"
 #include "cgpipe/geometry/aabb_tree.hpp"
 #include "cgpipe/geometry/mesh_distance.hpp"
@@ -46,6 +49,17 @@ double now_ms() {
   using namespace std::chrono;
   return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
 }
+
+double cpu_ms() {  // CPU time of the whole process (every thread)
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+}
+
+// Wall and CPU time of one run.
+struct Timing {
+  double wall = 0, cpu = 0;
+};
 
 IndexedMesh midpoint_subdivide(const IndexedMesh& m) {
   IndexedMesh o;
@@ -110,7 +124,7 @@ IndexedMesh noisy_sphere(int levels, uint64_t seed) {
 struct Row {
   std::string method;
   uint32_t faces = 0;
-  double ms = 0, hausdorff = 0, mean = 0, rms = 0;
+  double ms = 0, cpu_ms = 0, hausdorff = 0, mean = 0, rms = 0;
   bool manifold = false;
   uint32_t flipped = 0;
 };
@@ -167,20 +181,26 @@ struct FlipCheck {
 };
 
 Row measure(const std::string& method, const IndexedMesh& in, const FlipCheck& flips,
-            const IndexedMesh& out, double ms, const Config& cfg) {
+            const IndexedMesh& out, Timing t, const Config& cfg) {
   geometry::MeshDistance d = geometry::mesh_distance(in, out, {.samples = cfg.samples});
   mesh::MeshInfo info = mesh::mesh_info(out);
   double n = double(d.a_to_b.samples + d.b_to_a.samples);
   double mean = n > 0 ? (d.a_to_b.mean * double(d.a_to_b.samples) + d.b_to_a.mean * double(d.b_to_a.samples)) / n : 0;
-  return {method, out.num_faces(), ms, d.hausdorff_relative(), d.diagonal > 0 ? mean / d.diagonal : 0,
+  return {method, out.num_faces(), t.wall, t.cpu, d.hausdorff_relative(), d.diagonal > 0 ? mean / d.diagonal : 0,
           d.rms_relative(), info.manifold && info.degenerate_faces == 0, flips.count(out)};
 }
 
-// Best of cfg.repeat runs of `run` (which returns its own time in ms).
+// Best of cfg.repeat runs of `run` (wall and CPU time each the least of the runs').
 template <class F>
-double best_of(const Config& cfg, F&& run) {
-  double best = 1e300;
-  for (int i = 0; i < std::max(1, cfg.repeat); ++i) best = std::min(best, run());
+Timing best_of(const Config& cfg, F&& run) {
+  Timing best{1e300, 1e300};
+  for (int i = 0; i < std::max(1, cfg.repeat); ++i) {
+    double w0 = now_ms(), c0 = cpu_ms();
+    run();
+    double c1 = cpu_ms(), w1 = now_ms();
+    best.wall = std::min(best.wall, w1 - w0);
+    best.cpu = std::min(best.cpu, c1 - c0);
+  }
   return best;
 }
 
@@ -201,11 +221,9 @@ void run_case(const char* name, const IndexedMesh& in, double ratio, bool openme
   for (const Ours& o : variants) {
     if (!cfg.wants(o.key)) continue;
     geometry::SimplifyResult r;
-    double ms = best_of(cfg, [&] {
-      double t0 = now_ms();
+    Timing ms = best_of(cfg, [&] {
       r = geometry::simplify(in, {.target_faces = target, .method = o.method,
                                   .sequential = o.sequential});
-      return now_ms() - t0;
     });
     rows.push_back(measure(o.label, in, flips, r.mesh, ms, cfg));
   }
@@ -213,12 +231,10 @@ void run_case(const char* name, const IndexedMesh& in, double ratio, bool openme
   if (cfg.wants("meshopt")) {
     std::vector<unsigned> idx(in.face_vertices.begin(), in.face_vertices.end()), dst(idx.size());
     size_t n = 0;
-    double ms = best_of(cfg, [&] {
-      double t0 = now_ms();
+    Timing ms = best_of(cfg, [&] {
       n = meshopt_simplify(dst.data(), idx.data(), idx.size(), &in.positions[0].x,
                            in.positions.size(), sizeof(glm::vec3), size_t(target) * 3, 1e9f, 0,
                            nullptr);
-      return now_ms() - t0;
     });
     IndexedMesh out;
     out.positions = in.positions;
@@ -237,7 +253,7 @@ void run_case(const char* name, const IndexedMesh& in, double ratio, bool openme
       auto v = in.face(mesh::FaceHandle(f));
       om.add_face(vh[v[0]], vh[v[1]], vh[v[2]]);
     }
-    double t0 = now_ms();
+    double t0 = now_ms(), c0 = cpu_ms();
     OpenMesh::Decimater::DecimaterT<Om> dec(om);
     OpenMesh::Decimater::ModQuadricT<Om>::Handle hq;
     dec.add(hq);
@@ -245,7 +261,7 @@ void run_case(const char* name, const IndexedMesh& in, double ratio, bool openme
     dec.initialize();
     dec.decimate_to_faces(0, target);
     om.garbage_collection();
-    double t1 = now_ms();
+    Timing t{now_ms() - t0, cpu_ms() - c0};
     IndexedMesh out;
     for (auto v : om.vertices()) {
       auto p = om.point(v);
@@ -256,7 +272,7 @@ void run_case(const char* name, const IndexedMesh& in, double ratio, bool openme
       for (auto v : om.fv_range(f)) fv.push_back(uint32_t(v.idx()));
       out.add_face(fv);
     }
-    rows.push_back(measure("openmesh", in, flips, out, t1 - t0, cfg));
+    rows.push_back(measure("openmesh", in, flips, out, t, cfg));
   }
 #endif
   (void)openmesh;
@@ -265,11 +281,12 @@ void run_case(const char* name, const IndexedMesh& in, double ratio, bool openme
               100 * ratio, flips.count(in));
   const Row& ours = rows[0];
   for (const Row& r : rows)
-    std::printf("%s %.0f%%: %-15s %u -> %u tris, %8.1f ms, Hausdorff %.4f%%, mean %.5f%%, RMS %.5f%% "
-                "of diagonal, %s, %u flipped (vs %s: %.2fx the time, %.2fx the Hausdorff, %.2fx the RMS)\n",
-                name, 100 * ratio, r.method.c_str(), in.num_faces(), r.faces, r.ms,
+    std::printf("%s %.0f%%: %-15s %u -> %u tris, %8.1f ms (CPU %8.1f ms), Hausdorff %.4f%%, mean %.5f%%, RMS %.5f%% "
+                "of diagonal, %s, %u flipped (vs %s: %.2fx the time, %.2fx the CPU, %.2fx the Hausdorff, "
+                "%.2fx the RMS)\n",
+                name, 100 * ratio, r.method.c_str(), in.num_faces(), r.faces, r.ms, r.cpu_ms,
                 100 * r.hausdorff, 100 * r.mean, 100 * r.rms, r.manifold ? "manifold" : "NOT manifold",
-                r.flipped, ours.method.c_str(), r.ms / ours.ms, r.hausdorff / ours.hausdorff, r.rms / ours.rms);
+                r.flipped, ours.method.c_str(), r.ms / ours.ms, r.cpu_ms / ours.cpu_ms, r.hausdorff / ours.hausdorff, r.rms / ours.rms);
   std::fflush(stdout);
 }
 
@@ -277,6 +294,7 @@ void run_case(const char* name, const IndexedMesh& in, double ratio, bool openme
 
 int main(int argc, char** argv) {
   bool openmesh = false, small = false;
+  int threads = 0;
   Config cfg;
   for (int i = 1; i < argc; ++i) {
     auto arg = [&](const char* flag) { return std::strcmp(argv[i], flag) == 0 && i + 1 < argc; };
@@ -287,20 +305,22 @@ int main(int argc, char** argv) {
     else if (arg("--methods")) cfg.methods = argv[++i];
     else if (arg("--samples")) cfg.samples = uint32_t(std::atol(argv[++i]));
     else if (arg("--repeat")) cfg.repeat = std::atoi(argv[++i]);
+    else if (arg("--threads")) threads = std::atoi(argv[++i]);
     else {
       std::fprintf(stderr, "unknown argument %s\n", argv[i]);
       return 2;
     }
   }
   if (openmesh) cfg.methods += ",openmesh";
+  ThreadLimit limit(threads);
   IndexedMesh bunny = mesh::read_mesh(std::string(CGPIPE_DATA_DIR) + "/bunny.obj");
   for (int l = 0; l < (small ? 3 : 4); ++l) {
     bunny = midpoint_subdivide(bunny);
     smooth(bunny, 2);
   }
   IndexedMesh noisy = noisy_sphere(small ? 7 : 8, 42);
-  std::printf("refined bunny: %u triangles; noisy sphere: %u triangles\n", bunny.num_faces(),
-              noisy.num_faces());
+  std::printf("refined bunny: %u triangles; noisy sphere: %u triangles; %d threads\n",
+              bunny.num_faces(), noisy.num_faces(), thread_count());
   for (double ratio : {0.1, 0.01}) {
     if (cfg.only_ratio > 0 && std::abs(ratio - cfg.only_ratio) > 1e-9) continue;
     if (cfg.only_case.empty() || cfg.only_case == "bunny") run_case("bunny", bunny, ratio, openmesh, cfg);
