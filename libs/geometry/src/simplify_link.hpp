@@ -3,7 +3,6 @@
 // decides it, but with vertex tags instead of nested one-ring walks (simplify_qem.cpp).
 #pragma once
 
-#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -15,46 +14,6 @@ namespace cgpipe::geometry::detail {
 // test instead of O(valence²). Only for triangle meshes (every face a triangle): there a face
 // holding both ends of an edge is one of the edge's two faces, a check the general test makes
 // and this one needs not.
-// The link condition with the common-neighbour test left to `shares_other(v0, v1, a, b)`:
-// whether v0 and v1 have a common neighbour other than a and b (the opposite vertices of the
-// edge's triangles, invalid on a boundary side). Every other check is made here.
-template <class SharesOther>
-bool link_ok(const mesh::HalfEdgeMesh& m, mesh::HalfedgeHandle h, SharesOther&& shares_other) {
-  using mesh::HalfedgeHandle;
-  using mesh::VertexHandle;
-  if (m.is_deleted(h)) return false;
-  HalfedgeHandle o = mesh::HalfEdgeMesh::twin(h);
-  VertexHandle v0 = m.from_vertex(h), v1 = m.to_vertex(h);
-  bool inner_h = !m.is_boundary(h), inner_o = !m.is_boundary(o);
-  // The opposite vertices of the edge's triangles.
-  VertexHandle a = inner_h ? m.to_vertex(m.next(h)) : VertexHandle();
-  VertexHandle b = inner_o ? m.to_vertex(m.next(o)) : VertexHandle();
-  if (a.valid() && a == b) return false;
-  if (inner_h && inner_o && m.is_boundary(v0) && m.is_boundary(v1)) return false;
-  // The only common neighbours may be a and b.
-  if (shares_other(v0, v1, a, b)) return false;
-  // A triangle on the edge whose other two edges are boundary (it would fold onto one edge).
-  auto isolated = [&](HalfedgeHandle g) {
-    return m.is_boundary(mesh::HalfEdgeMesh::twin(m.next(g))) &&
-           m.is_boundary(mesh::HalfEdgeMesh::twin(m.prev(g)));
-  };
-  if (a.valid() && isolated(h)) return false;
-  if (b.valid() && isolated(o)) return false;
-  // Triangles (v0, a, b) and (v1, a, b) on both sides of an edge (a, b): a tetrahedron's
-  // last two faces would coincide.
-  if (a.valid() && b.valid()) {
-    HalfedgeHandle ab = m.find_halfedge(a, b);
-    if (ab.valid()) {
-      auto third = [&](HalfedgeHandle g) {
-        return m.is_boundary(g) ? VertexHandle() : m.to_vertex(m.next(g));
-      };
-      VertexHandle t0 = third(ab), t1 = third(mesh::HalfEdgeMesh::twin(ab));
-      if ((t0 == v0 && t1 == v1) || (t0 == v1 && t1 == v0)) return false;
-    }
-  }
-  return true;
-}
-
 class LinkTest {
  public:
   explicit LinkTest(uint32_t vertices) : tag_(vertices, 0) {}
@@ -62,39 +21,50 @@ class LinkTest {
   // Whether collapsing from_vertex(h) into to_vertex(h) keeps the mesh a manifold of the same
   // topology (the same answer as m.is_collapse_ok(h) on a triangle mesh).
   bool ok(const mesh::HalfEdgeMesh& m, mesh::HalfedgeHandle h) {
+    using mesh::HalfedgeHandle;
     using mesh::VertexHandle;
-    return link_ok(m, h, [&](VertexHandle v0, VertexHandle v1, VertexHandle a, VertexHandle b) {
-      if (++generation_ == 0) {  // wrapped: no stale tag may equal a new generation
-        std::fill(tag_.begin(), tag_.end(), 0);
-        generation_ = 1;
+    if (m.is_deleted(h)) return false;
+    HalfedgeHandle o = mesh::HalfEdgeMesh::twin(h);
+    VertexHandle v0 = m.from_vertex(h), v1 = m.to_vertex(h);
+    bool inner_h = !m.is_boundary(h), inner_o = !m.is_boundary(o);
+    // The opposite vertices of the edge's triangles.
+    VertexHandle a = inner_h ? m.to_vertex(m.next(h)) : VertexHandle();
+    VertexHandle b = inner_o ? m.to_vertex(m.next(o)) : VertexHandle();
+    if (a.valid() && a == b) return false;
+    if (inner_h && inner_o && m.is_boundary(v0) && m.is_boundary(v1)) return false;
+    // The only common neighbours may be a and b.
+    if (++generation_ == 0) {  // wrapped: no stale tag may equal a new generation
+      std::fill(tag_.begin(), tag_.end(), 0);
+      generation_ = 1;
+    }
+    for (VertexHandle y : m.vertices(v0)) tag_[y.idx] = generation_;
+    for (VertexHandle x : m.vertices(v1))
+      if (tag_[x.idx] == generation_ && x != v0 && x != a && x != b) return false;
+    // A triangle on the edge whose other two edges are boundary (it would fold onto one edge).
+    auto isolated = [&](HalfedgeHandle g) {
+      return m.is_boundary(mesh::HalfEdgeMesh::twin(m.next(g))) &&
+             m.is_boundary(mesh::HalfEdgeMesh::twin(m.prev(g)));
+    };
+    if (a.valid() && isolated(h)) return false;
+    if (b.valid() && isolated(o)) return false;
+    // Triangles (v0, a, b) and (v1, a, b) on both sides of an edge (a, b): a tetrahedron's
+    // last two faces would coincide.
+    if (a.valid() && b.valid()) {
+      HalfedgeHandle ab = m.find_halfedge(a, b);
+      if (ab.valid()) {
+        auto third = [&](HalfedgeHandle g) {
+          return m.is_boundary(g) ? VertexHandle() : m.to_vertex(m.next(g));
+        };
+        VertexHandle t0 = third(ab), t1 = third(mesh::HalfEdgeMesh::twin(ab));
+        if ((t0 == v0 && t1 == v1) || (t0 == v1 && t1 == v0)) return false;
       }
-      for (VertexHandle y : m.vertices(v0)) tag_[y.idx] = generation_;
-      for (VertexHandle x : m.vertices(v1))
-        if (tag_[x.idx] == generation_ && x != v0 && x != a && x != b) return true;
-      return false;
-    });
+    }
+    return true;
   }
 
  private:
   std::vector<uint32_t> tag_;
   uint32_t generation_ = 0;
 };
-
-// The same test with the two one-rings given as lists (any order; `ring0` of one end of h's
-// edge, `ring1` of the other), for collapses checked concurrently: no shared tag array.
-inline bool link_ok_rings(const mesh::HalfEdgeMesh& m, mesh::HalfedgeHandle h,
-                          const uint32_t* ring0, uint32_t n0, const uint32_t* ring1, uint32_t n1) {
-  using mesh::VertexHandle;
-  return link_ok(m, h, [&](VertexHandle, VertexHandle, VertexHandle a, VertexHandle b) {
-    // Neither end is in its own ring, so a common member is a common neighbour.
-    for (uint32_t i = 0; i < n0; ++i) {
-      uint32_t x = ring0[i];
-      if (x == a.idx || x == b.idx) continue;
-      for (uint32_t j = 0; j < n1; ++j)
-        if (ring1[j] == x) return true;
-    }
-    return false;
-  });
-}
 
 }  // namespace cgpipe::geometry::detail

@@ -12,7 +12,6 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 
 #include "cgpipe/core/parallel.hpp"
@@ -43,15 +42,6 @@ struct Candidate {
   double cost = 0;
 };
 
-// What a run of collapses changed in the totals (faces, steps, largest error, deleted
-// elements), kept apart so that collapses on disjoint parts of the mesh can run concurrently
-// and be added in afterwards.
-struct StepTally {
-  uint32_t faces_removed = 0, steps = 0;
-  double error = 0;
-  HalfEdgeMesh::DeletedCounts deleted;
-};
-
 class QemDecimator {
  public:
   QemDecimator(DecimationMesh& dm, const SimplifyOptions& opt)
@@ -65,11 +55,9 @@ class QemDecimator {
   void run_batched(uint32_t target, SimplifyResult& result);
   void heap_loop(uint32_t target, SimplifyResult& result);  // the sequential loop on heap_
   // Performs the checked collapse c (error err, removing `removed` faces); to_vertex(c.h) stays.
-  void collapse(const Candidate& c, double err, uint32_t removed, StepTally& tally);
+  void collapse(const Candidate& c, double err, uint32_t removed, SimplifyResult& result);
   // After m_.collapse(c.h): the kept vertex v1 takes c's position and quadric; the counts.
-  void settle(VertexHandle v1, const Candidate& c, double err, uint32_t removed, StepTally& tally);
-  // Adds a tally into the totals and clears it.
-  void add(StepTally& tally, SimplifyResult& result);
+  void settle(VertexHandle v1, const Candidate& c, double err, uint32_t removed, SimplifyResult& result);
   glm::dvec3 pos(VertexHandle v) const { return glm::dvec3(m_.position(v)); }
   void init_quadrics();
   void add_constraint(HalfedgeHandle h, FaceHandle f);
@@ -79,34 +67,6 @@ class QemDecimator {
   bool normals_ok_around(VertexHandle v, FaceHandle skip0, FaceHandle skip1,
                          const glm::dvec3& p, const glm::dvec3& region) const;
   void carry_attributes(HalfedgeHandle h, const glm::dvec3& p);
-
-  // The batched passes split the vertices into owners, ranges of 2^owner_shift_ vertex
-  // numbers (the numbering follows a Morton curve: each range is one patch of the surface),
-  // about eight of them (2^10 to 2^16 vertices each: larger ranges have fewer edges on their
-  // borders, which wait; more of them balance the threads better). A collapse whose edge and
-  // neighbours all belong to one owner reads and writes only the elements around that
-  // owner's vertices, so different owners' collapses run concurrently.
-  uint32_t owner_shift_ = 16;
-  static constexpr uint32_t kMaxRing = 32;
-  // Odd passes shift the ranges by half a range, so an edge next to a border of one split
-  // lies inside a range of the other.
-  uint32_t owner(VertexHandle v, uint32_t pass) const {
-    return (v.idx + (pass & 1) * (1u << (owner_shift_ - 1))) >> owner_shift_;
-  }
-  struct OwnerWork {
-    StepTally tally;
-    std::vector<uint32_t> dirty;  // edges this owner's collapses changed, each once
-    uint32_t ring_a[kMaxRing], ring_b[kMaxRing];
-  };
-  // Lists v's one-ring into ring (count n); false when a neighbour belongs to another owner
-  // than g or there are more than kMaxRing.
-  bool gather_ring(VertexHandle v, uint32_t g, uint32_t pass, uint32_t* ring, uint32_t& n) const {
-    for (VertexHandle x : m_.vertices(v)) {
-      if (n == kMaxRing || owner(x, pass) != g) return false;
-      ring[n++] = x.idx;
-    }
-    return true;
-  }
 
   DecimationMesh& dm_;
   HalfEdgeMesh& m_;
@@ -303,31 +263,23 @@ SimplifyResult QemDecimator::run(uint32_t target) {
 }
 
 void QemDecimator::collapse(const Candidate& c, double err, uint32_t removed,
-                            StepTally& tally) {
+                            SimplifyResult& result) {
   VertexHandle v1 = m_.to_vertex(c.h);
   dm_.region_normal[v1.idx] += dm_.region_normal[m_.from_vertex(c.h).idx];
   carry_attributes(c.h, c.p);
-  m_.collapse(c.h, tally.deleted);
-  settle(v1, c, err, removed, tally);
+  m_.collapse(c.h);
+  settle(v1, c, err, removed, result);
   for (VertexHandle w : m_.vertices(v1)) dm_.classify(w);
 }
 
 void QemDecimator::settle(VertexHandle v1, const Candidate& c, double err, uint32_t removed,
-                          StepTally& tally) {
+                          SimplifyResult& result) {
   m_.position(v1) = glm::vec3(c.p);
   quadrics_[v1.idx] = c.q;
-  tally.faces_removed += removed;
-  ++tally.steps;
-  tally.error = std::max(tally.error, err);
+  dm_.faces -= removed;
+  ++result.steps;
+  result.error = std::max(result.error, err);
   dm_.classify(v1);
-}
-
-void QemDecimator::add(StepTally& tally, SimplifyResult& result) {
-  dm_.faces -= tally.faces_removed;
-  result.steps += tally.steps;
-  result.error = std::max(result.error, tally.error);
-  m_.add_deleted(tally.deleted);
-  tally = StepTally{};
 }
 
 // Collapses in passes (after meshoptimizer's simplifier, Kapoulkine, which sorts candidate
@@ -351,20 +303,6 @@ void QemDecimator::add(StepTally& tally, SimplifyResult& result) {
 // face short of it, leaves only boundary edges, as the sequential loop does): a smaller target
 // continues the same sequence (the error is monotone in the target), and the result is the
 // same for any thread count.
-//
-// Within a pass the owners (ranges of vertex numbers, owner()) collapse concurrently: each
-// takes the batch's edges whose first vertex it owns, in batch order, and collapses one only
-// when both ends and all their neighbours are its own -- then every element the collapse
-// reads or writes (the half-edges around those vertices, their positions, quadrics, kinds,
-// region normals, the edges' keys) belongs to that owner, and no two owners touch the same
-// element, so the outcome does not depend on the threads' timing. An edge next to another
-// owner's vertices waits for the next pass, whose ranges are shifted by half a range; one
-// that waited before (it spans both splits' borders, or has over kMaxRing neighbours) is
-// taken after the owners by one sequential sweep in batch order. The only totals all
-// collapses change (faces, steps, error, the mesh's deleted counts) are tallied per owner and
-// added after the pass. A pass that may reach the target runs the owners one after the other
-// with the totals current instead: the same collapses in the same order, stopped at the
-// target, so the sequence still does not depend on the target.
 void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
   constexpr uint64_t kNone = ~uint64_t(0);
   constexpr double kBatchFraction = 0.1;
@@ -391,13 +329,6 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
   std::vector<uint8_t> is_dirty(edges, 0);
   std::vector<uint32_t> histogram(1u << 16);
   std::vector<uint64_t> batch;
-  owner_shift_ = std::clamp(uint32_t(std::bit_width(vertices / 8)) - 1, 10u, 16u);
-  uint32_t owner_count = ((vertices + (1u << (owner_shift_ - 1))) >> owner_shift_) + 1;
-  std::vector<uint32_t> waited_at(edges, 0);  // the pass in which an edge waited, 0: never
-  std::vector<uint32_t> owner_start(size_t(owner_count) + 1), owner_fill(owner_count), by_owner,
-      batch_owner;
-  std::vector<uint8_t> deferred;
-  std::vector<OwnerWork> work(owner_count);
   dirty.reserve(edges / 8);
   for (uint32_t pass = 1; dm_.faces > target; ++pass) {
     parallel_for(int64_t(dirty.size()), 2048,
@@ -441,109 +372,8 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
       std::sort(batch.begin() + ptrdiff_t(i), batch.begin() + ptrdiff_t(j));
       i = j;
     }
-    // One candidate of owner g, checked and collapsed as below but reading and writing only
-    // g's part of the mesh: -1 when the edge's neighbourhood reaches beyond it (left to the
-    // sweep below), 2 when the target is reached, else 0 (skipped or refused) or 1 (done).
-    auto try_owned = [&](uint64_t k, uint32_t g, OwnerWork& w) -> int {
-      uint32_t faces_now = dm_.faces - w.tally.faces_removed;
-      if (faces_now <= target) return 2;
-      uint32_t ei = uint32_t(k);
-      if (keys[ei] != k) return 0;  // deleted or dropped by this pass
-      mesh::EdgeHandle e(ei);
-      HalfedgeHandle h0 = HalfEdgeMesh::halfedge(e, 0);
-      VertexHandle va = m_.from_vertex(h0), vb = m_.to_vertex(h0);
-      if (owner(va, pass) != g) return -1;
-      if (kept_at[va.idx] == pass || kept_at[vb.idx] == pass) return 0;
-      uint32_t na = 0, nb = 0;
-      if (!gather_ring(va, g, pass, w.ring_a, na) || !gather_ring(vb, g, pass, w.ring_b, nb))
-        return -1;
-      Candidate c;
-      bool ok = evaluate(e, c);
-      double err = 0;
-      uint32_t removed = 0;
-      if (ok) {
-        err = c.q.weight > 0 ? std::sqrt(c.cost / c.q.weight) : std::sqrt(c.cost);
-        removed =
-            (m_.is_boundary(c.h) ? 0u : 1u) + (m_.is_boundary(HalfEdgeMesh::twin(c.h)) ? 0u : 1u);
-        ok = err <= opt_.max_error && faces_now - removed >= target &&
-             link_ok_rings(m_, c.h, w.ring_a, na, w.ring_b, nb) && normals_ok(c.h, c.p);
-      }
-      keys[ei] = kNone;
-      if (!ok) return 0;
-      HalfedgeHandle o = HalfEdgeMesh::twin(c.h);
-      mesh::EdgeHandle sides[4] = {m_.edge(m_.next(c.h)), m_.edge(m_.prev(c.h)),
-                                   m_.edge(m_.next(o)), m_.edge(m_.prev(o))};
-      VertexHandle v1 = m_.to_vertex(c.h);
-      collapse(c, err, removed, w.tally);
-      for (mesh::EdgeHandle sd : sides)
-        if (m_.is_deleted(sd)) keys[sd.idx] = kNone;
-      kept_at[v1.idx] = pass;
-      for (HalfedgeHandle g1 : m_.outgoing_halfedges(v1)) {
-        uint32_t ge = g1.idx >> 1;
-        if (!is_dirty[ge]) {  // v1's edges are g's alone: no other owner marks them
-          is_dirty[ge] = 1;
-          w.dirty.push_back(ge);
-        }
-      }
-      return 1;
-    };
-    // The candidates by the owner of their first vertex, in batch order within each owner.
-    std::fill(owner_start.begin(), owner_start.end(), 0u);
-    batch_owner.resize(batch.size());
-    for (size_t i = 0; i < batch.size(); ++i) {
-      HalfedgeHandle h0 = HalfEdgeMesh::halfedge(mesh::EdgeHandle(uint32_t(batch[i])), 0);
-      batch_owner[i] = owner(m_.from_vertex(h0), pass);
-      ++owner_start[batch_owner[i] + 1];
-    }
-    for (size_t g = 1; g < owner_start.size(); ++g) owner_start[g] += owner_start[g - 1];
-    by_owner.resize(batch.size());
-    std::copy(owner_start.begin(), owner_start.end() - 1, owner_fill.begin());
-    for (uint32_t i = 0; i < batch.size(); ++i)
-      by_owner[owner_fill[batch_owner[i]]++] = i;
-    deferred.assign(batch.size(), 0);
-    // Whether the pass can reach the target: if not (every pass but the last one or two),
-    // the owners run concurrently, no target check can trigger in them, and their tallies
-    // are added afterwards; else one after the other with the totals kept current -- the
-    // same sequence of collapses (an owner's work depends on its own part of the mesh alone),
-    // stopped at the target.
-    bool concurrent = uint64_t(dm_.faces) >= uint64_t(target) + 2 * uint64_t(batch.size()) + 2;
-    auto run_owner = [&](uint32_t g) {
-      OwnerWork& w = work[g];
-      for (uint32_t j = owner_start[g]; j < owner_start[g + 1]; ++j) {
-        uint32_t i = by_owner[j];
-        int r = try_owned(batch[i], g, w);
-        if (r < 0) {
-          // Next to a border: it waits for the next pass, whose split has no border here,
-          // unless it waited before (a neighbourhood across both splits' borders, or one of
-          // more than kMaxRing vertices): then the sweep below takes it.
-          uint32_t ei = uint32_t(batch[i]);
-          if (waited_at[ei] != 0)
-            deferred[i] = 1;
-          else
-            waited_at[ei] = pass;
-        } else if (r == 2) {
-          break;  // target reached
-        }
-        if (!concurrent) add(w.tally, result);
-      }
-    };
-    if (concurrent) {
-      parallel_for(int64_t(owner_count), 1, [&](int64_t b, int64_t e) {
-        for (int64_t g = b; g < e; ++g) run_owner(uint32_t(g));
-      });
-    } else {
-      for (uint32_t g = 0; g < owner_count && dm_.faces > target; ++g) run_owner(g);
-    }
-    for (OwnerWork& w : work) {
-      add(w.tally, result);
-      dirty.insert(dirty.end(), w.dirty.begin(), w.dirty.end());
-      w.dirty.clear();
-    }
-    // The candidates next to another owner's part, in batch order, one at a time.
-    for (size_t i = 0; i < batch.size(); ++i) {
-      if (!deferred[i]) continue;
+    for (uint64_t k : batch) {
       if (dm_.faces <= target) break;
-      uint64_t k = batch[i];
       uint32_t ei = uint32_t(k);
       if (keys[ei] != k) continue;  // deleted or dropped by this pass
       mesh::EdgeHandle e(ei);
@@ -567,9 +397,7 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
       mesh::EdgeHandle sides[4] = {m_.edge(m_.next(c.h)), m_.edge(m_.prev(c.h)),
                                    m_.edge(m_.next(o)), m_.edge(m_.prev(o))};
       VertexHandle v1 = m_.to_vertex(c.h);
-      StepTally tally;
-      collapse(c, err, removed, tally);
-      add(tally, result);
+      collapse(c, err, removed, result);
       for (mesh::EdgeHandle sd : sides)
         if (m_.is_deleted(sd)) keys[sd.idx] = kNone;
       kept_at[v1.idx] = pass;
@@ -625,12 +453,10 @@ void QemDecimator::heap_loop(uint32_t target, SimplifyResult& result) {
     mesh::EdgeHandle sides[4] = {m_.edge(m_.next(c.h)), m_.edge(m_.prev(c.h)), m_.edge(m_.next(o)),
                                  m_.edge(m_.prev(o))};
     for (mesh::EdgeHandle s : sides) heap_.prefetch_slot(s.idx);
-    StepTally tally;
-    m_.collapse(c.h, tally.deleted);
+    m_.collapse(c.h);
     for (mesh::EdgeHandle s : sides)
       if (m_.is_deleted(s)) heap_.erase(s.idx);
-    settle(v1, c, err, removed, tally);
-    add(tally, result);
+    settle(v1, c, err, removed, result);
     for (VertexHandle w : m_.vertices(v1)) {
       // The pushes below read each neighbour's quadric (88 bytes, scattered): start the loads.
       const char* qw = reinterpret_cast<const char*>(&quadrics_[w.idx]);

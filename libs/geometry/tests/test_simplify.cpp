@@ -217,32 +217,6 @@ TEST(Simplify, SameOutputForAnyThreadCount) {
     }
 }
 
-// The batched passes collapse each owner's part of the mesh (about an eighth of the vertex
-// numbers: here 2^13) concurrently: on a Loop-refined bunny of ~118k vertices (fifteen parts,
-// split two ways in turn) the output is the same for one, two and three threads, at 10%
-// (passes only) and 1% (passes, then the heap), and every invariant holds.
-TEST(Simplify, ConcurrentPassesGiveTheSameOutputForAnyThreadCount) {
-  IndexedMesh bunny = subdivide(mesh::read_mesh(std::string(CGPIPE_DATA_DIR) + "/bunny.obj"),
-                                {.scheme = SubdivisionScheme::Loop, .levels = 3});
-  ASSERT_GT(bunny.num_vertices(), 100000u);
-  for (double ratio : {0.1, 0.01}) {
-    SimplifyResult ref;
-    for (int threads : {1, 2, 3}) {
-      ThreadLimit limit(threads);
-      SimplifyResult r = simplify(bunny, {.ratio = ratio});
-      if (threads == 1) {
-        expect_invariants(bunny, r, "loop bunny");
-        ref = std::move(r);
-        continue;
-      }
-      EXPECT_EQ(r.steps, ref.steps) << ratio;
-      EXPECT_EQ(r.error, ref.error) << ratio;
-      EXPECT_EQ(r.mesh.face_vertices, ref.mesh.face_vertices) << threads << " threads, " << ratio;
-      EXPECT_EQ(r.mesh.positions, ref.mesh.positions) << threads << " threads, " << ratio;
-    }
-  }
-}
-
 // The default order (passes of independent collapses, tile by tile along the mesh, until the
 // mesh is small) against the sequential one (always the cheapest collapse): on meshes large
 // enough for many tiles and passes -- a smooth open surface, the benchmark's kind of irregular

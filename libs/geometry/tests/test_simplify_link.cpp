@@ -1,11 +1,8 @@
-// The tag-based link test of QEM collapse (src/simplify_link.hpp) and its variant on listed
-// one-rings (the concurrent passes') against the general HalfEdgeMesh::is_collapse_ok (nested
-// one-ring walks) on every half-edge of small closed,
+// The tag-based link test of QEM collapse (src/simplify_link.hpp) against the general
+// HalfEdgeMesh::is_collapse_ok (nested one-ring walks) on every half-edge of small closed,
 // open and degenerate-prone meshes, after every one of a seeded random sequence of collapses
 // (so tetrahedra, boundary fans and valence-3 vertices appear on the way).
 #include <gtest/gtest.h>
-
-#include <vector>
 
 #include "../src/simplify_link.hpp"
 #include "cgpipe/core/rng.hpp"
@@ -27,17 +24,6 @@ void check_sequence(const mesh::IndexedMesh& input, uint64_t seed) {
     for (HalfedgeHandle h : m.halfedges()) {
       bool expect = m.is_collapse_ok(h);
       ASSERT_EQ(link.ok(m, h), expect) << "half-edge " << h.idx << " after " << collapses;
-      // The rings listed in reverse rotation order, the edge's first end first (whichever
-      // end h leaves): the answer may depend on neither.
-      std::vector<uint32_t> ring0, ring1;
-      for (mesh::VertexHandle x : m.vertices(m.from_vertex(HalfEdgeMesh::halfedge(m.edge(h), 0))))
-        ring0.insert(ring0.begin(), x.idx);
-      for (mesh::VertexHandle x : m.vertices(m.to_vertex(HalfEdgeMesh::halfedge(m.edge(h), 0))))
-        ring1.insert(ring1.begin(), x.idx);
-      ASSERT_EQ(link_ok_rings(m, h, ring0.data(), uint32_t(ring0.size()), ring1.data(),
-                              uint32_t(ring1.size())),
-                expect)
-          << "half-edge " << h.idx << " after " << collapses << " (listed rings)";
       ++compared;
       if (expect) ok.push_back(h);
     }

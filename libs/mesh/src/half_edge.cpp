@@ -833,7 +833,7 @@ bool HalfEdgeMesh::is_collapse_ok(HalfedgeHandle h) const {
   return true;
 }
 
-void HalfEdgeMesh::remove_loop(HalfedgeHandle h0, DeletedCounts& counts) {
+void HalfEdgeMesh::remove_loop(HalfedgeHandle h0) {
   HalfedgeHandle h1 = next(h0), o1 = twin(h1);
   VertexHandle a = to_vertex(h0), b = to_vertex(h1);  // h0: b -> a, h1: a -> b
   FaceHandle f = face(h0), fo1 = face(o1);
@@ -846,20 +846,14 @@ void HalfEdgeMesh::remove_loop(HalfedgeHandle h0, DeletedCounts& counts) {
   set_halfedge(b, h0);
   set_halfedge(a, twin(h0));
   face_deleted_[f.idx] = 1;
-  ++counts.faces;
+  ++deleted_faces_;
   edge_deleted_[edge(h1).idx] = 1;
-  ++counts.edges;
+  ++deleted_edges_;
   adjust_outgoing(a);
   adjust_outgoing(b);
 }
 
 void HalfEdgeMesh::collapse(HalfedgeHandle h) {
-  DeletedCounts counts;
-  collapse(h, counts);
-  add_deleted(counts);
-}
-
-void HalfEdgeMesh::collapse(HalfedgeHandle h, DeletedCounts& counts) {
   CGPIPE_DCHECK(is_collapse_ok(h));
   HalfedgeHandle o = twin(h);
   VertexHandle v0 = from_vertex(h), v1 = to_vertex(h);
@@ -872,12 +866,12 @@ void HalfEdgeMesh::collapse(HalfedgeHandle h, DeletedCounts& counts) {
   if (fo.valid()) set_halfedge(fo, on);
   if (halfedge(v1) == o) set_halfedge(v1, hn);
   vertex_deleted_[v0.idx] = 1;
-  ++counts.vertices;
+  ++deleted_vertices_;
   set_halfedge(v0, HalfedgeHandle());
   edge_deleted_[edge(h).idx] = 1;
-  ++counts.edges;
-  if (fh.valid() && next(next(hn)) == hn) remove_loop(hn, counts);
-  if (fo.valid() && next(next(on)) == on) remove_loop(on, counts);
+  ++deleted_edges_;
+  if (fh.valid() && next(next(hn)) == hn) remove_loop(hn);
+  if (fo.valid() && next(next(on)) == on) remove_loop(on);
   adjust_outgoing(v1);
 }
 
