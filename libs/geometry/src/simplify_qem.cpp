@@ -305,7 +305,7 @@ void QemDecimator::settle(VertexHandle v1, const Candidate& c, double err, uint3
 // same for any thread count.
 void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
   constexpr uint64_t kNone = ~uint64_t(0);
-  constexpr double kBatchFraction = 0.1;
+  constexpr double kBatchFraction = 0.2;
   constexpr int kTileShift = 10;  // 1024 edges: ~340 vertices, their quadrics ~30 KB (in L1/L2)
   // Below this many edges the mesh fits in cache: the rest goes one collapse at a time.
   constexpr size_t kSequentialBelow = size_t(1) << 16;
