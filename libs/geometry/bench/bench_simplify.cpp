@@ -127,7 +127,19 @@ struct Row {
   double ms = 0, cpu_ms = 0, hausdorff = 0, mean = 0, rms = 0;
   bool manifold = false;
   uint32_t flipped = 0;
+  uint64_t hash = 0;  // FNV-1a of the output's positions and faces (bit-identity across builds)
 };
+
+uint64_t mesh_hash(const IndexedMesh& m) {
+  uint64_t h = 1469598103934665603ull;
+  auto add = [&](const void* data, size_t bytes) {
+    const unsigned char* p = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  };
+  add(m.positions.data(), m.positions.size() * sizeof(glm::vec3));
+  add(m.face_vertices.data(), m.face_vertices.size() * sizeof(uint32_t));
+  return h;
+}
 
 struct Config {
   std::string only_case, methods = "qem,vr,meshopt";
@@ -187,7 +199,8 @@ Row measure(const std::string& method, const IndexedMesh& in, const FlipCheck& f
   double n = double(d.a_to_b.samples + d.b_to_a.samples);
   double mean = n > 0 ? (d.a_to_b.mean * double(d.a_to_b.samples) + d.b_to_a.mean * double(d.b_to_a.samples)) / n : 0;
   return {method, out.num_faces(), t.wall, t.cpu, d.hausdorff_relative(), d.diagonal > 0 ? mean / d.diagonal : 0,
-          d.rms_relative(), info.manifold && info.degenerate_faces == 0, flips.count(out)};
+          d.rms_relative(), info.manifold && info.degenerate_faces == 0, flips.count(out),
+          mesh_hash(out)};
 }
 
 // Best of cfg.repeat runs of `run` (wall and CPU time each the least of the runs').
@@ -283,10 +296,11 @@ void run_case(const char* name, const IndexedMesh& in, double ratio, bool openme
   for (const Row& r : rows)
     std::printf("%s %.0f%%: %-15s %u -> %u tris, %8.1f ms (CPU %8.1f ms), Hausdorff %.4f%%, mean %.5f%%, RMS %.5f%% "
                 "of diagonal, %s, %u flipped (vs %s: %.2fx the time, %.2fx the CPU, %.2fx the Hausdorff, "
-                "%.2fx the RMS)\n",
+                "%.2fx the RMS) hash %016llx\n",
                 name, 100 * ratio, r.method.c_str(), in.num_faces(), r.faces, r.ms, r.cpu_ms,
                 100 * r.hausdorff, 100 * r.mean, 100 * r.rms, r.manifold ? "manifold" : "NOT manifold",
-                r.flipped, ours.method.c_str(), r.ms / ours.ms, r.cpu_ms / ours.cpu_ms, r.hausdorff / ours.hausdorff, r.rms / ours.rms);
+                r.flipped, ours.method.c_str(), r.ms / ours.ms, r.cpu_ms / ours.cpu_ms, r.hausdorff / ours.hausdorff, r.rms / ours.rms,
+                (unsigned long long)r.hash);
   std::fflush(stdout);
 }
 
