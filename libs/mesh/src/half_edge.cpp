@@ -833,10 +833,14 @@ bool HalfEdgeMesh::is_collapse_ok(HalfedgeHandle h) const {
   return true;
 }
 
-void HalfEdgeMesh::remove_loop(HalfedgeHandle h0) {
+void HalfEdgeMesh::remove_loop(HalfedgeHandle h0, VertexHandle kept, bool kept_boundary) {
   HalfedgeHandle h1 = next(h0), o1 = twin(h1);
   VertexHandle a = to_vertex(h0), b = to_vertex(h1);  // h0: b -> a, h1: a -> b
   FaceHandle f = face(h0), fo1 = face(o1);
+  // Whether a and b are on the boundary (a collapse keeps that): the vertex that is not `kept`
+  // still has its own outgoing half-edge and faces here, so is_boundary is exact for it.
+  bool a_boundary = a == kept ? kept_boundary : is_boundary(a);
+  bool b_boundary = b == kept ? kept_boundary : is_boundary(b);
   // h0 takes the place of o1 (b -> a) in its loop.
   set_next(prev(o1), h0);
   set_next(h0, next(o1));
@@ -849,14 +853,19 @@ void HalfEdgeMesh::remove_loop(HalfedgeHandle h0) {
   ++deleted_faces_;
   edge_deleted_[edge(h1).idx] = 1;
   ++deleted_edges_;
-  adjust_outgoing(a);
-  adjust_outgoing(b);
+  // An interior vertex has no boundary half-edge to move its outgoing one to (the walk would
+  // find none): only boundary vertices are walked.
+  if (a_boundary) adjust_outgoing(a);
+  if (b_boundary) adjust_outgoing(b);
 }
 
 void HalfEdgeMesh::collapse(HalfedgeHandle h) {
   CGPIPE_DCHECK(is_collapse_ok(h));
   HalfedgeHandle o = twin(h);
   VertexHandle v0 = from_vertex(h), v1 = to_vertex(h);
+  // v1 ends on the boundary when either end was (outgoing half-edges are boundary ones
+  // whenever a vertex has any, so both tests are exact before anything changes).
+  bool v1_boundary = is_boundary(v0) || is_boundary(v1);
   HalfedgeHandle hn = next(h), hp = prev(h), on = next(o), op = prev(o);
   FaceHandle fh = face(h), fo = face(o);
   for (HalfedgeHandle x : outgoing_halfedges(v0)) set_vertex(twin(x), v1);
@@ -870,9 +879,9 @@ void HalfEdgeMesh::collapse(HalfedgeHandle h) {
   set_halfedge(v0, HalfedgeHandle());
   edge_deleted_[edge(h).idx] = 1;
   ++deleted_edges_;
-  if (fh.valid() && next(next(hn)) == hn) remove_loop(hn);
-  if (fo.valid() && next(next(on)) == on) remove_loop(on);
-  adjust_outgoing(v1);
+  if (fh.valid() && next(next(hn)) == hn) remove_loop(hn, v1, v1_boundary);
+  if (fo.valid() && next(next(on)) == on) remove_loop(on, v1, v1_boundary);
+  if (v1_boundary) adjust_outgoing(v1);
 }
 
 void HalfEdgeMesh::garbage_collection() {

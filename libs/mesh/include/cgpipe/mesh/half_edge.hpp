@@ -453,7 +453,9 @@ class HalfEdgeMesh {
   HalfedgeHandle new_edge(VertexHandle from, VertexHandle to);
   FaceHandle new_face();
   // Removes the 2-gon face of h (h and next(h)) left by a collapse, merging its two edges.
-  void remove_loop(HalfedgeHandle h);
+  // `kept` is the collapse's surviving vertex (one of the loop's two), which adjust_outgoing
+  // needs only when `kept_boundary`; the other one needs it only when it is on the boundary.
+  void remove_loop(HalfedgeHandle h, VertexHandle kept, bool kept_boundary);
   void resize(uint32_t nv, uint32_t ne, uint32_t nf);
   void rebind();
 
