@@ -33,7 +33,13 @@ DecimationMesh::DecimationMesh(const mesh::IndexedMesh& input, const SimplifyOpt
     for (int64_t i = begin; i < end; ++i)
       if (VertexHandle v{uint32_t(i)}; !mesh.is_deleted(v)) classify(v);
   });
-  // Each vertex sums its faces' area vectors in its own fan order (any thread count, same sums).
+  // Each face's area vector once, then each vertex sums its faces' in its own fan order (any
+  // thread count, same sums).
+  input_face_area.resize(mesh.faces_size());
+  parallel_for(mesh.faces_size(), 8192, [&](int64_t begin, int64_t end) {
+    for (int64_t f = begin; f < end; ++f)
+      input_face_area[size_t(f)] = face_area_vector(FaceHandle(uint32_t(f)));
+  });
   region_normal.assign(mesh.vertices_size(), glm::vec3(0.0f));
   parallel_for(mesh.vertices_size(), 8192, [&](int64_t begin, int64_t end) {
     for (int64_t i = begin; i < end; ++i) {
@@ -41,7 +47,7 @@ DecimationMesh::DecimationMesh(const mesh::IndexedMesh& input, const SimplifyOpt
       if (mesh.is_deleted(v) || mesh.is_isolated(v)) continue;
       glm::dvec3 sum(0.0);
       for (HalfedgeHandle h : mesh.outgoing_halfedges(v))
-        if (FaceHandle f = mesh.face(h); f.valid()) sum += face_area_vector(f);
+        if (FaceHandle f = mesh.face(h); f.valid()) sum += input_face_area[f.idx];
       region_normal[v.idx] = glm::vec3(0.5 * sum);
     }
   });

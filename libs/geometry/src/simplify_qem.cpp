@@ -101,27 +101,39 @@ void QemDecimator::add_constraint(HalfedgeHandle h, FaceHandle f) {
 
 void QemDecimator::init_quadrics() {
   quadrics_.assign(m_.vertices_size(), Quadric{});
-  // Each vertex sums the plane quadrics of its faces in its own fan order (a face's quadric is
-  // computed from the face alone, identically at each of its corners), so every sum is formed
-  // the same way whatever the thread count.
-  auto face_quadric = [&](FaceHandle f, Quadric& q) {
-    HalfedgeHandle h = m_.halfedge(f);
-    glm::dvec3 a = pos(m_.to_vertex(h)), b = pos(m_.to_vertex(m_.next(h))),
-               c = pos(m_.to_vertex(m_.next(m_.next(h))));
-    glm::dvec3 n = area_vector(a, b, c);
-    double len = glm::length(n);
-    if (!(len > 0)) return false;
-    q = Quadric::from_point_normal(a, n / len, 0.5 * len);
-    return true;
+  // Each face's plane once (unit normal, offset through its first corner, weight its area;
+  // weight 0 marks a face without a plane), then each vertex sums the plane quadrics of its
+  // faces in its own fan order, so every sum is formed the same way whatever the thread count.
+  struct Plane {
+    glm::dvec3 n;
+    double d, w;
   };
+  std::vector<Plane> planes(m_.faces_size());
+  parallel_for(m_.faces_size(), 8192, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) {
+      FaceHandle f{uint32_t(i)};
+      Plane& pl = planes[size_t(i)];
+      pl.w = 0;
+      if (m_.is_deleted(f)) continue;
+      glm::dvec3 n = dm_.input_face_area[f.idx];
+      double len = glm::length(n);
+      if (!(len > 0)) continue;
+      glm::dvec3 a = pos(m_.to_vertex(m_.halfedge(f)));
+      pl.n = n / len;
+      pl.d = -(pl.n.x * a.x + pl.n.y * a.y + pl.n.z * a.z);  // as Quadric::from_point_normal
+      pl.w = 0.5 * len;
+    }
+  });
   parallel_for(m_.vertices_size(), 4096, [&](int64_t begin, int64_t end) {
     for (int64_t i = begin; i < end; ++i) {
       VertexHandle v{uint32_t(i)};
       if (m_.is_deleted(v) || m_.is_isolated(v)) continue;
-      Quadric sum, q;
+      Quadric sum;
       for (HalfedgeHandle g : m_.outgoing_halfedges(v)) {
         FaceHandle f = m_.face(g);
-        if (f.valid() && face_quadric(f, q)) sum += q;
+        if (!f.valid()) continue;
+        const Plane& pl = planes[f.idx];
+        if (pl.w > 0) sum += Quadric::from_plane(pl.n, pl.d, pl.w);
       }
       quadrics_[v.idx] = sum;
     }

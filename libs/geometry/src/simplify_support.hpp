@@ -48,6 +48,9 @@ class DecimationMesh {
   // steps built it (the test against the face's current normal alone lets folds accumulate).
   std::vector<glm::vec3> region_normal;
   glm::dvec3 face_area_vector(FaceHandle f) const;
+  // face_area_vector of every input face, computed once (the region normals and QEM's face
+  // quadrics both sum them around each vertex); stale once the mesh changes.
+  std::vector<glm::dvec3> input_face_area;
   uint32_t faces = 0;
 
   bool has_corner_attributes() const { return huv_ || hnormal_ || hcolor_; }
