@@ -138,6 +138,7 @@ void QemDecimator::init_quadrics() {
       quadrics_[v.idx] = sum;
     }
   });
+  std::vector<glm::dvec3>().swap(dm_.input_face_area);  // not needed after this
   for (mesh::EdgeHandle e : m_.edges()) {
     HalfedgeHandle h0 = HalfEdgeMesh::halfedge(e, 0), h1 = HalfEdgeMesh::halfedge(e, 1);
     if (m_.is_boundary(h0))
@@ -281,7 +282,8 @@ void QemDecimator::collapse(const Candidate& c, double err, uint32_t removed,
   carry_attributes(c.h, c.p);
   m_.collapse(c.h);
   settle(v1, c, err, removed, result);
-  for (VertexHandle w : m_.vertices(v1)) dm_.classify(w);
+  if (dm_.kinds_follow_rings())
+    for (VertexHandle w : m_.vertices(v1)) dm_.classify(w);
 }
 
 void QemDecimator::settle(VertexHandle v1, const Candidate& c, double err, uint32_t removed,
@@ -469,12 +471,13 @@ void QemDecimator::heap_loop(uint32_t target, SimplifyResult& result) {
     for (mesh::EdgeHandle s : sides)
       if (m_.is_deleted(s)) heap_.erase(s.idx);
     settle(v1, c, err, removed, result);
+    bool reclassify = dm_.kinds_follow_rings();
     for (VertexHandle w : m_.vertices(v1)) {
       // The pushes below read each neighbour's quadric (88 bytes, scattered): start the loads.
       const char* qw = reinterpret_cast<const char*>(&quadrics_[w.idx]);
       __builtin_prefetch(qw);
       __builtin_prefetch(qw + 64);
-      dm_.classify(w);
+      if (reclassify) dm_.classify(w);
     }
     // Re-queue the edges around v1 in three passes, so that the scattered heap slots they
     // occupy are loaded side by side instead of one dependent miss after another: costs (while

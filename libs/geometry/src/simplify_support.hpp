@@ -54,6 +54,10 @@ class DecimationMesh {
   uint32_t faces = 0;
 
   bool has_corner_attributes() const { return huv_ || hnormal_ || hcolor_; }
+  // Whether a vertex's kind can change when a collapse next to it changes its ring: only
+  // through seams (the link condition keeps every neighbour on or off the boundary, and never
+  // isolates one).
+  bool kinds_follow_rings() const { return keep_seams_ && has_corner_attributes(); }
   CornerValue corner(HalfedgeHandle h) const;
   void set_corner(HalfedgeHandle h, const CornerValue& v);
   bool same_corner(HalfedgeHandle a, HalfedgeHandle b) const;
