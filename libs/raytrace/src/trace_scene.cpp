@@ -353,6 +353,23 @@ TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene
     for (int i = 0; i < 3; ++i) v[i] = triangles_[prim].v[i];
     return true;
   });
+  if (triangles_.empty() && instances_.empty() && !analytic_.empty() && analytic_.size() <= kSmallScene) {
+    // The leaves' order (every lane an analytic object), so any-hit visits keep traverse_any's.
+    // (No triangles: prim i is analytic_[i].)
+    for (const PrimPack4& pack : bvh4_.packs)
+      for (int lane = 0; lane < 4; ++lane)
+        if (pack.prim[lane] != kNoPrim) small_objects_.push_back(pack.prim[lane]);
+    small_boxes_.resize((small_objects_.size() + 3) / 4);
+    for (size_t k = 0; k < small_boxes_.size() * 4; ++k) {
+      Bvh4Node& nd = small_boxes_[k / 4];
+      const size_t lane = k % 4;
+      nd.child[lane] = kBvh4Empty;
+      for (int a = 0; a < 3; ++a) {
+        nd.lo[a][lane] = k < small_objects_.size() ? boxes[small_objects_[k]].min[a] : std::numeric_limits<float>::infinity();
+        nd.hi[a][lane] = k < small_objects_.size() ? boxes[small_objects_[k]].max[a] : -std::numeric_limits<float>::infinity();
+      }
+    }
+  }
 }
 
 void TraceScene::fill_triangle_hit(const WorldTriangle& tri, float t, float b0, float b1, float b2, Hit& hit) const {
@@ -412,6 +429,24 @@ bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
   };
   for (const AnalyticObject& p : planes_)
     if (analytic_candidate(p, ray, best, cands[cur], &csg)) found = true, best = cands[cur].t, take(p);
+  if (!small_boxes_.empty()) {
+    // Each object's box, the nearest entry first, until the entries pass the nearest hit.
+    const detail::Ray4 r4(ray.origin, ray.direction);
+    float tn[kSmallScene];
+    int mask = 0;
+    for (size_t k = 0; k < small_boxes_.size(); ++k) mask |= detail::hit_boxes(small_boxes_[k], r4, best, tn + 4 * k) << (4 * k);
+    while (mask) {
+      int k = detail::first_lane(mask);
+      for (int m = mask & (mask - 1); m; m &= m - 1)
+        if (tn[detail::first_lane(m)] < tn[k]) k = detail::first_lane(m);
+      if (tn[k] > best) break;
+      mask &= ~(1 << k);
+      const AnalyticObject& a = analytic_[small_objects_[size_t(k)]];
+      if (analytic_candidate(a, ray, best, cands[cur], &csg)) found = true, best = cands[cur].t, take(a);
+    }
+    if (best_a) finish_analytic(*best_a, cands[cur ^ 1], &best_csg, hit);
+    return found;
+  }
   uint32_t best_tri = kNoPrim;
   TriangleHit best_th{};
   const detail::Ray4 r4 = tris ? detail::Ray4(ray.origin, ray.direction, wr) : detail::Ray4(ray.origin, ray.direction);
@@ -540,6 +575,18 @@ float TraceScene::transmittance(const Ray& ray, float t_max, std::vector<int>& s
 }
 
 bool TraceScene::visit_hits(const Ray& ray, float t_max, HitVisitor visit) const {
+  if (!small_boxes_.empty()) {  // traverse_any's order: the leaves'
+    const detail::Ray4 r4(ray.origin, ray.direction);
+    float tn[kSmallScene];
+    int mask = 0;
+    for (size_t k = 0; k < small_boxes_.size(); ++k) mask |= detail::hit_boxes(small_boxes_[k], r4, t_max, tn + 4 * k) << (4 * k);
+    AnalyticCandidate c;
+    for (; mask; mask &= mask - 1) {
+      const AnalyticObject& a = analytic_[small_objects_[size_t(detail::first_lane(mask))]];
+      if (analytic_candidate(a, ray, t_max, c) && !visit.fn(visit.ctx, a.object, c.material)) return false;
+    }
+    return true;
+  }
   const bool tris = !triangles_.empty();
   const WatertightRay wr = tris ? WatertightRay(ray.origin, ray.direction) : WatertightRay();
   const detail::Ray4 r4 = tris ? detail::Ray4(ray.origin, ray.direction, wr) : detail::Ray4(ray.origin, ray.direction);

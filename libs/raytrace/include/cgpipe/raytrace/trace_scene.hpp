@@ -127,6 +127,11 @@ class TraceScene {
   std::vector<AnalyticObject> planes_;    // infinite planes and unbounded CSG trees
   Bvh bvh_;
   Bvh4 bvh4_;  // the traversed tree, collapsed from bvh_
+  // Scenes of at most kSmallScene bounded analytic objects and nothing else under the BVH
+  // test each object's own box (4 per node, in the BVH's leaf order) instead of traversing.
+  static constexpr size_t kSmallScene = 8;
+  std::vector<Bvh4Node> small_boxes_;    // empty: traverse bvh4_
+  std::vector<uint32_t> small_objects_;  // lane 4 k + i of small_boxes_[k]: index into analytic_
   // Instancing: under the BVH after the analytic objects; each shared mesh is a one-object
   // scene (object space, a placeholder material for the instance's) with its own TraceScene.
   std::vector<MeshInstance> instances_;
