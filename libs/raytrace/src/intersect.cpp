@@ -13,6 +13,21 @@
 
 namespace cgpipe::raytrace {
 
+namespace {
+
+// intersect() from its two halves: intersect_t's distance, then surface_at at it. `frame`
+// is the primitive frame of the shapes that take one (plane, cylinder, torus).
+template <class Shape, class... Frame>
+bool t_then_surface(const Shape& shape, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit,
+                    const Frame&... frame) {
+  SurfaceT st;
+  if (!intersect_t(shape, frame..., o, d, t_min, t_max, st)) return false;
+  surface_at(shape, frame..., o, d, st, hit);
+  return true;
+}
+
+}  // namespace
+
 WatertightRay::WatertightRay(glm::vec3 o, glm::vec3 d) : origin(o) {
   glm::vec3 a = glm::abs(d);
   kz = a.x >= a.y ? (a.x >= a.z ? 0 : 2) : (a.y >= a.z ? 1 : 2);
@@ -135,10 +150,7 @@ void surface_at(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, const Surfac
 }
 
 bool intersect(const scene::Sphere& s, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
-  SurfaceT st;
-  if (!intersect_t(s, o, d, t_min, t_max, st)) return false;
-  surface_at(s, o, d, st, hit);
-  return true;
+  return t_then_surface(s, o, d, t_min, t_max, hit);
 }
 
 bool intersect(const scene::Plane& p, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
@@ -170,10 +182,7 @@ void surface_at(const scene::Plane& p, const glm::dmat3& f, glm::dvec3 o, glm::d
 
 bool intersect(const scene::Plane& p, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max,
                SurfaceHit& hit) {
-  SurfaceT st;
-  if (!intersect_t(p, f, o, d, t_min, t_max, st)) return false;
-  surface_at(p, f, o, d, st, hit);
-  return true;
+  return t_then_surface(p, o, d, t_min, t_max, hit, f);
 }
 
 bool intersect_t(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceT& st) {
@@ -224,10 +233,7 @@ void surface_at(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, const SurfaceT&
 }
 
 bool intersect(const scene::Box& b, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
-  SurfaceT st;
-  if (!intersect_t(b, o, d, t_min, t_max, st)) return false;
-  surface_at(b, o, d, st, hit);
-  return true;
+  return t_then_surface(b, o, d, t_min, t_max, hit);
 }
 
 bool intersect(const scene::Cylinder& c, glm::dvec3 o, glm::dvec3 d, double t_min, double t_max, SurfaceHit& hit) {
@@ -300,10 +306,7 @@ void surface_at(const scene::Cylinder& c, const glm::dmat3& f, glm::dvec3 o, glm
 
 bool intersect(const scene::Cylinder& c, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min,
                double t_max, SurfaceHit& hit) {
-  SurfaceT st;
-  if (!intersect_t(c, f, o, d, t_min, t_max, st)) return false;
-  surface_at(c, f, o, d, st, hit);
-  return true;
+  return t_then_surface(c, o, d, t_min, t_max, hit, f);
 }
 
 // ---- polynomials ---------------------------------------------------------------------
@@ -467,10 +470,7 @@ void surface_at(const scene::Torus& tor, const glm::dmat3& f, glm::dvec3 o, glm:
 
 bool intersect(const scene::Torus& tor, const glm::dmat3& f, glm::dvec3 o, glm::dvec3 d, double t_min,
                double t_max, SurfaceHit& hit) {
-  SurfaceT st;
-  if (!intersect_t(tor, f, o, d, t_min, t_max, st)) return false;
-  surface_at(tor, f, o, d, st, hit);
-  return true;
+  return t_then_surface(tor, o, d, t_min, t_max, hit, f);
 }
 
 // ---- parametrization derivatives (the uv formulas of the hits above, differentiated) -----

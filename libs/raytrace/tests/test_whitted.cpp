@@ -25,6 +25,16 @@ glm::dvec3 jvec(const json::Value& v) {
 }
 const json::Value& child(const json::Value& ray, size_t i) { return ray.find("children")->as_array().at(i); }
 
+// The showcase at w x h, 4x supersampled, every material a 0.3 mirror (rays of every kind).
+scene::Scene reflective_showcase(int w, int h) {
+  scene::Scene s = scene::showcase_scene();
+  s.image.width = w;
+  s.image.height = h;
+  s.render.aa = {scene::AaMethod::Ssaa, 4, scene::AaFilter::Box};
+  for (auto& m : s.materials) m.reflect = 0.3f;
+  return s;
+}
+
 TEST(Whitted, DepthAovMatchesRasterOnAMeshScene) {
   // A tessellated sphere and box as MESHES (the rasterizer and the ray tracer see the same
   // triangles), perspective camera.
@@ -205,11 +215,7 @@ TEST(Whitted, TwoMirrorsRayCountsFollowMaxDepthAndMinWeight) {
 }
 
 TEST(Whitted, DeterministicForOneAndTwoThreads) {
-  scene::Scene s = scene::showcase_scene();
-  s.image.width = 96;
-  s.image.height = 72;
-  s.render.aa = {scene::AaMethod::Ssaa, 4, scene::AaFilter::Box};
-  for (auto& m : s.materials) m.reflect = 0.3f;
+  scene::Scene s = reflective_showcase(96, 72);
   TraceScene ts(s);
   RenderResult a, b;
   {
@@ -227,11 +233,7 @@ TEST(Whitted, DeterministicForOneAndTwoThreads) {
 }
 
 TEST(Whitted, WithoutAovsTheSameColorAndNoExtraRays) {
-  scene::Scene s = scene::showcase_scene();
-  s.image.width = 48;
-  s.image.height = 36;
-  s.render.aa = {scene::AaMethod::Ssaa, 4, scene::AaFilter::Box};
-  for (auto& m : s.materials) m.reflect = 0.3f;
+  scene::Scene s = reflective_showcase(48, 36);
   TraceScene ts(s);
   WhittedOptions o = WhittedOptions::from_settings(s.render);
   const RenderResult a = render_whitted(ts, s, o);
