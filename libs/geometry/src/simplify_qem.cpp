@@ -54,6 +54,10 @@ class QemDecimator {
   void run_sequential(uint32_t target, SimplifyResult& result);
   void run_batched(uint32_t target, SimplifyResult& result);
   void heap_loop(uint32_t target, SimplifyResult& result);  // the sequential loop on heap_
+  // Evaluates edge e against the current mesh and checks the collapse as both orders do: the
+  // error bound, the target (the faces it removes), the link condition and the moved faces'
+  // normals. On true, c is the collapse, err its error and removed its face count.
+  bool admissible(mesh::EdgeHandle e, uint32_t target, Candidate& c, double& err, uint32_t& removed);
   // Performs the checked collapse c (error err, removing `removed` faces); to_vertex(c.h) stays.
   void collapse(const Candidate& c, double err, uint32_t removed, SimplifyResult& result);
   // After m_.collapse(c.h): the kept vertex v1 takes c's position and quadric; the counts.
@@ -275,6 +279,14 @@ SimplifyResult QemDecimator::run(uint32_t target) {
   return result;
 }
 
+bool QemDecimator::admissible(mesh::EdgeHandle e, uint32_t target, Candidate& c, double& err, uint32_t& removed) {
+  if (!evaluate(e, c)) return false;
+  err = c.q.weight > 0 ? std::sqrt(c.cost / c.q.weight) : std::sqrt(c.cost);
+  if (!(err <= opt_.max_error)) return false;
+  removed = (m_.is_boundary(c.h) ? 0u : 1u) + (m_.is_boundary(HalfEdgeMesh::twin(c.h)) ? 0u : 1u);
+  return dm_.faces - removed >= target && link_.ok(m_, c.h) && normals_ok(c.h, c.p);
+}
+
 void QemDecimator::collapse(const Candidate& c, double err, uint32_t removed,
                             SimplifyResult& result) {
   VertexHandle v1 = m_.to_vertex(c.h);
@@ -395,16 +407,9 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
       if (kept_at[m_.from_vertex(h0).idx] == pass || kept_at[m_.to_vertex(h0).idx] == pass)
         continue;  // dirty: re-evaluated for the next pass
       Candidate c;
-      bool ok = evaluate(e, c);
-      double err = 0;
-      uint32_t removed = 0;
-      if (ok) {
-        err = c.q.weight > 0 ? std::sqrt(c.cost / c.q.weight) : std::sqrt(c.cost);
-        removed =
-            (m_.is_boundary(c.h) ? 0u : 1u) + (m_.is_boundary(HalfEdgeMesh::twin(c.h)) ? 0u : 1u);
-        ok = err <= opt_.max_error && dm_.faces - removed >= target && link_.ok(m_, c.h) &&
-             normals_ok(c.h, c.p);
-      }
+      double err;
+      uint32_t removed;
+      const bool ok = admissible(e, target, c, err, removed);
       keys[ei] = kNone;
       if (!ok) continue;
       HalfedgeHandle o = HalfEdgeMesh::twin(c.h);
@@ -451,13 +456,9 @@ void QemDecimator::heap_loop(uint32_t target, SimplifyResult& result) {
     mesh::EdgeHandle e(heap_.pop());
     if (m_.is_deleted(e)) continue;
     Candidate c;
-    if (!evaluate(e, c)) continue;
-    double err = c.q.weight > 0 ? std::sqrt(c.cost / c.q.weight) : std::sqrt(c.cost);
-    if (err > opt_.max_error) continue;
-    uint32_t removed = (m_.is_boundary(c.h) ? 0u : 1u) +
-                       (m_.is_boundary(HalfEdgeMesh::twin(c.h)) ? 0u : 1u);
-    if (dm_.faces - removed < target) continue;
-    if (!link_.ok(m_, c.h) || !normals_ok(c.h, c.p)) continue;
+    double err;
+    uint32_t removed;
+    if (!admissible(e, target, c, err, removed)) continue;
     VertexHandle v1 = m_.to_vertex(c.h);
     dm_.region_normal[v1.idx] += dm_.region_normal[m_.from_vertex(c.h).idx];
     carry_attributes(c.h, c.p);
