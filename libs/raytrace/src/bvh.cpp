@@ -174,9 +174,7 @@ struct Builder {
     return float((n - s + uint32_t(opt.leaf_block) - 1) / uint32_t(opt.leaf_block) + s);
   }
 
-  // Bins refs[begin, end) on all three axes at once and sweeps each axis for the cheapest
-  // plane below `best.cost`. kSingles: count singles per bin too (nodes that hold any).
-  // Per-bin boxes and counts of one node's primitives on each axis.
+  // Per-bin boxes and counts of one node's primitives on each axis (kSingles: and the singles).
   template <bool kSingles>
   struct Bins {
     Bin box[3][kMaxBins];
