@@ -5,7 +5,8 @@
 // against build_bvh on the same boxes with the SAH cost of both trees. Best of 3 runs each,
 // wall and process CPU time (the machine is shared: CPU time is the fairer comparison).
 // Arguments: [--case bunny|sphere-1M] [--threads N] [--no-builder] [--build-only] (the
-// builds alone: the builders on the same boxes and TraceScene, best of 7 runs, no rays).
+// builds alone: the builders on the same boxes and TraceScene, best of 7 runs, no rays)
+// [--no-embree] (with --build-only: build_bvh alone, for profiling).
 #include <glm/geometric.hpp>
 
 #include <algorithm>
@@ -111,7 +112,13 @@ std::vector<Bbox3f> triangle_boxes(const Case& c) {
 
 struct BuildOnly {
   double ms = 0, cpu = 0, sah = 0;
+  uint64_t hash = 0;  // FNV-1a of the tree's nodes and order (ours): equal trees, equal hashes
 };
+
+uint64_t fnv1a(const void* p, size_t n, uint64_t h = 14695981039346656037ull) {
+  for (size_t i = 0; i < n; ++i) h = (h ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
+  return h;
+}
 
 BuildOnly build_cgpipe(const std::vector<Bbox3f>& boxes) {
   BuildOnly r;
@@ -119,6 +126,7 @@ BuildOnly build_cgpipe(const std::vector<Bbox3f>& boxes) {
   const Ms t = best_of([&] { b = build_bvh(boxes); });
   r.ms = t.wall, r.cpu = t.cpu;
   r.sah = sah_cost(b);
+  r.hash = fnv1a(b.order.data(), b.order.size() * sizeof(uint32_t), fnv1a(b.nodes.data(), b.nodes.size() * sizeof(BvhNode)));
   return r;
 }
 
@@ -361,13 +369,15 @@ int main(int argc, char** argv) {
   int only_threads = 0;      // --threads N: that count only
   bool builder = true;       // --no-builder: skip the builder-only comparison
   bool build_only = false;   // --build-only: the builds alone (no rays)
+  bool embree = true;        // --no-embree (with --build-only): build_bvh alone
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--case") && i + 1 < argc) only = argv[++i];
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) only_threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-builder")) builder = false;
     else if (!std::strcmp(argv[i], "--build-only")) build_only = true, g_reps = 7;
+    else if (!std::strcmp(argv[i], "--no-embree")) embree = false;
     else {
-      std::fprintf(stderr, "usage: %s [--case bunny|sphere-1M] [--threads N] [--no-builder] [--build-only]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--case bunny|sphere-1M] [--threads N] [--no-builder] [--build-only] [--no-embree]\n", argv[0]);
       return 2;
     }
   }
@@ -404,9 +414,15 @@ int main(int argc, char** argv) {
       if (builder) {
         const std::vector<Bbox3f> boxes = triangle_boxes(c);
         const BuildOnly bo = build_cgpipe(boxes);
-        std::printf("%s, %d thread(s), builder only (%zu boxes): cgpipe build_bvh %.1f ms (%.2f Mprims/s, cpu %.1f ms), SAH %.2f",
-                    c.name.c_str(), threads, boxes.size(), bo.ms, double(boxes.size()) / bo.ms / 1e3, bo.cpu, bo.sah);
+        std::printf("%s, %d thread(s), builder only (%zu boxes): cgpipe build_bvh %.1f ms (%.2f Mprims/s, cpu %.1f ms), SAH %.2f "
+                    "(tree %016llx)",
+                    c.name.c_str(), threads, boxes.size(), bo.ms, double(boxes.size()) / bo.ms / 1e3, bo.cpu, bo.sah,
+                    (unsigned long long)bo.hash);
 #ifdef CGPIPE_HAVE_EMBREE
+        if (build_only && !embree) {
+          std::printf("\n");
+          continue;
+        }
         const BuildOnly be = build_embree(boxes, threads);
         std::printf(" | Embree rtcBuildBVH %.1f ms (cpu %.1f ms), SAH %.2f | cgpipe/Embree speed %.2fx (cpu %.2fx) at %.3fx the SAH cost\n",
                     be.ms, be.cpu, be.sah, be.ms / bo.ms, be.cpu / bo.cpu, bo.sah / be.sah);
