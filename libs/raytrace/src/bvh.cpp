@@ -46,6 +46,9 @@ struct F4 {
   friend F4 max(F4 a, F4 b) { return {_mm_max_ps(a.m, b.m)}; }
   // xyz of a, lane 3 zero (the primitive data there would be a denormal in arithmetic).
   F4 xyz() const { return {_mm_and_ps(m, _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1)))}; }
+  // Lane 3 read and incremented as an integer (a bin's count; lanes 0-2 unchanged).
+  F4 inc_w() const { return {_mm_castsi128_ps(_mm_add_epi32(_mm_castps_si128(m), _mm_set_epi32(1, 0, 0, 0)))}; }
+  uint32_t w_bits() const { return uint32_t(_mm_cvtsi128_si32(_mm_shuffle_epi32(_mm_castps_si128(m), 0xff))); }
   // The bin per lane: clamp(f, 0, top) truncated; NaN (0 * inf for a zero extent) is bin 0.
   void bins(F4 top, int32_t out[4]) const {
     const __m128 f = _mm_min_ps(_mm_max_ps(m, _mm_setzero_ps()), top.m);
@@ -70,6 +73,17 @@ struct F4 {
   friend F4 min(F4 a, F4 b) { return map(a, b, [](float x, float y) { return x < y ? x : y; }); }
   friend F4 max(F4 a, F4 b) { return map(a, b, [](float x, float y) { return x > y ? x : y; }); }
   F4 xyz() const { return {{v[0], v[1], v[2], 0}}; }
+  F4 inc_w() const {
+    F4 r = *this;
+    uint32_t w;
+    std::memcpy(&w, &r.v[3], 4), ++w, std::memcpy(&r.v[3], &w, 4);
+    return r;
+  }
+  uint32_t w_bits() const {
+    uint32_t w;
+    std::memcpy(&w, &v[3], 4);
+    return w;
+  }
   void bins(F4 top, int32_t out[4]) const {
     for (int i = 0; i < 4; ++i) {
       const float f = v[i] > 0 ? v[i] : 0;
@@ -80,15 +94,18 @@ struct F4 {
 #endif
 
 // A primitive's box with its index and single flag in the fourth lanes: the build reads and
-// partitions these contiguously instead of going through `order`.
+// partitions these contiguously instead of going through `order`. The low corner's fourth
+// lane is +inf, so a bin's min keeps the count it holds there.
 struct alignas(16) PrimRef {
   float lo[3];
-  uint32_t id;
+  float inf;     // +inf
   float hi[3];
-  uint32_t single;  // 1: intersected alone (BvhOptions::first_single), 0: in blocks
+  uint32_t tag;  // index | single << 31 (single: intersected alone, BvhOptions::first_single)
   F4 vlo() const { return F4::load(lo); }
   F4 vhi() const { return F4::load(hi); }
   F4 centroid2() const { return (vlo() + vhi()).xyz(); }  // 2 x Bbox3f::center()
+  uint32_t id() const { return tag & 0x7fffffffu; }
+  uint32_t single() const { return tag >> 31; }
 };
 static_assert(sizeof(PrimRef) == 32);
 
@@ -105,7 +122,7 @@ struct Bounds2 {  // a node's box and its doubled centroids' box, and how many s
   void add(const PrimRef& p) {
     const F4 a = p.vlo(), b = p.vhi(), c = (a + b).xyz();
     lo = min(lo, a), hi = max(hi, b), clo = min(clo, c), chi = max(chi, c);
-    singles += p.single;
+    singles += p.single();
   }
 };
 
@@ -116,7 +133,8 @@ Bounds2 bounds_of(const PrimRef* r, uint32_t n) {
 }
 
 struct Bin {
-  F4 lo, hi;
+  F4 lo, hi;  // lo's fourth lane: the count (integer bits)
+  uint32_t count() const { return lo.w_bits(); }
 };
 
 struct Split {
@@ -135,11 +153,11 @@ PrimRef* partition(PrimRef* a, PrimRef* b, Left left, Bounds2& lb, Bounds2& rb) 
   uint32_t ls = 0, rs = 0;
   auto add_left = [&](const PrimRef& p) {
     const F4 c = p.centroid2();
-    lclo = min(lclo, c), lchi = max(lchi, c), ls += p.single;
+    lclo = min(lclo, c), lchi = max(lchi, c), ls += p.single();
   };
   auto add_right = [&](const PrimRef& p) {
     const F4 c = p.centroid2();
-    rclo = min(rclo, c), rchi = max(rchi, c), rs += p.single;
+    rclo = min(rclo, c), rchi = max(rchi, c), rs += p.single();
   };
   for (;;) {
     while (a < b && left(*a)) add_left(*a++);
@@ -178,12 +196,11 @@ struct Builder {
   template <bool kSingles>
   struct Bins {
     Bin box[3][kMaxBins];
-    uint32_t cnt[3][kMaxBins], scnt[kSingles ? 3 : 1][kSingles ? kMaxBins : 1];
+    uint32_t scnt[kSingles ? 3 : 1][kSingles ? kMaxBins : 1];
     void clear(int nbins) {
       for (int a = 0; a < 3; ++a)
         for (int b = 0; b < nbins; ++b) {
-          box[a][b] = {F4::all(kInf), F4::all(-kInf)};
-          cnt[a][b] = 0;
+          box[a][b] = {F4::xyz0(kInf, kInf, kInf), F4::all(-kInf)};
           if constexpr (kSingles) scnt[a][b] = 0;
         }
     }
@@ -195,9 +212,8 @@ struct Builder {
         (((lo + hi).xyz() - clo) * scale).bins(top, bi);
         for (int a = 0; a < 3; ++a) {
           Bin& b = box[a][bi[a]];
-          b.lo = min(b.lo, lo), b.hi = max(b.hi, hi);
-          ++cnt[a][bi[a]];
-          if constexpr (kSingles) scnt[a][bi[a]] += p.single;
+          b.lo = min(b.lo, lo).inc_w(), b.hi = max(b.hi, hi);  // lane 3: count < inf, + 1
+          if constexpr (kSingles) scnt[a][bi[a]] += p.single();
         }
       }
     }
@@ -210,7 +226,6 @@ struct Builder {
     Bins<kSingles> bins;
     bins.clear(nbins);
     bins.add(refs, begin, end, nb.clo, scale, top);
-    const auto& cnt = bins.cnt;
     const auto& scnt = bins.scnt;
     const uint32_t n = end - begin;
     const uint32_t add = uint32_t(opt.leaf_block) - 1, shift = block_shift;
@@ -228,7 +243,7 @@ struct Builder {
       uint32_t c = 0, sc = 0;
       for (int b = nbins - 1; b > 0; --b) {
         lo = min(lo, bins.box[axis][b].lo), hi = max(hi, bins.box[axis][b].hi);
-        c += cnt[axis][b];
+        c += bins.box[axis][b].count();
         if constexpr (kSingles) sc += scnt[axis][b];
         right_cost[b] = c ? blocks(c, sc) * 2 * half_area(lo, hi) : 0;
       }
@@ -236,7 +251,7 @@ struct Builder {
       c = 0, sc = 0;
       for (int b = 0; b + 1 < nbins; ++b) {
         lo = min(lo, bins.box[axis][b].lo), hi = max(hi, bins.box[axis][b].hi);
-        c += cnt[axis][b];
+        c += bins.box[axis][b].count();
         if constexpr (kSingles) sc += scnt[axis][b];
         if (c == 0 || c == n) continue;
         const float cost = 1.0f + (blocks(c, sc) * 2 * half_area(lo, hi) + right_cost[b + 1]) * inv_area;
@@ -311,7 +326,7 @@ struct Builder {
       mid = begin + n / 2;
       std::nth_element(r + begin, r + mid, r + end, [&](const PrimRef& a, const PrimRef& b) {
         const float ca = a.lo[axis] + a.hi[axis], cb = b.lo[axis] + b.hi[axis];
-        return ca < cb || (ca == cb && a.id < b.id);
+        return ca < cb || (ca == cb && a.id() < b.id());
       });
       lb = bounds_of(r + begin, mid - begin), rb = bounds_of(r + mid, end - mid);
     }
@@ -366,12 +381,13 @@ Bvh build_bvh(std::span<const Bbox3f> boxes, const BvhOptions& opt) {
   Bvh bvh;
   CGPIPE_CHECK(opt.max_leaf_size >= 1 && opt.max_leaf_size <= 65535);
   CGPIPE_CHECK(opt.leaf_block >= 1 && opt.leaf_block <= 64);
+  CGPIPE_CHECK_MSG(boxes.size() < (size_t(1) << 31), "build_bvh: at most 2^31 - 1 primitives");
   std::vector<PrimRef> refs;
   refs.reserve(boxes.size());
   for (uint32_t i = 0; i < boxes.size(); ++i) {
     const Bbox3f& b = boxes[i];
     if (!b.empty())
-      refs.push_back(PrimRef{{b.min.x, b.min.y, b.min.z}, i, {b.max.x, b.max.y, b.max.z}, i >= opt.first_single ? 1u : 0u});
+      refs.push_back(PrimRef{{b.min.x, b.min.y, b.min.z}, kInf, {b.max.x, b.max.y, b.max.z}, i | (i >= opt.first_single ? 1u << 31 : 0u)});
   }
   if (refs.empty()) return bvh;
   Builder b{refs.data(), opt};
@@ -385,7 +401,7 @@ Bvh build_bvh(std::span<const Bbox3f> boxes, const BvhOptions& opt) {
     Builder::flatten(root, bvh.nodes);
   }
   bvh.order.resize(refs.size());
-  for (size_t i = 0; i < refs.size(); ++i) bvh.order[i] = refs[i].id;
+  for (size_t i = 0; i < refs.size(); ++i) bvh.order[i] = refs[i].id();
   return bvh;
 }
 
