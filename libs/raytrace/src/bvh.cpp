@@ -28,6 +28,7 @@ namespace {
 
 constexpr int kSahDepth = 64;  // + at most 32 median levels: depth < kMaxBvhDepth
 constexpr int kMaxBins = 64;
+constexpr uint32_t kTwoSets = 256;  // nodes of at least this many references bin into two sets (1M sphere: 128-1024 alike)
 constexpr float kBinScale = 0.99f;  // Embree's: the last bin is not the only one to hold the max centroid
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
@@ -49,6 +50,11 @@ struct F4 {
   // Lane 3 read and incremented as an integer (a bin's count; lanes 0-2 unchanged).
   F4 inc_w() const { return {_mm_castsi128_ps(_mm_add_epi32(_mm_castps_si128(m), _mm_set_epi32(1, 0, 0, 0)))}; }
   uint32_t w_bits() const { return uint32_t(_mm_cvtsi128_si32(_mm_shuffle_epi32(_mm_castps_si128(m), 0xff))); }
+  F4 lo_w_sum(F4 o) const {  // min of xyz, integer sum of lane 3
+    const __m128 mask = _mm_castsi128_ps(_mm_set_epi32(-1, 0, 0, 0));
+    const __m128 sum = _mm_castsi128_ps(_mm_add_epi32(_mm_castps_si128(m), _mm_castps_si128(o.m)));
+    return {_mm_or_ps(_mm_andnot_ps(mask, _mm_min_ps(m, o.m)), _mm_and_ps(mask, sum))};
+  }
   // The bin per lane: clamp(f, 0, top) truncated; NaN (0 * inf for a zero extent) is bin 0.
   void bins(F4 top, int32_t out[4]) const {
     const __m128 f = _mm_min_ps(_mm_max_ps(m, _mm_setzero_ps()), top.m);
@@ -73,6 +79,12 @@ struct F4 {
   friend F4 min(F4 a, F4 b) { return map(a, b, [](float x, float y) { return x < y ? x : y; }); }
   friend F4 max(F4 a, F4 b) { return map(a, b, [](float x, float y) { return x > y ? x : y; }); }
   F4 xyz() const { return {{v[0], v[1], v[2], 0}}; }
+  F4 lo_w_sum(F4 o) const {  // min of xyz, integer sum of lane 3
+    F4 r = min(*this, o);
+    uint32_t a, b;
+    std::memcpy(&a, &v[3], 4), std::memcpy(&b, &o.v[3], 4), a += b, std::memcpy(&r.v[3], &a, 4);
+    return r;
+  }
   F4 inc_w() const {
     F4 r = *this;
     uint32_t w;
@@ -217,6 +229,31 @@ struct Builder {
         }
       }
     }
+    // Even references into these bins, odd ones into `odd` (two sets: consecutive references
+    // in one bin do not wait for each other's store), then odd merged in.
+    void add2(const PrimRef* r, uint32_t begin, uint32_t end, F4 clo, F4 scale, F4 top, Bins& odd, int nbins) {
+      static_assert(!kSingles);
+      uint32_t i = begin;
+      for (; i + 1 < end; i += 2) {
+        const F4 lo0 = r[i].vlo(), hi0 = r[i].vhi(), lo1 = r[i + 1].vlo(), hi1 = r[i + 1].vhi();
+        alignas(16) int32_t b0[4], b1[4];
+        (((lo0 + hi0).xyz() - clo) * scale).bins(top, b0);
+        (((lo1 + hi1).xyz() - clo) * scale).bins(top, b1);
+        for (int a = 0; a < 3; ++a) {
+          Bin& x = box[a][b0[a]];
+          x.lo = min(x.lo, lo0).inc_w(), x.hi = max(x.hi, hi0);
+          Bin& y = odd.box[a][b1[a]];
+          y.lo = min(y.lo, lo1).inc_w(), y.hi = max(y.hi, hi1);
+        }
+      }
+      if (i < end) add(r, i, end, clo, scale, top);
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < nbins; ++b) {
+          Bin& x = box[a][b];
+          const Bin& y = odd.box[a][b];
+          x.lo = x.lo.lo_w_sum(y.lo), x.hi = max(x.hi, y.hi);
+        }
+    }
   };
 
   // Bins refs[begin, end) on all three axes at once and sweeps each axis for the cheapest
@@ -225,7 +262,17 @@ struct Builder {
   void find_split(uint32_t begin, uint32_t end, const Bounds2& nb, int nbins, F4 scale, F4 top, Split& best) const {
     Bins<kSingles> bins;
     bins.clear(nbins);
-    bins.add(refs, begin, end, nb.clo, scale, top);
+    if constexpr (!kSingles) {
+      if (end - begin >= kTwoSets) {
+        Bins<kSingles> odd;
+        odd.clear(nbins);
+        bins.add2(refs, begin, end, nb.clo, scale, top, odd, nbins);
+      } else {
+        bins.add(refs, begin, end, nb.clo, scale, top);
+      }
+    } else {
+      bins.add(refs, begin, end, nb.clo, scale, top);
+    }
     const auto& scnt = bins.scnt;
     const uint32_t n = end - begin;
     const uint32_t add = uint32_t(opt.leaf_block) - 1, shift = block_shift;
