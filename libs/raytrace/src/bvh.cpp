@@ -163,21 +163,24 @@ template <class Left>
 PrimRef* partition(PrimRef* a, PrimRef* b, Left left, Bounds2& lb, Bounds2& rb) {
   F4 lclo = F4::all(kInf), lchi = F4::all(-kInf), rclo = lclo, rchi = lchi;
   uint32_t ls = 0, rs = 0;
-  auto add_left = [&](const PrimRef& p) {
-    const F4 c = p.centroid2();
-    lclo = min(lclo, c), lchi = max(lchi, c), ls += p.single();
+  auto add_left = [&](F4 lo, F4 hi) {
+    const F4 c = (lo + hi).xyz();
+    lclo = min(lclo, c), lchi = max(lchi, c), ls += hi.w_bits() >> 31;
   };
-  auto add_right = [&](const PrimRef& p) {
-    const F4 c = p.centroid2();
-    rclo = min(rclo, c), rchi = max(rchi, c), rs += p.single();
+  auto add_right = [&](F4 lo, F4 hi) {
+    const F4 c = (lo + hi).xyz();
+    rclo = min(rclo, c), rchi = max(rchi, c), rs += hi.w_bits() >> 31;
   };
   for (;;) {
-    while (a < b && left(*a)) add_left(*a++);
-    while (a < b && !left(b[-1])) add_right(*--b);
+    for (; a < b && left(*a); ++a) add_left(a->vlo(), a->vhi());
+    for (; a < b && !left(b[-1]); --b) add_right(b[-1].vlo(), b[-1].vhi());
     if (a >= b) break;
-    std::swap(*a, b[-1]);
-    add_left(*a++);
-    add_right(*--b);
+    // The swap in registers, whole 16-byte halves (no reload of what was just stored).
+    --b;
+    const F4 alo = a->vlo(), ahi = a->vhi(), blo = b->vlo(), bhi = b->vhi();
+    blo.store(a->lo), bhi.store(a->hi), alo.store(b->lo), ahi.store(b->hi);
+    add_left(blo, bhi), add_right(alo, ahi);
+    ++a;
   }
   lb.clo = lclo, lb.chi = lchi, lb.singles = ls;
   rb.clo = rclo, rb.chi = rchi, rb.singles = rs;
