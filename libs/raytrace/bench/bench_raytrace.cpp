@@ -6,7 +6,7 @@
 // wall and process CPU time (the machine is shared: CPU time is the fairer comparison).
 // Arguments: [--case bunny|sphere-1M] [--threads N] [--no-builder] [--build-only] (the
 // builds alone: the builders on the same boxes and TraceScene, best of 7 runs, no rays)
-// [--no-embree] (with --build-only: build_bvh alone, for profiling).
+// [--no-embree] (with --build-only: build_bvh alone, for profiling) [--reps N] (best of N).
 #include <glm/geometric.hpp>
 
 #include <algorithm>
@@ -370,17 +370,20 @@ int main(int argc, char** argv) {
   bool builder = true;       // --no-builder: skip the builder-only comparison
   bool build_only = false;   // --build-only: the builds alone (no rays)
   bool embree = true;        // --no-embree (with --build-only): build_bvh alone
+  int reps = 0;              // --reps N: best of N runs (else 3, 7 with --build-only)
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--case") && i + 1 < argc) only = argv[++i];
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) only_threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-builder")) builder = false;
     else if (!std::strcmp(argv[i], "--build-only")) build_only = true, g_reps = 7;
     else if (!std::strcmp(argv[i], "--no-embree")) embree = false;
+    else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
     else {
-      std::fprintf(stderr, "usage: %s [--case bunny|sphere-1M] [--threads N] [--no-builder] [--build-only] [--no-embree]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--case bunny|sphere-1M] [--threads N] [--no-builder] [--build-only] [--no-embree] [--reps N]\n", argv[0]);
       return 2;
     }
   }
+  if (reps) g_reps = reps;
   std::vector<Case> cases;
   if (only.empty() || only == "bunny") {
     scene::Scene s = scene::scene_from_mesh(std::string(CGPIPE_DATA_DIR) + "/bunny.obj");
