@@ -417,7 +417,7 @@ int main(int argc, char** argv) {
       if (builder) {
         const std::vector<Bbox3f> boxes = triangle_boxes(c);
         const BuildOnly bo = build_cgpipe(boxes);
-        std::printf("%s, %d thread(s), builder only (%zu boxes): cgpipe build_bvh %.2f ms (%.2f Mprims/s, cpu %.2f ms), SAH %.2f "
+        std::printf("%s, %d thread(s), builder only (%zu boxes): cgpipe build_bvh %.3f ms (%.2f Mprims/s, cpu %.3f ms), SAH %.2f "
                     "(tree %016llx)",
                     c.name.c_str(), threads, boxes.size(), bo.ms, double(boxes.size()) / bo.ms / 1e3, bo.cpu, bo.sah,
                     (unsigned long long)bo.hash);
@@ -427,7 +427,7 @@ int main(int argc, char** argv) {
           continue;
         }
         const BuildOnly be = build_embree(boxes, threads);
-        std::printf(" | Embree rtcBuildBVH %.2f ms (cpu %.2f ms), SAH %.2f | cgpipe/Embree speed %.2fx (cpu %.2fx) at %.3fx the SAH cost\n",
+        std::printf(" | Embree rtcBuildBVH %.3f ms (cpu %.3f ms), SAH %.2f | cgpipe/Embree speed %.2fx (cpu %.2fx) at %.3fx the SAH cost\n",
                     be.ms, be.cpu, be.sah, be.ms / bo.ms, be.cpu / bo.cpu, bo.sah / be.sah);
 #else
         std::printf("\n");
