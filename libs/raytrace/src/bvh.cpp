@@ -22,12 +22,14 @@
 #endif
 
 #include "cgpipe/core/check.hpp"
+#include "cgpipe/core/parallel.hpp"
 
 namespace cgpipe::raytrace {
 namespace {
 
 constexpr int kSahDepth = 64;  // + at most 32 median levels: depth < kMaxBvhDepth
 constexpr int kMaxBins = 64;
+constexpr int64_t kPrepChunk = 1 << 15;  // references made (and ids read back) in chunks of this many
 constexpr uint32_t kTwoSets = 256;  // nodes of at least this many references bin into two sets (1M sphere: 128-1024 alike)
 constexpr float kBinScale = 0.99f;  // Embree's: the last bin is not the only one to hold the max centroid
 constexpr float kInf = std::numeric_limits<float>::infinity();
@@ -39,6 +41,7 @@ struct F4 {
   static F4 load(const float* p) { return {_mm_load_ps(p)}; }
   static F4 all(float x) { return {_mm_set1_ps(x)}; }
   static F4 xyz0(float x, float y, float z) { return {_mm_set_ps(0, z, y, x)}; }
+  static F4 xyzw(float x, float y, float z, float w) { return {_mm_set_ps(w, z, y, x)}; }
   void store(float* p) const { _mm_store_ps(p, m); }
   friend F4 operator+(F4 a, F4 b) { return {_mm_add_ps(a.m, b.m)}; }
   friend F4 operator-(F4 a, F4 b) { return {_mm_sub_ps(a.m, b.m)}; }
@@ -67,6 +70,7 @@ struct F4 {
   static F4 load(const float* p) { return {{p[0], p[1], p[2], p[3]}}; }
   static F4 all(float x) { return {{x, x, x, x}}; }
   static F4 xyz0(float x, float y, float z) { return {{x, y, z, 0}}; }
+  static F4 xyzw(float x, float y, float z, float w) { return {{x, y, z, w}}; }
   void store(float* p) const { std::memcpy(p, v, sizeof v); }
   template <class Op>
   static F4 map(F4 a, F4 b, Op op) {
@@ -131,11 +135,12 @@ float half_area(F4 lo, F4 hi) {
 struct Bounds2 {  // a node's box and its doubled centroids' box, and how many singles it holds
   F4 lo = F4::all(kInf), hi = F4::all(-kInf), clo = F4::all(kInf), chi = F4::all(-kInf);
   uint32_t singles = 0;
-  void add(const PrimRef& p) {
-    const F4 a = p.vlo(), b = p.vhi(), c = (a + b).xyz();
+  void add(F4 a, F4 b, uint32_t single) {
+    const F4 c = (a + b).xyz();
     lo = min(lo, a), hi = max(hi, b), clo = min(clo, c), chi = max(chi, c);
-    singles += p.single();
+    singles += single;
   }
+  void add(const PrimRef& p) { add(p.vlo(), p.vhi(), p.single()); }
 };
 
 Bounds2 bounds_of(const PrimRef* r, uint32_t n) {
@@ -432,26 +437,58 @@ Bvh build_bvh(std::span<const Bbox3f> boxes, const BvhOptions& opt) {
   CGPIPE_CHECK(opt.max_leaf_size >= 1 && opt.max_leaf_size <= 65535);
   CGPIPE_CHECK(opt.leaf_block >= 1 && opt.leaf_block <= 64);
   CGPIPE_CHECK_MSG(boxes.size() < (size_t(1) << 31), "build_bvh: at most 2^31 - 1 primitives");
-  std::vector<PrimRef> refs;
-  refs.reserve(boxes.size());
-  for (uint32_t i = 0; i < boxes.size(); ++i) {
-    const Bbox3f& b = boxes[i];
-    if (!b.empty())
-      refs.push_back(PrimRef{{b.min.x, b.min.y, b.min.z}, kInf, {b.max.x, b.max.y, b.max.z}, i | (i >= opt.first_single ? 1u << 31 : 0u)});
+  // The references and the root's bounds in fixed chunks (in parallel), the chunks' bounds
+  // merged in order: the same bits as one loop (a min keeps the later of equal values either way).
+  const uint32_t total = uint32_t(boxes.size());
+  const int64_t chunks = (int64_t(total) + kPrepChunk - 1) / kPrepChunk;
+  std::unique_ptr<PrimRef[]> refs(new PrimRef[total]);  // not zero-filled: every element is written
+  std::vector<Bounds2> chunk_bounds(static_cast<size_t>(chunks));
+  std::vector<uint32_t> chunk_empty(static_cast<size_t>(chunks), 0);
+  parallel_for(chunks, 1, [&](int64_t k0, int64_t k1) {
+    for (int64_t k = k0; k < k1; ++k) {
+      Bounds2 g;
+      uint32_t empty = 0;
+      const uint32_t end = uint32_t(std::min<int64_t>(total, (k + 1) * kPrepChunk));
+      for (uint32_t i = uint32_t(k * kPrepChunk); i < end; ++i) {
+        const Bbox3f& b = boxes[i];
+        PrimRef& r = refs[i];
+        const F4 lo = F4::xyzw(b.min.x, b.min.y, b.min.z, kInf), hi = F4::xyz0(b.max.x, b.max.y, b.max.z);
+        const uint32_t single = i >= opt.first_single ? 1u : 0u;
+        lo.store(r.lo), hi.store(r.hi), r.tag = i | single << 31;
+        if (b.empty()) ++empty;
+        else g.add(lo, hi, single);
+      }
+      chunk_bounds[size_t(k)] = g, chunk_empty[size_t(k)] = empty;
+    }
+  });
+  Bounds2 all;
+  uint32_t n = total;
+  for (int64_t k = 0; k < chunks; ++k) {
+    const Bounds2& g = chunk_bounds[size_t(k)];
+    all.lo = min(all.lo, g.lo), all.hi = max(all.hi, g.hi), all.clo = min(all.clo, g.clo), all.chi = max(all.chi, g.chi);
+    all.singles += g.singles, n -= chunk_empty[size_t(k)];
   }
-  if (refs.empty()) return bvh;
-  Builder b{refs.data(), opt};
+  if (n < total) {  // empty boxes are dropped (rare: compacted in one pass)
+    uint32_t j = 0;
+    for (uint32_t i = 0; i < total; ++i)
+      if (!boxes[i].empty()) refs[j++] = refs[i];
+  }
+  if (n == 0) return bvh;
+  Builder b{refs.get(), opt};
   Part root;
-  root.nodes.reserve(2 * refs.size() / size_t(opt.leaf_block) + 1);
-  b.build(0, uint32_t(refs.size()), bounds_of(refs.data(), uint32_t(refs.size())), root, 0);
+  root.nodes.reserve(2 * size_t(n) / size_t(opt.leaf_block) + 1);
+  b.build(0, n, all, root, 0);
   if (root.parts.empty()) {
     bvh.nodes = std::move(root.nodes);
   } else {
-    bvh.nodes.reserve(2 * refs.size() / size_t(opt.leaf_block) + 1);
+    bvh.nodes.reserve(2 * size_t(n) / size_t(opt.leaf_block) + 1);
     Builder::flatten(root, bvh.nodes);
   }
-  bvh.order.resize(refs.size());
-  for (size_t i = 0; i < refs.size(); ++i) bvh.order[i] = refs[i].id();
+  bvh.order.resize(n);
+  parallel_for((int64_t(n) + kPrepChunk - 1) / kPrepChunk, 1, [&](int64_t k0, int64_t k1) {
+    const size_t end = size_t(std::min<int64_t>(n, k1 * kPrepChunk));
+    for (size_t i = size_t(k0 * kPrepChunk); i < end; ++i) bvh.order[i] = refs[i].id();
+  });
   return bvh;
 }
 

@@ -303,6 +303,34 @@ TEST(Bvh, SameTreeForAnyThreadCount) {
   expect_same(a, fine);
 }
 
+TEST(Bvh, EmptyBoxesAreDroppedAsIfNeverGiven) {
+  // Empty boxes scattered over several of the builder's preparation chunks (2^15 boxes): the
+  // tree is the one of the non-empty boxes alone, node for node, with indices mapped back.
+  Pcg32 rng(5);
+  std::vector<Bbox3f> all, kept;
+  std::vector<uint32_t> index_of_kept;
+  for (uint32_t i = 0; i < 90000; ++i) {
+    if (i % 977 == 3 || (i >= 40000 && i < 40100)) {
+      all.push_back(Bbox3f());
+      continue;
+    }
+    glm::vec3 c = rvec(rng, -10, 10);
+    all.emplace_back(c, c + rvec(rng, 0, 0.3f));
+    kept.push_back(all.back());
+    index_of_kept.push_back(i);
+  }
+  for (int threads : {1, 2}) {
+    ThreadLimit limit(threads);
+    const Bvh a = build_bvh(all), b = build_bvh(kept);
+    ASSERT_EQ(a.nodes.size(), b.nodes.size());
+    EXPECT_EQ(0, std::memcmp(a.nodes.data(), b.nodes.data(), a.nodes.size() * sizeof(BvhNode)));
+    ASSERT_EQ(a.order.size(), b.order.size());
+    int wrong = 0;
+    for (size_t k = 0; k < a.order.size(); ++k) wrong += a.order[k] != index_of_kept[b.order[k]];
+    EXPECT_EQ(wrong, 0) << threads;
+  }
+}
+
 TEST(Bvh, NearestHitEqualsBruteForce) {
   for (uint64_t seed = 1; seed <= 4; ++seed) {
     scene::Scene s = random_scene(seed, 3000, 40);
