@@ -360,6 +360,41 @@ BuildOnly build_embree(const std::vector<Bbox3f>& boxes, int threads) {
   rtcReleaseDevice(dev);
   return r;
 }
+
+// Embree's whole scene build (geometry buffers filled, rtcCommitScene at medium quality, as
+// run_embree) for --build-only, best of g_reps like TraceScene's.
+Ms build_embree_scene(const Case& c, int threads) {
+  std::string cfg = "threads=" + std::to_string(threads);
+  RTCDevice dev = rtcNewDevice(cfg.c_str());
+  const Ms t = best_of([&] {
+    RTCScene sc = rtcNewScene(dev);
+    rtcSetSceneBuildQuality(sc, RTC_BUILD_QUALITY_MEDIUM);
+    for (const scene::Object& o : c.scene.objects) {
+      const mesh::IndexedMesh& m = o.mesh;
+      RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+      float* v = (float*)rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), m.num_vertices());
+      for (uint32_t i = 0; i < m.num_vertices(); ++i) {
+        glm::vec3 p = glm::vec3(o.world_from_object * glm::vec4(m.positions[i], 1.0f));
+        v[3 * i] = p.x, v[3 * i + 1] = p.y, v[3 * i + 2] = p.z;
+      }
+      uint32_t ntri = 0;
+      for (uint32_t f = 0; f < m.num_faces(); ++f) ntri += m.face_size(mesh::FaceHandle(f)) - 2;
+      unsigned* idx = (unsigned*)rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), ntri);
+      size_t k = 0;
+      for (uint32_t f = 0; f < m.num_faces(); ++f) {
+        auto fv = m.face(mesh::FaceHandle(f));
+        for (size_t j = 1; j + 1 < fv.size(); ++j) idx[k++] = fv[0], idx[k++] = fv[j], idx[k++] = fv[j + 1];
+      }
+      rtcCommitGeometry(g);
+      rtcAttachGeometry(sc, g);
+      rtcReleaseGeometry(g);
+    }
+    rtcCommitScene(sc);
+    rtcReleaseScene(sc);
+  });
+  rtcReleaseDevice(dev);
+  return t;
+}
 #endif
 
 }  // namespace
@@ -435,8 +470,14 @@ int main(int argc, char** argv) {
       }
       if (build_only) {
         const Ms ts = best_of([&] { TraceScene t(c.scene); });
-        std::printf("%s (%zu tris), %d thread(s): TraceScene build %.1f ms (cpu %.1f ms)\n", c.name.c_str(), tris, threads,
+        std::printf("%s (%zu tris), %d thread(s): TraceScene build %.1f ms (cpu %.1f ms)", c.name.c_str(), tris, threads,
                     ts.wall, ts.cpu);
+#ifdef CGPIPE_HAVE_EMBREE
+        const Ms es = build_embree_scene(c, threads);
+        std::printf(" | Embree scene build %.1f ms (cpu %.1f ms) | cgpipe/Embree speed %.2fx (cpu %.2fx)", es.wall, es.cpu,
+                    es.wall / ts.wall, es.cpu / ts.cpu);
+#endif
+        std::printf("\n");
         continue;
       }
       Timing ours = run_cgpipe(c, rays);
