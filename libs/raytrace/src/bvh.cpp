@@ -1,12 +1,15 @@
 // Binned SAH build: per node, the centroid bounds are cut into `nb` equal bins on each axis
 // (Embree's mapping: bin = floor((c - lo) * 0.99 nb / extent)), primitives counted into them,
 // and the cheapest of the nb - 1 planes per axis chosen by sweeping prefix/suffix boxes; the
-// partition pass grows both children's boxes and centroid boxes as it goes (2 passes per node:
-// bin, partition). Primitive references (box with index and single flag in the fourth lanes,
-// 32 bytes) are read contiguously with 4-wide SSE min/max; centroids are kept doubled
-// (lo + hi) so no multiply is needed (scaling by 2 is exact: the bins are those of the
-// centroids). Big subtrees build their halves in parallel, each into its own node array,
-// concatenated afterwards (left subtree first), so the result is the same for any thread count.
+// partition pass grows both children's centroid boxes as it goes (their boxes come from the
+// bins; 2 passes per node: bin, partition). Primitive references (box; +inf, index and single
+// flag in the fourth lanes; 32 bytes) are read contiguously with 4-wide SSE min/max; a bin
+// keeps its count in its low corner's fourth lane (the min keeps it, an integer add counts),
+// and big nodes bin even and odd references into two sets (no store-to-load chain when
+// neighbours share a bin). Centroids are kept doubled (lo + hi) so no multiply is needed
+// (scaling by 2 is exact: the bins are those of the centroids). Big subtrees build their
+// halves in parallel, each into its own node array, concatenated afterwards (left subtree
+// first), so the result is the same for any thread count.
 #include "cgpipe/raytrace/bvh.hpp"
 
 #include <tbb/parallel_invoke.h>
