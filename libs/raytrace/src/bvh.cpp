@@ -1,8 +1,9 @@
 // Binned SAH build: per node, the centroid bounds are cut into `nb` equal bins on each axis
 // (Embree's mapping: bin = floor((c - lo) * 0.99 nb / extent)), primitives counted into them,
 // and the cheapest of the nb - 1 planes per axis chosen by sweeping prefix/suffix boxes; the
-// partition pass grows both children's centroid boxes as it goes (their boxes come from the
-// bins; 2 passes per node: bin, partition). Primitive references (box; +inf, index and single
+// partition swaps what a two-pointer partition swaps without its data-dependent branches (the
+// left count is known from the bins), then takes the children's centroid boxes (their boxes
+// come from the bins). Primitive references (box; +inf, index and single
 // flag in the fourth lanes; 32 bytes) are read contiguously with 4-wide SSE min/max; a bin
 // keeps its count in its low corner's fourth lane (the min keeps it, an integer add counts),
 // and big nodes bin even and odd references into two sets (no store-to-load chain when
@@ -160,40 +161,9 @@ struct Bin {
 struct Split {
   float cost;
   int axis = -1, pos = 0;  // left: bins <= pos on axis
+  uint32_t left_count = 0;
   F4 llo, lhi, rlo, rhi;   // the sides' boxes (unions of their bins' boxes)
 };
-
-// Two-pointer partition of [a, b) by `left` that grows each side's centroid bounds and
-// singles as its elements settle (one pass; the boxes come from the bins); returns the first
-// element of the right side. The bounds grow in locals: the reference stores could alias
-// members of lb and rb (__m128 may alias anything).
-template <class Left>
-PrimRef* partition(PrimRef* a, PrimRef* b, Left left, Bounds2& lb, Bounds2& rb) {
-  F4 lclo = F4::all(kInf), lchi = F4::all(-kInf), rclo = lclo, rchi = lchi;
-  uint32_t ls = 0, rs = 0;
-  auto add_left = [&](F4 lo, F4 hi) {
-    const F4 c = (lo + hi).xyz();
-    lclo = min(lclo, c), lchi = max(lchi, c), ls += hi.w_bits() >> 31;
-  };
-  auto add_right = [&](F4 lo, F4 hi) {
-    const F4 c = (lo + hi).xyz();
-    rclo = min(rclo, c), rchi = max(rchi, c), rs += hi.w_bits() >> 31;
-  };
-  for (;;) {
-    for (; a < b && left(*a); ++a) add_left(a->vlo(), a->vhi());
-    for (; a < b && !left(b[-1]); --b) add_right(b[-1].vlo(), b[-1].vhi());
-    if (a >= b) break;
-    // The swap in registers, whole 16-byte halves (no reload of what was just stored).
-    --b;
-    const F4 alo = a->vlo(), ahi = a->vhi(), blo = b->vlo(), bhi = b->vhi();
-    blo.store(a->lo), bhi.store(a->hi), alo.store(b->lo), ahi.store(b->hi);
-    add_left(blo, bhi), add_right(alo, ahi);
-    ++a;
-  }
-  lb.clo = lclo, lb.chi = lchi, lb.singles = ls;
-  rb.clo = rclo, rb.chi = rchi, rb.singles = rs;
-  return a;
-}
 
 // A subtree built by one task: its nodes depth-first; a node whose halves were built in
 // parallel is marked pad = kHasParts, with its halves at parts[offset] and parts[offset + 1].
@@ -205,6 +175,7 @@ constexpr uint8_t kHasParts = 1;
 
 struct Builder {
   PrimRef* refs;
+  uint32_t* scratch;  // as many as refs: a node of refs[begin, end) uses scratch[begin, end)
   BvhOptions opt;
   // leaf_block = 2^block_shift (when pow2): the sweeps' block counts shift instead of dividing.
   bool pow2 = (opt.leaf_block & (opt.leaf_block - 1)) == 0;
@@ -313,7 +284,7 @@ struct Builder {
         if constexpr (kSingles) sc += scnt[axis][b];
         if (c == 0 || c == n) continue;
         const float cost = 1.0f + (blocks(c, sc) * 2 * half_area(lo, hi) + right_cost[b + 1]) * inv_area;
-        if (cost < best.cost) best.cost = cost, best.axis = axis, best.pos = b;
+        if (cost < best.cost) best.cost = cost, best.axis = axis, best.pos = b, best.left_count = c;
       }
     }
     if (best.axis < 0) return;
@@ -323,6 +294,40 @@ struct Builder {
       if (b <= best.pos) best.llo = min(best.llo, x.lo), best.lhi = max(best.lhi, x.hi);
       else best.rlo = min(best.rlo, x.lo), best.rhi = max(best.rhi, x.hi);
     }
+  }
+
+  // The two-pointer partition's result without its data-dependent branches, `mid` known (the
+  // left side's count from the bins): the misplaced references of each side are listed in
+  // order (right ones in [begin, mid) from the front, left ones in [mid, end) from the back),
+  // the k-th of one swapped with the k-th of the other (what the two pointers do); then each
+  // side's centroid bounds in one pass.
+  template <class Left>
+  void partition_known(PrimRef* r, uint32_t begin, uint32_t mid, uint32_t end, Left left, Bounds2& lb, Bounds2& rb) const {
+    uint32_t* wrong_l = scratch + begin;  // right references in [begin, mid)
+    uint32_t* wrong_r = scratch + mid;    // left references in [mid, end), from the back
+    uint32_t ml = 0, mr = 0;
+    for (uint32_t i = begin; i < mid; ++i) wrong_l[ml] = i, ml += !left(r[i]);
+    for (uint32_t j = end; j-- > mid;) wrong_r[mr] = j, mr += left(r[j]);
+    CGPIPE_CHECK(ml == mr);  // the bins' count is the predicate's (same float operations)
+    for (uint32_t k = 0; k < ml; ++k) {
+      PrimRef &a = r[wrong_l[k]], &b = r[wrong_r[k]];
+      const F4 alo = a.vlo(), ahi = a.vhi(), blo = b.vlo(), bhi = b.vhi();
+      blo.store(a.lo), bhi.store(a.hi), alo.store(b.lo), ahi.store(b.hi);
+    }
+    const Bounds2 l = centroid_bounds(r + begin, mid - begin), rr = centroid_bounds(r + mid, end - mid);
+    lb.clo = l.clo, lb.chi = l.chi, lb.singles = l.singles;
+    rb.clo = rr.clo, rb.chi = rr.chi, rb.singles = rr.singles;
+  }
+  static Bounds2 centroid_bounds(const PrimRef* p, uint32_t n) {
+    F4 clo = F4::all(kInf), chi = F4::all(-kInf);
+    uint32_t s = 0;
+    for (uint32_t i = 0; i < n; ++i) {
+      const F4 c = p[i].centroid2();
+      clo = min(clo, c), chi = max(chi, c), s += p[i].single();
+    }
+    Bounds2 g;
+    g.clo = clo, g.chi = chi, g.singles = s;
+    return g;
   }
 
   // Builds refs[begin, end) (bounds given) into `part` (node indices local to it).
@@ -373,9 +378,9 @@ struct Builder {
       // with f from the binning's float operations.
       const float ka = k[axis], lo = clo[axis], limit = float(best.pos + 1);
       auto left = [=](const PrimRef& p) { return !((p.lo[axis] + p.hi[axis] - lo) * ka >= limit); };
-      PrimRef* a = partition(r + begin, r + end, left, lb, rb);
+      mid = begin + best.left_count;
+      partition_known(r, begin, mid, end, left, lb, rb);
       lb.lo = best.llo, lb.hi = best.lhi, rb.lo = best.rlo, rb.hi = best.rhi;
-      mid = uint32_t(a - r);
     }
     if (best.axis < 0 || mid == begin || mid == end) {
       if (n <= uint32_t(opt.max_leaf_size)) return make_leaf();
@@ -477,7 +482,8 @@ Bvh build_bvh(std::span<const Bbox3f> boxes, const BvhOptions& opt) {
       if (!boxes[i].empty()) refs[j++] = refs[i];
   }
   if (n == 0) return bvh;
-  Builder b{refs.get(), opt};
+  std::unique_ptr<uint32_t[]> scratch(new uint32_t[n]);
+  Builder b{refs.get(), scratch.get(), opt};
   Part root;
   root.nodes.reserve(2 * size_t(n) / size_t(opt.leaf_block) + 1);
   b.build(0, n, all, root, 0);
