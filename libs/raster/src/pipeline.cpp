@@ -317,7 +317,7 @@ using detail::DepthTri;
 static_assert(detail::kDepthSubpixelBits == kSubpixelBits);
 
 struct Chunk {
-  std::vector<TriRecord> tris;
+  std::vector<TriRecord, DefaultInitAllocator<TriRecord>> tris;  // (emplace_back leaves a record unset)
   std::vector<DepthTri> depth_tris;  // depth passes: instead of tris
   std::vector<Piece> bary;
   std::vector<LightingResult> flat;
@@ -653,6 +653,60 @@ inline bool setup_record(const Frame& f, const int32_t tx[3], const int32_t ty[3
   return true;
 }
 
+// setup_record for one sample per pixel at its center, in registers: area2 > 0 is the
+// triangle's (counter-clockwise), the box is setup_box's tightened to the pixel centers (the
+// centers in the fixed-point box, clamped to the screen: setup_box's box always holds it), and a
+// box of at most kSampleTestBox pixels is kept when some center in it is covered (covers_a_center,
+// its pixels enumerated without loops: pixel k of a w-wide box is (k mod w, k div w)). The same
+// integers as setup_record, so the same triangles and boxes; sets e's box only.
+inline bool setup_record_center(const Frame& f, const int32_t tx[3], const int32_t ty[3], int64_t area2, EdgeSetup& e,
+                                TriRecord& r) {
+  constexpr int32_t kHalf = kSubpixelOne / 2;
+  const int32_t bx0 = std::min(std::min(tx[0], tx[1]), tx[2]), bx1 = std::max(std::max(tx[0], tx[1]), tx[2]);
+  const int32_t by0 = std::min(std::min(ty[0], ty[1]), ty[2]), by1 = std::max(std::max(ty[0], ty[1]), ty[2]);
+  // ceil((b0 - half) / one) = floor((b0 - half + one - 1) / one); floor((b1 - half) / one)
+  const int xmin = std::max(0, (bx0 - kHalf + kSubpixelOne - 1) >> kSubpixelBits);
+  const int ymin = std::max(0, (by0 - kHalf + kSubpixelOne - 1) >> kSubpixelBits);
+  const int xmax = std::min(f.width - 1, (bx1 - kHalf) >> kSubpixelBits);
+  const int ymax = std::min(f.height - 1, (by1 - kHalf) >> kSubpixelBits);
+  if (xmin > xmax || ymin > ymax) return false;
+  const int w = xmax - xmin + 1, n = w * (ymax - ymin + 1);
+  if (n <= kSampleTestBox) {
+    static_assert(kSampleTestBox == 4);
+    // Pixel k < n of the box: column kCol[w][k], row kRow[w][k].
+    static constexpr uint8_t kCol[5][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 1, 0, 1}, {0, 1, 2, 0}, {0, 1, 2, 3}};
+    static constexpr uint8_t kRow[5][4] = {{0, 0, 0, 0}, {0, 1, 2, 3}, {0, 0, 1, 1}, {0, 0, 0, 1}, {0, 0, 0, 0}};
+    const int64_t px = int64_t(xmin) * kSubpixelOne + kHalf, py = int64_t(ymin) * kSubpixelOne + kHalf;
+    int64_t v[3], sx[3], sy[3];
+    for (int i = 0; i < 3; ++i) {  // setup_edge_functions' edge i (vertex j -> k), minus its bias
+      const int j = i == 2 ? 0 : i + 1, k = i == 0 ? 2 : i - 1;
+      const int64_t dx = int64_t(tx[k]) - tx[j], dy = int64_t(ty[k]) - ty[j];
+      const int64_t bias = dy < 0 || (dy == 0 && dx < 0) ? 0 : 1;
+      v[i] = -dy * px + dx * py + (dy * tx[j] - dx * ty[j]) - bias;
+      sx[i] = -dy * kSubpixelOne;
+      sy[i] = dx * kSubpixelOne;
+    }
+    bool any = false;
+    for (int k = 0; k < kSampleTestBox; ++k) {
+      const int64_t c = kCol[w][k], rr = kRow[w][k];
+      const int64_t e0 = v[0] + c * sx[0] + rr * sy[0], e1 = v[1] + c * sx[1] + rr * sy[1],
+                    e2 = v[2] + c * sx[2] + rr * sy[2];
+      any |= (k < n) & ((e0 | e1 | e2) >= 0);
+    }
+    if (!any) return false;
+  }
+  e.xmin = r.xmin = xmin;
+  e.ymin = r.ymin = ymin;
+  e.xmax = r.xmax = xmax;
+  e.ymax = r.ymax = ymax;
+  r.area = float(double(area2) * (0.5 / double(kSubpixelOne * kSubpixelOne)));
+  for (int j = 0; j < 3; ++j) {
+    r.x[j] = tx[j];
+    r.y[j] = ty[j];
+  }
+  return true;
+}
+
 // glPolygonOffset: the depth slope m = max(|dz/dx|, |dz/dy|) of the window-space plane of
 // the fixed-point triangle (tx, ty, z), then z += factor · m + units · r with r = 2^-24; the
 // fragment depth is clamped to [0, 1] (OpenGL 4.6 14.6.5), not the vertex's: the plane keeps
@@ -722,6 +776,8 @@ inline void bin_triangle(const Frame& f, Chunk& ch, uint32_t ti, const int32_t t
 // a triangle, step for step). Takes primitives [p, end) of the scene order starting in mesh
 // `mesh`, and returns the first it cannot take (a triangle to clip, with an infinite w, or
 // outside) for the general path, or end.
+// kCenter: one sample per pixel (setup_record_center).
+template <bool kCenter>
 int64_t front_end_fast(Frame& f, Chunk& ch, uint32_t& mesh, int64_t p, int64_t end) {
   const RasterScene& s = *f.scene;
   const glm::ivec2 sample_lo = f.sample_lo, sample_hi = f.sample_hi;
@@ -758,8 +814,11 @@ int64_t front_end_fast(Frame& f, Chunk& ch, uint32_t& mesh, int64_t p, int64_t e
           continue;
         }
         EdgeSetup e;
-        TriRecord r;
-        if (!setup_record(f, tx, ty, sample_lo, sample_hi, e, r)) continue;
+        TriRecord& r = ch.tris.emplace_back();  // (taken back below when the triangle covers no sample)
+        if (kCenter ? !setup_record_center(f, tx, ty, area2, e, r) : !setup_record(f, tx, ty, sample_lo, sample_hi, e, r)) {
+          ch.tris.pop_back();
+          continue;
+        }
         r.z[0] = w0.z;
         r.z[1] = w1.z;
         r.z[2] = w2.z;
@@ -777,10 +836,8 @@ int64_t front_end_fast(Frame& f, Chunk& ch, uint32_t& mesh, int64_t p, int64_t e
           std::atomic_ref<uint8_t>(used[i1]).store(1, std::memory_order_relaxed);
           std::atomic_ref<uint8_t>(used[i2]).store(1, std::memory_order_relaxed);
         }
-        const uint32_t ti = uint32_t(ch.tris.size());
-        ch.tris.push_back(r);
         ++ch.stats.setup;
-        bin_triangle(f, ch, ti, tx, ty, e, &ch.tris.back());
+        bin_triangle(f, ch, uint32_t(ch.tris.size() - 1), tx, ty, e, &r);
       }
     }
   }
@@ -813,7 +870,7 @@ void front_end_chunk(Frame& f, int64_t chunk_index) {
                     f.offset_units == 0.0f && (f.opt.shading != scene::Shading::Flat || f.depth_only);
   for (int64_t p = begin; p < end; ++p) {
     if (fast) {
-      p = front_end_fast(f, ch, scene_mesh, p, end);
+      p = f.samples == 1 ? front_end_fast<true>(f, ch, scene_mesh, p, end) : front_end_fast<false>(f, ch, scene_mesh, p, end);
       if (p == end) break;
     }
     DrawPrimitive prim;

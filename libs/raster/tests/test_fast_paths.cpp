@@ -106,7 +106,8 @@ TEST(FastPaths, TinyTrianglesFollowTheTopLeftRule) {
   Pcg32 rng(8080);
   int covered_total = 0, on_edge = 0;
   for (int iter = 0; iter < 400; ++iter) {
-    const int64_t cx = rng.uniform_int(2, 60) * 2, cy = rng.uniform_int(2, 60) * 2;  // half pixels
+    // (half pixels; some boxes cross the image border, some vertices lie outside it)
+    const int64_t cx = rng.uniform_int(0, 64) * 2, cy = rng.uniform_int(0, 64) * 2;
     int64_t hx[3], hy[3];
     do {
       for (int k = 0; k < 3; ++k) {
@@ -120,17 +121,21 @@ TEST(FastPaths, TinyTrianglesFollowTheTopLeftRule) {
     m.normals.binding = mesh::Binding::PerVertex;
     m.normals.values.assign(3, glm::vec3(0, 0, 1));
     s.objects.assign(1, object_of(m));
-    for (auto shading : {scene::Shading::Flat, scene::Shading::Gouraud}) {
+    // Culling back faces, Gouraud takes the front end's own loop for whole triangles (its
+    // box and pixel-center test in registers); a clockwise triangle then draws nothing.
+    const bool front = (hx[1] - hx[0]) * (hy[2] - hy[0]) - (hy[1] - hy[0]) * (hx[2] - hx[0]) > 0;
+    for (int variant = 0; variant < 4; ++variant) {
+      const bool cull = variant >= 2;
       RasterOptions opt;
-      opt.shading = shading;
-      opt.cull_backfaces = false;
+      opt.shading = variant % 2 ? scene::Shading::Gouraud : scene::Shading::Flat;
+      opt.cull_backfaces = cull;
       opt.deferred = DeferredTiles::Never;
       const RasterImage img = render(s, opt);
       int64_t x[3], y[3];
       ccw_fixed_point(hx, hy, x, y);
       for (int py = 0; py < 64; ++py)
         for (int px = 0; px < 64; ++px) {
-          const bool want = covered_by_definition(x, y, px * 256 + 128, py * 256 + 128);
+          const bool want = (front || !cull) && covered_by_definition(x, y, px * 256 + 128, py * 256 + 128);
           const bool got = img.color.at(px, py, 0) > 0 || img.color.at(px, py, 1) > 0 || img.color.at(px, py, 2) > 0;
           ASSERT_EQ(want, got) << "triangle " << iter << " pixel " << px << "," << py;
           covered_total += want;
