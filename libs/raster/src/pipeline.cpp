@@ -782,6 +782,8 @@ int64_t front_end_fast(Frame& f, Chunk& ch, uint32_t& mesh, int64_t p, int64_t e
   const RasterScene& s = *f.scene;
   const glm::ivec2 sample_lo = f.sample_lo, sample_hi = f.sample_hi;
   const bool mark_used = !f.depth_only;
+  const bool deferred = f.deferred;
+  const int tile_shift = f.tile_shift;
   uint64_t primitives = 0, culled = 0;
   while (p < end) {
     while (uint64_t(p) >= f.mesh_first[mesh + 1]) ++mesh;
@@ -793,6 +795,7 @@ int64_t front_end_fast(Frame& f, Chunk& ch, uint32_t& mesh, int64_t p, int64_t e
     const uint8_t* const win_ok = vs.win_ok.data();
     const VertexStream::Win* const win = vs.win.data();
     uint8_t* const used = vs.used.data();
+    const bool mesh_fast = f.depth_only || f.mesh_state[mesh].fast;  // (depth passes never defer)
     for (; p < mesh_end; ++p) {
       const uint32_t t = uint32_t(p - first);
       const uint32_t* idx = indices + 3 * size_t(t);
@@ -837,7 +840,20 @@ int64_t front_end_fast(Frame& f, Chunk& ch, uint32_t& mesh, int64_t p, int64_t e
           std::atomic_ref<uint8_t>(used[i2]).store(1, std::memory_order_relaxed);
         }
         ++ch.stats.setup;
-        bin_triangle(f, ch, uint32_t(ch.tris.size() - 1), tx, ty, e, &r);
+        const uint32_t ti = uint32_t(ch.tris.size() - 1);
+        if (tile_shift >= 0 && (e.xmin >> tile_shift) == (e.xmax >> tile_shift) &&
+            (e.ymin >> tile_shift) == (e.ymax >> tile_shift)) {
+          // One tile (most triangles): bin_triangle's one-tile case, inline; the box's part in
+          // the tile is the whole box.
+          const size_t tile = size_t((e.ymin >> tile_shift) * f.tiles_x + (e.xmin >> tile_shift));
+          ch.bins.push_back((uint64_t(tile) << 32) | ti);
+          if (deferred) {
+            ch.tile_area[tile] += std::min(float((e.xmax + 1 - e.xmin) * (e.ymax + 1 - e.ymin)), r.area);
+            if (!mesh_fast) ch.tile_slow[tile] = 1;
+          }
+        } else {
+          bin_triangle(f, ch, ti, tx, ty, e, &r);
+        }
       }
     }
   }
