@@ -143,18 +143,10 @@ struct Ray4 {
   int neg[3];
   int kx, ky, kz;
   F4 sx, sy, sz;
-  Ray4(glm::vec3 origin, glm::vec3 direction, const WatertightRay& wr) {
-    for (int a = 0; a < 3; ++a) {
-      const float inv_d = 1.0f / direction[a];
-      o[a] = F4::all(origin[a]);
-      inv[a] = F4::all(inv_d);
-      neg[a] = inv_d < 0;
-    }
-    kx = wr.kx, ky = wr.ky, kz = wr.kz;
-    sx = F4::all(wr.sx), sy = F4::all(wr.sy), sz = F4::all(wr.sz);
-  }
-  // The box-test part only, for trees without triangles (triangle_candidates must not be
-  // called on it).
+  Ray4() = default;  // unset
+  Ray4(glm::vec3 origin, glm::vec3 direction, const WatertightRay& wr) : Ray4(origin, direction) { shear(wr); }
+  // The box-test part only: shear() must come before triangle_candidates (trees without
+  // triangles never need it; a nearest-hit query sets it at its first pack with triangles).
   Ray4(glm::vec3 origin, glm::vec3 direction) {
     for (int a = 0; a < 3; ++a) {
       const float inv_d = 1.0f / direction[a];
@@ -163,6 +155,10 @@ struct Ray4 {
       neg[a] = inv_d < 0;
     }
     kx = ky = kz = 0;
+  }
+  void shear(const WatertightRay& wr) {
+    kx = wr.kx, ky = wr.ky, kz = wr.kz;
+    sx = F4::all(wr.sx), sy = F4::all(wr.sy), sz = F4::all(wr.sz);
   }
 };
 

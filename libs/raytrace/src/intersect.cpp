@@ -28,17 +28,6 @@ bool t_then_surface(const Shape& shape, glm::dvec3 o, glm::dvec3 d, double t_min
 
 }  // namespace
 
-WatertightRay::WatertightRay(glm::vec3 o, glm::vec3 d) : origin(o) {
-  glm::vec3 a = glm::abs(d);
-  kz = a.x >= a.y ? (a.x >= a.z ? 0 : 2) : (a.y >= a.z ? 1 : 2);
-  kx = (kz + 1) % 3;
-  ky = (kx + 1) % 3;
-  if (d[kz] < 0) std::swap(kx, ky);
-  sx = d[kx] / d[kz];
-  sy = d[ky] / d[kz];
-  sz = 1.0f / d[kz];
-}
-
 namespace {
 
 // An edge function that is exactly zero: the point lies on the edge a->b (in the sheared

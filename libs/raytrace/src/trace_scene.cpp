@@ -410,10 +410,10 @@ bool TraceScene::hit_primitive(uint32_t prim, const Ray& ray, const void* wray, 
 bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
   bool found = false;
   float best = t_max;
-  // The watertight test's constants only when there are triangles to test (every tree
-  // without has all its packs kPackNoTriangles).
-  const bool tris = !triangles_.empty();
-  const WatertightRay wr = tris ? WatertightRay(ray.origin, ray.direction) : WatertightRay();
+  // The watertight test's constants only once there are triangles to test (set at the first
+  // pack that has some: most camera rays of a sparse scene meet none).
+  WatertightRay wr;
+  bool sheared = false;
   // Triangle and analytic hits keep what they found and fill `hit` once at the end, for the
   // nearest; instance hits fill it directly.
   const AnalyticObject* best_a = nullptr;
@@ -449,9 +449,14 @@ bool TraceScene::intersect(const Ray& ray, float t_max, Hit& hit) const {
   }
   uint32_t best_tri = kNoPrim;
   TriangleHit best_th{};
-  const detail::Ray4 r4 = tris ? detail::Ray4(ray.origin, ray.direction, wr) : detail::Ray4(ray.origin, ray.direction);
+  detail::Ray4 r4(ray.origin, ray.direction);  // the shear added at the first pack with triangles
   const size_t num_tris = triangles_.size(), analytic_end = num_tris + analytic_.size();
   detail::traverse_nearest(bvh4_, r4, best, [&](const PrimPack4& pack, float& t) {
+    if (!sheared && !(pack.flags & kPackNoTriangles)) {
+      wr = WatertightRay(ray.origin, ray.direction);
+      r4.shear(wr);
+      sheared = true;
+    }
     detail::LaneHits lh;
     for (int mask = detail::triangle_candidates(pack, r4, t, lh) | int(pack.flags & 0xf); mask; mask &= mask - 1) {
       const int lane = detail::first_lane(mask);
@@ -489,15 +494,22 @@ bool TraceScene::intersect_brute_force(const Ray& ray, float t_max, Hit& hit) co
 }
 
 void TraceScene::intersect4(const Ray* rays, float t_max, Hit* hits, bool* found) const {
-  const WatertightRay wr[4] = {WatertightRay(rays[0].origin, rays[0].direction),
-                               WatertightRay(rays[1].origin, rays[1].direction),
-                               WatertightRay(rays[2].origin, rays[2].direction),
-                               WatertightRay(rays[3].origin, rays[3].direction)};
+  // The watertight axes now (the packet needs them shared), the shear at the first pack with
+  // triangles; the inverse directions for the box tests and the sign check.
+  WatertightRay wr[4];
+  alignas(16) float lane[12][4];  // o, inv, s per ray
+  for (int i = 0; i < 4; ++i) {
+    wr[i].origin = rays[i].origin;
+    wr[i].set_axes(rays[i].direction);
+    for (int a = 0; a < 3; ++a) {
+      lane[a][i] = rays[i].origin[a];
+      lane[3 + a][i] = 1.0f / rays[i].direction[a];
+    }
+  }
   bool coherent = bvh4_.root != kBvh4Empty && !(bvh4_.root & kBvh4Leaf);
   for (int i = 1; i < 4 && coherent; ++i) {
     coherent = wr[i].kx == wr[0].kx && wr[i].ky == wr[0].ky && wr[i].kz == wr[0].kz;
-    for (int a = 0; a < 3; ++a)
-      coherent = coherent && (1.0f / rays[i].direction[a] < 0) == (1.0f / rays[0].direction[a] < 0);
+    for (int a = 0; a < 3; ++a) coherent = coherent && (lane[3 + a][i] < 0) == (lane[3 + a][0] < 0);
   }
   if (!coherent) {
     for (int i = 0; i < 4; ++i) found[i] = intersect(rays[i], t_max, hits[i]);
@@ -507,18 +519,12 @@ void TraceScene::intersect4(const Ray* rays, float t_max, Hit* hits, bool* found
   uint32_t best_tri[4];
   TriangleHit best_th[4];
   detail::Packet4 p;
-  alignas(16) float lane[12][4];  // o, inv, s per ray
   for (int i = 0; i < 4; ++i) {
     found[i] = false;
     best[i] = t_max;
     best_tri[i] = kNoPrim;
     for (const AnalyticObject& pl : planes_)
       if (hit_analytic(pl, rays[i], best[i], hits[i])) found[i] = true, best[i] = hits[i].t;
-    for (int a = 0; a < 3; ++a) {
-      lane[a][i] = rays[i].origin[a];
-      lane[3 + a][i] = 1.0f / rays[i].direction[a];
-    }
-    lane[6][i] = wr[i].sx, lane[7][i] = wr[i].sy, lane[8][i] = wr[i].sz;
   }
   for (int a = 0; a < 3; ++a) {
     p.o[a] = detail::F4::load(lane[a]);
@@ -526,8 +532,16 @@ void TraceScene::intersect4(const Ray* rays, float t_max, Hit* hits, bool* found
     p.neg[a] = lane[3 + a][0] < 0;
   }
   p.kx = wr[0].kx, p.ky = wr[0].ky, p.kz = wr[0].kz;
-  p.sx = detail::F4::load(lane[6]), p.sy = detail::F4::load(lane[7]), p.sz = detail::F4::load(lane[8]);
+  bool sheared = false;  // p's shear is added at the first pack with triangles
   detail::traverse_packet(bvh4_, p, best, [&](const PrimPack4& pack, float* t) {
+    if (!sheared && !(pack.flags & kPackNoTriangles)) {
+      for (int i = 0; i < 4; ++i) {
+        wr[i].set_shear(rays[i].direction);
+        lane[6][i] = wr[i].sx, lane[7][i] = wr[i].sy, lane[8][i] = wr[i].sz;
+      }
+      p.sx = detail::F4::load(lane[6]), p.sy = detail::F4::load(lane[7]), p.sz = detail::F4::load(lane[8]);
+      sheared = true;
+    }
     for (int j = 0; j < 4; ++j) {
       const uint32_t prim = pack.prim[j];
       if (prim == kNoPrim) continue;
@@ -587,6 +601,7 @@ bool TraceScene::visit_hits(const Ray& ray, float t_max, HitVisitor visit) const
     }
     return true;
   }
+  // (Shadow rays start on surfaces and nearly all reach a leaf with triangles: no lazy shear.)
   const bool tris = !triangles_.empty();
   const WatertightRay wr = tris ? WatertightRay(ray.origin, ray.direction) : WatertightRay();
   const detail::Ray4 r4 = tris ? detail::Ray4(ray.origin, ray.direction, wr) : detail::Ray4(ray.origin, ray.direction);

@@ -19,7 +19,26 @@ struct WatertightRay {
   glm::vec3 origin;
   int kx, ky, kz;
   float sx, sy, sz;
-  explicit WatertightRay(glm::vec3 origin, glm::vec3 direction);
+  explicit WatertightRay(glm::vec3 origin, glm::vec3 direction) : origin(origin) {
+    set_axes(direction);
+    set_shear(direction);
+  }
+  void set_axes(glm::vec3 direction) {  // kx, ky, kz
+    const float ax = direction.x < 0 ? -direction.x : direction.x, ay = direction.y < 0 ? -direction.y : direction.y,
+                az = direction.z < 0 ? -direction.z : direction.z;
+    kz = ax >= ay ? (ax >= az ? 0 : 2) : (ay >= az ? 1 : 2);
+    kx = kz == 2 ? 0 : kz + 1;
+    ky = kx == 2 ? 0 : kx + 1;
+    if (direction[kz] < 0) {
+      const int k = kx;
+      kx = ky, ky = k;
+    }
+  }
+  void set_shear(glm::vec3 direction) {  // sx, sy, sz (after set_axes)
+    sx = direction[kx] / direction[kz];
+    sy = direction[ky] / direction[kz];
+    sz = 1.0f / direction[kz];
+  }
   WatertightRay() = default;  // unset: for queries that test no triangles
 };
 
