@@ -4,7 +4,11 @@
 #include <glm/common.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <limits>
 #include <optional>
 #include <vector>
@@ -17,9 +21,11 @@ namespace cgpipe::geometry {
 
 namespace detail {
 
-DecimationMesh::DecimationMesh(const mesh::IndexedMesh& input, const SimplifyOptions& opt)
+DecimationMesh::DecimationMesh(const mesh::IndexedMesh& input, const SimplifyOptions& opt,
+                               PhaseTimer& phases)
     : keep_boundary_(opt.keep_boundary), keep_seams_(opt.keep_seams) {
   mesh = HalfEdgeMesh::from_indexed(input, {.repair = opt.repair});
+  phases.mark("from_indexed");
   huv_ = mesh.get_halfedge_property<glm::vec2>(mesh::kHalfedgeUvProperty);
   hnormal_ = mesh.get_halfedge_property<glm::vec3>(mesh::kHalfedgeNormalProperty);
   hcolor_ = mesh.get_halfedge_property<glm::vec3>(mesh::kHalfedgeColorProperty);
@@ -51,6 +57,7 @@ DecimationMesh::DecimationMesh(const mesh::IndexedMesh& input, const SimplifyOpt
       region_normal[v.idx] = glm::vec3(0.5 * sum);
     }
   });
+  phases.mark("classify+normals");
 }
 
 glm::dvec3 DecimationMesh::face_area_vector(FaceHandle f) const {
@@ -160,6 +167,32 @@ bool triangle_ok(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
   if (r2 == 0) return true;
   double d = glm::dot(n, reference);
   return d > 0 && d * d >= min_cos * min_cos * n2 * r2;
+}
+
+PhaseTimer::PhaseTimer() : on_(std::getenv("CGPIPE_SIMPLIFY_PHASES") != nullptr) {
+  if (on_) {
+    wall_ = wall_ms();
+    cpu_ = cpu_ms();
+  }
+}
+
+double PhaseTimer::wall_ms() {
+  using namespace std::chrono;
+  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+double PhaseTimer::cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+}
+
+void PhaseTimer::mark(const char* name) {
+  if (!on_) return;
+  double w = wall_ms(), c = cpu_ms();
+  std::fprintf(stderr, "simplify phase %-18s %8.1f ms wall %8.1f ms CPU\n", name, w - wall_, c - cpu_);
+  wall_ = w;
+  cpu_ = c;
 }
 
 }  // namespace detail
@@ -275,12 +308,14 @@ SimplifyResult simplify(const mesh::IndexedMesh& input, const SimplifyOptions& o
   if (!(opt.boundary_weight >= 0) || !(opt.max_normal_change_deg > 0) ||
       !(opt.max_normal_change_deg <= 180))
     throw Error("simplify: boundary weight must be >= 0 and the normal change in (0, 180]");
+  detail::PhaseTimer phases;
   input.check();  // indices in range before they are renumbered
   mesh::IndexedMesh tri = input.is_triangle_mesh() ? spatial_order(input)
                                                    : spatial_order(mesh::triangulate(input));
+  phases.mark("spatial_order");
   std::optional<detail::DecimationMesh> built;
   try {
-    built.emplace(tri, opt);
+    built.emplace(tri, opt, phases);
   } catch (const Error&) {
     // Refused (non-manifold): the message names vertices, so it is made again on the input's
     // own numbering (the same mesh, so the same refusal).
@@ -291,11 +326,13 @@ SimplifyResult simplify(const mesh::IndexedMesh& input, const SimplifyOptions& o
   detail::DecimationMesh& dm = *built;
   uint32_t target = simplify_target_faces(dm.faces, opt);
   SimplifyResult r = opt.method == SimplifyMethod::Qem
-                         ? detail::simplify_qem(dm, target, opt)
+                         ? detail::simplify_qem(dm, target, opt, phases)
                          : detail::simplify_vertex_removal(dm, target, opt);
+  phases.mark("collapses");
   r.faces_in = tri.num_faces();
   r.faces_out = dm.faces;
   r.mesh = dm.to_indexed();
+  phases.mark("to_indexed");
   return r;
 }
 

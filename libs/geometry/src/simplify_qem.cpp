@@ -44,8 +44,8 @@ struct Candidate {
 
 class QemDecimator {
  public:
-  QemDecimator(DecimationMesh& dm, const SimplifyOptions& opt)
-      : dm_(dm), m_(dm.mesh), opt_(opt),
+  QemDecimator(DecimationMesh& dm, const SimplifyOptions& opt, PhaseTimer& phases)
+      : dm_(dm), m_(dm.mesh), opt_(opt), phases_(phases),
         min_cos_(std::cos(opt.max_normal_change_deg * kPi / 180.0)), link_(m_.vertices_size()) {}
 
   SimplifyResult run(uint32_t target);
@@ -75,6 +75,7 @@ class QemDecimator {
   DecimationMesh& dm_;
   HalfEdgeMesh& m_;
   const SimplifyOptions& opt_;
+  PhaseTimer& phases_;
   double min_cos_;
   std::vector<Quadric> quadrics_;
   EdgeQueue heap_;
@@ -272,6 +273,7 @@ void QemDecimator::carry_attributes(HalfedgeHandle h, const glm::dvec3& p) {
 SimplifyResult QemDecimator::run(uint32_t target) {
   SimplifyResult result;
   init_quadrics();
+  phases_.mark("quadrics");
   if (opt_.sequential)
     run_sequential(target, result);
   else
@@ -349,6 +351,7 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
     }
   };
   parallel_for(edges, 8192, [&](int64_t b, int64_t e) { evaluate_into(nullptr, b, e); });
+  phases_.mark("first costs");
   // The edges not deleted, ascending (compacted by each pass's scan); the dirty ones, each once.
   std::vector<uint32_t> live(edges), dirty, kept_at(vertices, 0);
   for (uint32_t e = 0; e < edges; ++e) live[e] = e;
@@ -381,7 +384,9 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
       for (uint32_t e : live)
         if (keys[e] != kNone) heap_.append(keys[e]);
       heap_.heapify();
+      phases_.mark("passes");
       heap_loop(target, result);
+      phases_.mark("heap loop");
       return;
     }
     uint64_t want = std::max<uint64_t>(1, uint64_t(kBatchFraction * double(queued))), sum = 0;
@@ -502,8 +507,9 @@ void QemDecimator::heap_loop(uint32_t target, SimplifyResult& result) {
 
 }  // namespace
 
-SimplifyResult simplify_qem(DecimationMesh& dm, uint32_t target, const SimplifyOptions& opt) {
-  QemDecimator d(dm, opt);
+SimplifyResult simplify_qem(DecimationMesh& dm, uint32_t target, const SimplifyOptions& opt,
+                            PhaseTimer& phases) {
+  QemDecimator d(dm, opt, phases);
   return d.run(target);
 }
 

@@ -33,9 +33,25 @@ struct CornerValue {
   glm::vec3 normal{0.0f}, color{0.0f};
 };
 
+// Phase timer for profiling decimation: when the environment variable CGPIPE_SIMPLIFY_PHASES is
+// set (read once per simplify call), mark(name) prints to stderr the wall and process CPU time
+// since the previous mark. Off, a mark is one branch.
+class PhaseTimer {
+ public:
+  PhaseTimer();
+  void mark(const char* name);
+  bool on() const { return on_; }
+
+ private:
+  static double wall_ms();
+  static double cpu_ms();
+  bool on_ = false;
+  double wall_ = 0, cpu_ = 0;
+};
+
 class DecimationMesh {
  public:
-  DecimationMesh(const mesh::IndexedMesh& input, const SimplifyOptions& opt);
+  DecimationMesh(const mesh::IndexedMesh& input, const SimplifyOptions& opt, PhaseTimer& phases);
 
   HalfEdgeMesh mesh;
   std::vector<VertexKind> kind;
@@ -131,7 +147,8 @@ inline bool region_ok(const glm::dvec3& n, const glm::dvec3& ref) {
   return d > 0 && d * d >= kRegionCos * kRegionCos * glm::dot(n, n) * glm::dot(ref, ref);
 }
 
-SimplifyResult simplify_qem(DecimationMesh& dm, uint32_t target, const SimplifyOptions& opt);
+SimplifyResult simplify_qem(DecimationMesh& dm, uint32_t target, const SimplifyOptions& opt,
+                            PhaseTimer& phases);
 SimplifyResult simplify_vertex_removal(DecimationMesh& dm, uint32_t target,
                                        const SimplifyOptions& opt);
 
