@@ -22,10 +22,10 @@ namespace cgpipe::geometry {
 namespace detail {
 
 DecimationMesh::DecimationMesh(const mesh::IndexedMesh& input, const SimplifyOptions& opt,
-                               PhaseTimer& phases)
+                               PhaseTimer* phases)
     : keep_boundary_(opt.keep_boundary), keep_seams_(opt.keep_seams) {
   mesh = HalfEdgeMesh::from_indexed(input, {.repair = opt.repair});
-  phases.mark("from_indexed");
+  if (phases) phases->mark("from_indexed");
   huv_ = mesh.get_halfedge_property<glm::vec2>(mesh::kHalfedgeUvProperty);
   hnormal_ = mesh.get_halfedge_property<glm::vec3>(mesh::kHalfedgeNormalProperty);
   hcolor_ = mesh.get_halfedge_property<glm::vec3>(mesh::kHalfedgeColorProperty);
@@ -41,7 +41,7 @@ DecimationMesh::DecimationMesh(const mesh::IndexedMesh& input, const SimplifyOpt
   });
   // Each face's area vector once, then each vertex sums its faces' in its own fan order (any
   // thread count, same sums).
-  input_face_area.resize(mesh.faces_size());
+  input_face_area.reset(mesh.faces_size());
   parallel_for(mesh.faces_size(), 8192, [&](int64_t begin, int64_t end) {
     for (int64_t f = begin; f < end; ++f)
       input_face_area[size_t(f)] = face_area_vector(FaceHandle(uint32_t(f)));
@@ -57,7 +57,7 @@ DecimationMesh::DecimationMesh(const mesh::IndexedMesh& input, const SimplifyOpt
       region_normal[v.idx] = glm::vec3(0.5 * sum);
     }
   });
-  phases.mark("classify+normals");
+  if (phases) phases->mark("classify+normals");
 }
 
 glm::dvec3 DecimationMesh::face_area_vector(FaceHandle f) const {
@@ -209,49 +209,105 @@ uint32_t spread_bits(uint32_t x) {
   return x;
 }
 
+// Sorts the indices 0..n-1 of `key` by key, ties in index order: a least-significant-digit
+// radix sort, 10 bits a pass over the low `bits` bits. Each pass counts digits in fixed chunks
+// of the indices, places each chunk's run of every digit after the runs of the smaller digits
+// and of the earlier chunks, and scatters the chunks in parallel: the stable order, whatever
+// the thread count.
+std::vector<uint32_t> stable_order_by(const std::vector<uint32_t>& key, int bits) {
+  constexpr int64_t kChunk = int64_t(1) << 16;
+  constexpr uint32_t kDigits = 1024;
+  int64_t n = int64_t(key.size()), chunks = (n + kChunk - 1) / kChunk;
+  std::vector<uint32_t> order(size_t(n), 0), scratch(size_t(n), 0), count(size_t(chunks) * kDigits);
+  parallel_for(n, kChunk, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) order[size_t(i)] = uint32_t(i);
+  });
+  for (int shift = 0; shift < bits; shift += 10) {
+    parallel_for(chunks, 1, [&](int64_t b, int64_t e) {
+      for (int64_t ch = b; ch < e; ++ch) {
+        uint32_t* c = count.data() + size_t(ch) * kDigits;
+        std::fill(c, c + kDigits, 0u);
+        for (int64_t i = ch * kChunk, end = std::min(n, i + kChunk); i < end; ++i)
+          ++c[key[order[size_t(i)]] >> shift & (kDigits - 1)];
+      }
+    });
+    uint32_t running = 0;
+    for (uint32_t d = 0; d < kDigits; ++d)
+      for (int64_t ch = 0; ch < chunks; ++ch) {
+        uint32_t& c = count[size_t(ch) * kDigits + d];
+        uint32_t here = c;
+        c = running;
+        running += here;
+      }
+    parallel_for(chunks, 1, [&](int64_t b, int64_t e) {
+      for (int64_t ch = b; ch < e; ++ch) {
+        uint32_t* c = count.data() + size_t(ch) * kDigits;
+        for (int64_t i = ch * kChunk, end = std::min(n, i + kChunk); i < end; ++i) {
+          uint32_t v = order[size_t(i)];
+          scratch[c[key[v] >> shift & (kDigits - 1)]++] = v;
+        }
+      }
+    });
+    order.swap(scratch);
+  }
+  return order;
+}
+
 // Renumbers the vertices of a triangle mesh along a Morton (Z-order) curve of their positions
 // and orders the faces by their first vertex's new number, so that the elements of one
 // neighbourhood (its positions, quadrics, half-edges) share cache lines. Decimation pops its
 // collapses in cost order, all over the surface; each one then touches one neighbourhood, and
 // in the input's own order (a scan, or subdivision's appended midpoints) that is a dozen
-// scattered cache lines. Ties keep the input order (a stable sort), so the result depends on
-// the input alone. Attributes follow their vertices and corners.
+// scattered cache lines. Ties keep the input order (stable sorts), so the result depends on
+// the input alone (the parallel loops write their own elements; the bounds are a min/max). Attributes
+// follow their vertices and corners.
 mesh::IndexedMesh spatial_order(const mesh::IndexedMesh& in) {
+  constexpr int64_t kGrain = 1 << 14;
   uint32_t nv = in.num_vertices(), nf = in.num_faces();
+  int64_t bound_chunks = (int64_t(nv) + kGrain - 1) / kGrain;
+  std::vector<glm::vec3> chunk_lo(static_cast<size_t>(bound_chunks)), chunk_hi(static_cast<size_t>(bound_chunks));
+  parallel_for(bound_chunks, 1, [&](int64_t b, int64_t e) {
+    for (int64_t ch = b; ch < e; ++ch) {
+      glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+      for (int64_t v = ch * kGrain, end = std::min(int64_t(nv), v + kGrain); v < end; ++v) {
+        lo = glm::min(lo, in.positions[size_t(v)]);
+        hi = glm::max(hi, in.positions[size_t(v)]);
+      }
+      chunk_lo[size_t(ch)] = lo;
+      chunk_hi[size_t(ch)] = hi;
+    }
+  });
   glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
-  for (const glm::vec3& p : in.positions) {
-    lo = glm::min(lo, p);
-    hi = glm::max(hi, p);
+  for (int64_t ch = 0; ch < bound_chunks; ++ch) {
+    lo = glm::min(lo, chunk_lo[size_t(ch)]);
+    hi = glm::max(hi, chunk_hi[size_t(ch)]);
   }
   glm::vec3 extent = hi - lo;
   float scale = std::max({extent.x, extent.y, extent.z});
   float to_grid = scale > 0 ? 1023.0f / scale : 0.0f;
-  std::vector<uint32_t> code(nv), order(nv), scratch(nv);
-  for (uint32_t v = 0; v < nv; ++v) {
-    glm::vec3 g = (in.positions[v] - lo) * to_grid;
-    auto cell = [](float x) { return x >= 0 ? (x <= 1023 ? uint32_t(x) : 1023u) : 0u; };
-    code[v] = spread_bits(cell(g.x)) | spread_bits(cell(g.y)) << 1 | spread_bits(cell(g.z)) << 2;
-    order[v] = v;
-  }
-  // Least-significant-digit radix sort of the 30-bit codes, 10 bits a pass: stable, so ties
-  // stay in input order.
-  std::vector<uint32_t> count(1025);
-  for (int shift = 0; shift < 30; shift += 10) {
-    std::fill(count.begin(), count.end(), 0u);
-    for (uint32_t v : order) ++count[(code[v] >> shift & 1023) + 1];
-    for (size_t d = 1; d < count.size(); ++d) count[d] += count[d - 1];
-    for (uint32_t v : order) scratch[count[code[v] >> shift & 1023]++] = v;
-    order.swap(scratch);
-  }
+  std::vector<uint32_t> code(nv);
+  parallel_for(nv, kGrain, [&](int64_t b, int64_t e) {
+    for (int64_t v = b; v < e; ++v) {
+      glm::vec3 g = (in.positions[size_t(v)] - lo) * to_grid;
+      auto cell = [](float x) { return x >= 0 ? (x <= 1023 ? uint32_t(x) : 1023u) : 0u; };
+      code[size_t(v)] =
+          spread_bits(cell(g.x)) | spread_bits(cell(g.y)) << 1 | spread_bits(cell(g.z)) << 2;
+    }
+  });
+  std::vector<uint32_t> order = stable_order_by(code, 30);
+  std::vector<uint32_t>().swap(code);
   std::vector<uint32_t> new_of(nv);
   mesh::IndexedMesh out;
   out.positions.resize(nv);
-  for (uint32_t i = 0; i < nv; ++i) {
-    uint32_t v = order[i];
-    new_of[v] = i;
-    out.positions[i] = in.positions[v];
-  }
-  // Faces by their first vertex's new number, ties in input order (a counting sort).
+  parallel_for(nv, kGrain, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) {
+      uint32_t v = order[size_t(i)];
+      new_of[v] = uint32_t(i);
+      out.positions[size_t(i)] = in.positions[v];
+    }
+  });
+  // Faces by their first vertex's new number, ties in input order (a counting sort: one pass
+  // of nv buckets costs less than the radix sort's two or more).
   std::vector<uint32_t> first(size_t(nv) + 1, 0), face_order(nf);
   auto first_vertex = [&](uint32_t f) { return new_of[in.face_vertices[in.face_offsets[f]]]; };
   for (uint32_t f = 0; f < nf; ++f) ++first[first_vertex(f) + 1];
@@ -259,7 +315,6 @@ mesh::IndexedMesh spatial_order(const mesh::IndexedMesh& in) {
   for (uint32_t f = 0; f < nf; ++f) face_order[first[first_vertex(f)]++] = f;
   out.face_offsets.resize(size_t(nf) + 1);
   out.face_vertices.resize(in.face_vertices.size());
-  for (uint32_t i = 0; i <= nf; ++i) out.face_offsets[i] = 3 * i;
   auto reorder_attribute = [&](const auto& a, auto& b) {
     b.binding = a.binding;
     if (a.binding == mesh::Binding::PerVertex) {
@@ -275,17 +330,22 @@ mesh::IndexedMesh spatial_order(const mesh::IndexedMesh& in) {
   reorder_attribute(in.colors, out.colors);
   out.materials = in.materials;
   if (!in.face_materials.empty()) out.face_materials.resize(nf);
-  for (uint32_t i = 0; i < nf; ++i) {
-    uint32_t f = face_order[i];
-    for (uint32_t k = 0; k < 3; ++k) {
-      uint32_t c = in.face_offsets[f] + k, d = 3 * i + k;
-      out.face_vertices[d] = new_of[in.face_vertices[c]];
-      if (in.normals.binding == mesh::Binding::PerCorner) out.normals.indices[d] = in.normals.indices[c];
-      if (in.uvs.binding == mesh::Binding::PerCorner) out.uvs.indices[d] = in.uvs.indices[c];
-      if (in.colors.binding == mesh::Binding::PerCorner) out.colors.indices[d] = in.colors.indices[c];
+  parallel_for(int64_t(nf) + 1, kGrain, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) out.face_offsets[size_t(i)] = 3 * uint32_t(i);
+  });
+  parallel_for(nf, kGrain, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) {
+      uint32_t f = face_order[size_t(i)];
+      for (uint32_t k = 0; k < 3; ++k) {
+        uint32_t c = in.face_offsets[f] + k, d = 3 * uint32_t(i) + k;
+        out.face_vertices[d] = new_of[in.face_vertices[c]];
+        if (in.normals.binding == mesh::Binding::PerCorner) out.normals.indices[d] = in.normals.indices[c];
+        if (in.uvs.binding == mesh::Binding::PerCorner) out.uvs.indices[d] = in.uvs.indices[c];
+        if (in.colors.binding == mesh::Binding::PerCorner) out.colors.indices[d] = in.colors.indices[c];
+      }
+      if (!in.face_materials.empty()) out.face_materials[size_t(i)] = in.face_materials[f];
     }
-    if (!in.face_materials.empty()) out.face_materials[i] = in.face_materials[f];
-  }
+  });
   return out;
 }
 
@@ -315,7 +375,7 @@ SimplifyResult simplify(const mesh::IndexedMesh& input, const SimplifyOptions& o
   phases.mark("spatial_order");
   std::optional<detail::DecimationMesh> built;
   try {
-    built.emplace(tri, opt, phases);
+    built.emplace(tri, opt, &phases);
   } catch (const Error&) {
     // Refused (non-manifold): the message names vertices, so it is made again on the input's
     // own numbering (the same mesh, so the same refusal).

@@ -77,7 +77,7 @@ class QemDecimator {
   const SimplifyOptions& opt_;
   PhaseTimer& phases_;
   double min_cos_;
-  std::vector<Quadric> quadrics_;
+  UninitializedArray<Quadric> quadrics_;  // every vertex's written by init_quadrics
   EdgeQueue heap_;
   LinkTest link_;  // the link condition by vertex tags (simplify_link.hpp)
   // Keys of the edges re-queued after a collapse; kDrop | edge: the edge leaves the queue (no
@@ -105,7 +105,7 @@ void QemDecimator::add_constraint(HalfedgeHandle h, FaceHandle f) {
 }
 
 void QemDecimator::init_quadrics() {
-  quadrics_.assign(m_.vertices_size(), Quadric{});
+  quadrics_.reset(m_.vertices_size());
   // Each face's plane once (unit normal, offset through its first corner, weight its area;
   // weight 0 marks a face without a plane), then each vertex sums the plane quadrics of its
   // faces in its own fan order, so every sum is formed the same way whatever the thread count.
@@ -113,7 +113,8 @@ void QemDecimator::init_quadrics() {
     glm::dvec3 n;
     double d, w;
   };
-  std::vector<Plane> planes(m_.faces_size());
+  UninitializedArray<Plane> planes;
+  planes.reset(m_.faces_size());
   parallel_for(m_.faces_size(), 8192, [&](int64_t begin, int64_t end) {
     for (int64_t i = begin; i < end; ++i) {
       FaceHandle f{uint32_t(i)};
@@ -132,18 +133,18 @@ void QemDecimator::init_quadrics() {
   parallel_for(m_.vertices_size(), 4096, [&](int64_t begin, int64_t end) {
     for (int64_t i = begin; i < end; ++i) {
       VertexHandle v{uint32_t(i)};
-      if (m_.is_deleted(v) || m_.is_isolated(v)) continue;
-      Quadric sum;
-      for (HalfedgeHandle g : m_.outgoing_halfedges(v)) {
-        FaceHandle f = m_.face(g);
-        if (!f.valid()) continue;
-        const Plane& pl = planes[f.idx];
-        if (pl.w > 0) sum += Quadric::from_plane(pl.n, pl.d, pl.w);
-      }
+      Quadric sum;  // zero for a deleted or isolated vertex
+      if (!m_.is_deleted(v) && !m_.is_isolated(v))
+        for (HalfedgeHandle g : m_.outgoing_halfedges(v)) {
+          FaceHandle f = m_.face(g);
+          if (!f.valid()) continue;
+          const Plane& pl = planes[f.idx];
+          if (pl.w > 0) sum += Quadric::from_plane(pl.n, pl.d, pl.w);
+        }
       quadrics_[v.idx] = sum;
     }
   });
-  std::vector<glm::dvec3>().swap(dm_.input_face_area);  // not needed after this
+  dm_.input_face_area.reset(0);  // not needed after this
   for (mesh::EdgeHandle e : m_.edges()) {
     HalfedgeHandle h0 = HalfEdgeMesh::halfedge(e, 0), h1 = HalfEdgeMesh::halfedge(e, 1);
     if (m_.is_boundary(h0))
@@ -338,7 +339,9 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
   // Below this many edges the mesh fits in cache: the rest goes one collapse at a time.
   constexpr size_t kSequentialBelow = size_t(1) << 16;
   uint32_t edges = m_.edges_size(), vertices = m_.vertices_size();
-  std::vector<uint64_t> keys(edges, kNone);
+  UninitializedArray<uint64_t> keys;  // every edge's written by the first evaluation below
+  keys.reset(edges);
+  std::vector<uint8_t> is_dirty(edges, 0);
   // Within one face of the target only a boundary edge (one face) may still go.
   auto last_face = [&] { return dm_.faces - target < 2; };
   auto evaluate_into = [&](const uint32_t* list, int64_t begin, int64_t end) {
@@ -348,21 +351,22 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
       mesh::EdgeHandle e(list ? list[i] : uint32_t(i));
       bool ok = !m_.is_deleted(e) && (!boundary_only || m_.is_boundary(e)) && evaluate(e, c);
       keys[e.idx] = ok ? EdgeQueue::key(c.cost, e.idx) : kNone;
+      if (list) is_dirty[e.idx] = 0;  // each listed once
     }
   };
   parallel_for(edges, 8192, [&](int64_t b, int64_t e) { evaluate_into(nullptr, b, e); });
   phases_.mark("first costs");
   // The edges not deleted, ascending (compacted by each pass's scan); the dirty ones, each once.
   std::vector<uint32_t> live(edges), dirty, kept_at(vertices, 0);
-  for (uint32_t e = 0; e < edges; ++e) live[e] = e;
-  std::vector<uint8_t> is_dirty(edges, 0);
+  parallel_for(edges, 1 << 16, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) live[size_t(i)] = uint32_t(i);
+  });
   std::vector<uint32_t> histogram(1u << 16);
   std::vector<uint64_t> batch;
   dirty.reserve(edges / 8);
   for (uint32_t pass = 1; dm_.faces > target; ++pass) {
     parallel_for(int64_t(dirty.size()), 2048,
                  [&](int64_t b, int64_t e) { evaluate_into(dirty.data(), b, e); });
-    for (uint32_t e : dirty) is_dirty[e] = 0;
     dirty.clear();
     std::fill(histogram.begin(), histogram.end(), 0u);
     uint64_t queued = 0;
@@ -393,16 +397,24 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
     uint32_t top = 0;
     while ((sum += histogram[top]) < want) ++top;
     uint64_t limit = (uint64_t(top) + 1) << 48;
+    // The batch in edge order (the live list's), then each tile sorted by key: each chunk of
+    // the batch sorts the tiles that start in it (keys are distinct: the same order for any
+    // thread count).
     batch.clear();
     for (uint32_t e : live)
       if (keys[e] < limit) batch.push_back(keys[e]);
-    for (size_t i = 0; i < batch.size();) {
-      size_t j = i;
-      uint32_t tile = uint32_t(batch[i]) >> kTileShift;
-      while (j < batch.size() && uint32_t(batch[j]) >> kTileShift == tile) ++j;
-      std::sort(batch.begin() + ptrdiff_t(i), batch.begin() + ptrdiff_t(j));
-      i = j;
-    }
+    constexpr int64_t kChunk = int64_t(1) << 15;
+    auto tile_of = [&](size_t i) { return uint32_t(batch[i]) >> kTileShift; };
+    parallel_for(int64_t(batch.size()), kChunk, [&](int64_t b, int64_t e) {
+      size_t i = size_t(b);
+      while (i > 0 && i < batch.size() && tile_of(i) == tile_of(i - 1)) ++i;  // the tile of b-1's chunk
+      while (i < size_t(e) && i < batch.size()) {
+        size_t j = i + 1;
+        while (j < batch.size() && tile_of(j) == tile_of(i)) ++j;
+        std::sort(batch.begin() + ptrdiff_t(i), batch.begin() + ptrdiff_t(j));
+        i = j;
+      }
+    });
     for (uint64_t k : batch) {
       if (dm_.faces <= target) break;
       uint32_t ei = uint32_t(k);

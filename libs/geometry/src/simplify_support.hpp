@@ -8,6 +8,9 @@
 #include <glm/vec3.hpp>
 
 #include <algorithm>
+#include <memory>
+#include <new>
+#include <type_traits>
 #include <vector>
 
 #include "cgpipe/geometry/simplify.hpp"
@@ -33,6 +36,32 @@ struct CornerValue {
   glm::vec3 normal{0.0f}, color{0.0f};
 };
 
+// A fixed-size array of trivially copyable elements that are left unwritten when it is made:
+// the loops that fill it (in parallel, each element by its own index) are the first to touch
+// its pages, instead of a serial fill that is overwritten anyway (on 1M-triangle meshes the
+// set-up's arrays are ~100 MB: that fill was a good part of its serial time).
+template <class T>
+class UninitializedArray {
+  static_assert(std::is_trivially_copyable_v<T> && std::is_trivially_destructible_v<T>);
+
+ public:
+  void reset(size_t n) {
+    data_.reset(n ? static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(alignof(T) < 64 ? 64 : alignof(T)))) : nullptr);
+    size_ = n;
+  }
+  T& operator[](size_t i) { return data_.get()[i]; }
+  const T& operator[](size_t i) const { return data_.get()[i]; }
+  T* data() { return data_.get(); }
+  size_t size() const { return size_; }
+
+ private:
+  struct Free {
+    void operator()(T* p) const { ::operator delete(p, std::align_val_t(alignof(T) < 64 ? 64 : alignof(T))); }
+  };
+  std::unique_ptr<T, Free> data_;
+  size_t size_ = 0;
+};
+
 // Phase timer for profiling decimation: when the environment variable CGPIPE_SIMPLIFY_PHASES is
 // set (read once per simplify call), mark(name) prints to stderr the wall and process CPU time
 // since the previous mark. Off, a mark is one branch.
@@ -51,7 +80,9 @@ class PhaseTimer {
 
 class DecimationMesh {
  public:
-  DecimationMesh(const mesh::IndexedMesh& input, const SimplifyOptions& opt, PhaseTimer& phases);
+  // `phases` (optional) is marked after the half-edge build and after the set-up.
+  DecimationMesh(const mesh::IndexedMesh& input, const SimplifyOptions& opt,
+                 PhaseTimer* phases = nullptr);
 
   HalfEdgeMesh mesh;
   std::vector<VertexKind> kind;
@@ -66,7 +97,7 @@ class DecimationMesh {
   glm::dvec3 face_area_vector(FaceHandle f) const;
   // face_area_vector of every input face, computed once (the region normals and QEM's face
   // quadrics both sum them around each vertex); stale once the mesh changes.
-  std::vector<glm::dvec3> input_face_area;
+  UninitializedArray<glm::dvec3> input_face_area;
   uint32_t faces = 0;
 
   bool has_corner_attributes() const { return huv_ || hnormal_ || hcolor_; }

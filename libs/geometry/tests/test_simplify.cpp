@@ -217,6 +217,65 @@ TEST(Simplify, SameOutputForAnyThreadCount) {
     }
 }
 
+// Simplify renumbers its input along a Morton curve before decimating (vertices by the 30-bit
+// interleaved code of their cell in a 1024^3 grid over the bounding cube, ties in input order;
+// faces by their first vertex's new number, ties in input order), by radix sorts that run in
+// parallel on fixed chunks. With nothing to remove (ratio 1) the output is that renumbered
+// input; here checked against std::stable_sort on codes interleaved bit by bit, at 1 and 2
+// threads, on a mesh of several chunks (82k vertices, 164k faces); at 10%, the same output at
+// 1 and 2 threads.
+TEST(Simplify, RenumbersAlongTheStableMortonOrder) {
+  IndexedMesh in = test::irregular_noisy_sphere(7, 0.004f, 0.02f, 5);
+  const uint32_t nv = in.num_vertices(), nf = in.num_faces();
+  ASSERT_GT(nv, 65536u);
+  glm::vec3 lo = in.positions[0], hi = in.positions[0];
+  for (const glm::vec3& p : in.positions) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  float scale = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
+  std::vector<uint32_t> code(nv), order(nv), new_of(nv), face_order(nf);
+  for (uint32_t v = 0; v < nv; ++v) {
+    glm::vec3 g = (in.positions[v] - lo) * (1023.0f / scale);
+    uint32_t cell[3];
+    for (int k = 0; k < 3; ++k) cell[k] = g[k] >= 0 ? (g[k] <= 1023 ? uint32_t(g[k]) : 1023u) : 0u;
+    for (int bit = 0; bit < 10; ++bit)
+      for (int k = 0; k < 3; ++k) code[v] |= (cell[k] >> bit & 1u) << (3 * bit + k);
+    order[v] = v;
+  }
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return code[a] < code[b]; });
+  for (uint32_t i = 0; i < nv; ++i) new_of[order[i]] = i;
+  for (uint32_t f = 0; f < nf; ++f) face_order[f] = f;
+  auto first = [&](uint32_t f) { return new_of[in.face_vertices[in.face_offsets[f]]]; };
+  std::stable_sort(face_order.begin(), face_order.end(),
+                   [&](uint32_t a, uint32_t b) { return first(a) < first(b); });
+  std::vector<glm::vec3> positions(nv);
+  std::vector<uint32_t> faces;
+  for (uint32_t i = 0; i < nv; ++i) positions[i] = in.positions[order[i]];
+  for (uint32_t f : face_order)
+    for (uint32_t c = in.face_offsets[f]; c < in.face_offsets[f + 1]; ++c)
+      faces.push_back(new_of[in.face_vertices[c]]);
+  for (int threads : {1, 2}) {
+    ThreadLimit limit(threads);
+    SimplifyResult r = simplify(in, {.ratio = 1.0});
+    EXPECT_EQ(r.steps, 0u);
+    EXPECT_EQ(r.mesh.positions, positions) << threads << " threads";
+    EXPECT_EQ(r.mesh.face_vertices, faces) << threads << " threads";
+  }
+  // The passes' batches on this mesh span several chunks of the parallel tile sort too.
+  SimplifyResult one, two;
+  {
+    ThreadLimit limit(1);
+    one = simplify(in, {.ratio = 0.1});
+  }
+  {
+    ThreadLimit limit(2);
+    two = simplify(in, {.ratio = 0.1});
+  }
+  EXPECT_EQ(one.mesh.positions, two.mesh.positions);
+  EXPECT_EQ(one.mesh.face_vertices, two.mesh.face_vertices);
+}
+
 // The default order (passes of independent collapses, tile by tile along the mesh, until the
 // mesh is small) against the sequential one (always the cheapest collapse): on meshes large
 // enough for many tiles and passes -- a smooth open surface, the benchmark's kind of irregular

@@ -7,7 +7,7 @@
 //     same pass counts same-direction duplicates, which flags non-manifold edges and
 //     inconsistent orientation.
 //  3. Edge numbers by one prefix pass: a paired edge belongs to its lower corner, an unpaired
-//     one gets a boundary half-edge as twin.
+//     one gets a boundary half-edge as twin (while the mesh's arrays are allocated).
 //  4. Per vertex (parallel): rotate around the vertex to find its boundary half-edge (if any),
 //     link the boundary loop through it, and count the fan: a vertex whose rotation misses
 //     some of its corners has several fans (non-manifold).
@@ -301,16 +301,32 @@ struct HalfEdgeBuilder {
     if (r.bad_corner != kInvalidIndex) return r;
 
     // 3. edge numbering
+    // The edge count first (each edge has one lower or unpaired corner), so that the mesh's
+    // arrays are allocated and filled while the numbering runs (two independent tasks).
+    std::atomic<uint32_t> edge_count{0};
+    parallel_for(nc, 1 << 18, [&](int64_t b, int64_t e) {
+      uint32_t n = 0;
+      for (int64_t c = b; c < e; ++c) n += twin[c] == kInvalidIndex || uint32_t(c) < twin[c];
+      edge_count.fetch_add(n, std::memory_order_relaxed);
+    });
+    const uint32_t ne = edge_count.load();
     r.corner_halfedge.resize(nc);
-    uint32_t ne = 0;
-    for (uint32_t c = 0; c < nc; ++c) {
-      uint32_t t = twin[c];
-      if (t == kInvalidIndex || c < t)
-        r.corner_halfedge[c] = 2 * ne++;
-      else
-        r.corner_halfedge[c] = r.corner_halfedge[t] + 1;
-    }
-    m.resize(nv, ne, nf);
+    parallel_for(2, 1, [&](int64_t b, int64_t e) {
+      for (int64_t task = b; task < e; ++task) {
+        if (task == 0) {
+          m.resize(nv, ne, nf);
+          continue;
+        }
+        uint32_t next_edge = 0;
+        for (uint32_t c = 0; c < nc; ++c) {
+          uint32_t t = twin[c];
+          if (t == kInvalidIndex || c < t)
+            r.corner_halfedge[c] = 2 * next_edge++;
+          else
+            r.corner_halfedge[c] = r.corner_halfedge[t] + 1;
+        }
+      }
+    });
     const uint32_t* he = r.corner_halfedge.data();
     uint32_t* hv = m.halfedge_vertex_.data();
     uint32_t* hn = m.halfedge_next_.data();
