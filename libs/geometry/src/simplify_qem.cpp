@@ -35,6 +35,15 @@ inline bool turns_at_most(const glm::dvec3& n, double n2, const glm::dvec3& refe
   return d > 0 && d * d >= min_cos * min_cos * n2 * r2;
 }
 
+// What a run of collapses changed in the totals (faces, steps, largest error, deleted
+// elements), kept apart so that collapses on disjoint parts of the mesh can run concurrently
+// and be added in afterwards.
+struct StepTally {
+  uint32_t faces_removed = 0, steps = 0;
+  double error = 0;
+  HalfEdgeMesh::DeletedCounts deleted;
+};
+
 struct Candidate {
   HalfedgeHandle h;  // collapse from_vertex(h) into to_vertex(h)
   glm::dvec3 p{0.0};
@@ -46,7 +55,8 @@ class QemDecimator {
  public:
   QemDecimator(DecimationMesh& dm, const SimplifyOptions& opt, PhaseTimer& phases)
       : dm_(dm), m_(dm.mesh), opt_(opt), phases_(phases),
-        min_cos_(std::cos(opt.max_normal_change_deg * kPi / 180.0)), link_(m_.vertices_size()) {}
+        min_cos_(std::cos(opt.max_normal_change_deg * kPi / 180.0)), link_(m_.vertices_size()),
+        link1_(m_.vertices_size()) {}
 
   SimplifyResult run(uint32_t target);
 
@@ -57,11 +67,15 @@ class QemDecimator {
   // Evaluates edge e against the current mesh and checks the collapse as both orders do: the
   // error bound, the target (the faces it removes), the link condition and the moved faces'
   // normals. On true, c is the collapse, err its error and removed its face count.
-  bool admissible(mesh::EdgeHandle e, uint32_t target, Candidate& c, double& err, uint32_t& removed);
+  // faces: the face count to check the target against; link: the tags to use.
+  bool admissible(mesh::EdgeHandle e, uint32_t target, uint32_t faces, LinkTest& link, Candidate& c,
+                  double& err, uint32_t& removed);
   // Performs the checked collapse c (error err, removing `removed` faces); to_vertex(c.h) stays.
-  void collapse(const Candidate& c, double err, uint32_t removed, SimplifyResult& result);
+  void collapse(const Candidate& c, double err, uint32_t removed, StepTally& tally);
   // After m_.collapse(c.h): the kept vertex v1 takes c's position and quadric; the counts.
-  void settle(VertexHandle v1, const Candidate& c, double err, uint32_t removed, SimplifyResult& result);
+  void settle(VertexHandle v1, const Candidate& c, double err, uint32_t removed, StepTally& tally);
+  // Adds a tally into the totals and clears it.
+  void add(StepTally& tally, SimplifyResult& result);
   glm::dvec3 pos(VertexHandle v) const { return glm::dvec3(m_.position(v)); }
   void init_quadrics();
   void add_constraint(HalfedgeHandle h, FaceHandle f);
@@ -80,6 +94,7 @@ class QemDecimator {
   UninitializedArray<Quadric> quadrics_;  // every vertex's written by init_quadrics
   EdgeQueue heap_;
   LinkTest link_;  // the link condition by vertex tags (simplify_link.hpp)
+  LinkTest link1_;  // the second side's, while the two sides of a pass run concurrently
   // Keys of the edges re-queued after a collapse; kDrop | edge: the edge leaves the queue (no
   // real key has the cost bits all set: that pattern is a NaN).
   static constexpr uint64_t kDrop = 0xffffffff00000000ull;
@@ -282,33 +297,42 @@ SimplifyResult QemDecimator::run(uint32_t target) {
   return result;
 }
 
-bool QemDecimator::admissible(mesh::EdgeHandle e, uint32_t target, Candidate& c, double& err, uint32_t& removed) {
+bool QemDecimator::admissible(mesh::EdgeHandle e, uint32_t target, uint32_t faces, LinkTest& link,
+                              Candidate& c, double& err, uint32_t& removed) {
   if (!evaluate(e, c)) return false;
   err = c.q.weight > 0 ? std::sqrt(c.cost / c.q.weight) : std::sqrt(c.cost);
   if (!(err <= opt_.max_error)) return false;
   removed = (m_.is_boundary(c.h) ? 0u : 1u) + (m_.is_boundary(HalfEdgeMesh::twin(c.h)) ? 0u : 1u);
-  return dm_.faces - removed >= target && link_.ok(m_, c.h) && normals_ok(c.h, c.p);
+  return faces - removed >= target && link.ok(m_, c.h) && normals_ok(c.h, c.p);
 }
 
 void QemDecimator::collapse(const Candidate& c, double err, uint32_t removed,
-                            SimplifyResult& result) {
+                            StepTally& tally) {
   VertexHandle v1 = m_.to_vertex(c.h);
   dm_.region_normal[v1.idx] += dm_.region_normal[m_.from_vertex(c.h).idx];
   carry_attributes(c.h, c.p);
-  m_.collapse(c.h);
-  settle(v1, c, err, removed, result);
+  m_.collapse(c.h, tally.deleted);
+  settle(v1, c, err, removed, tally);
   if (dm_.kinds_follow_rings())
     for (VertexHandle w : m_.vertices(v1)) dm_.classify(w);
 }
 
 void QemDecimator::settle(VertexHandle v1, const Candidate& c, double err, uint32_t removed,
-                          SimplifyResult& result) {
+                          StepTally& tally) {
   m_.position(v1) = glm::vec3(c.p);
   quadrics_[v1.idx] = c.q;
-  dm_.faces -= removed;
-  ++result.steps;
-  result.error = std::max(result.error, err);
+  tally.faces_removed += removed;
+  ++tally.steps;
+  tally.error = std::max(tally.error, err);
   dm_.classify(v1);
+}
+
+void QemDecimator::add(StepTally& tally, SimplifyResult& result) {
+  dm_.faces -= tally.faces_removed;
+  result.steps += tally.steps;
+  result.error = std::max(result.error, tally.error);
+  m_.add_deleted(tally.deleted);
+  tally = StepTally{};
 }
 
 // Collapses in passes (after meshoptimizer's simplifier, Kapoulkine, which sorts candidate
@@ -332,6 +356,15 @@ void QemDecimator::settle(VertexHandle v1, const Candidate& c, double err, uint3
 // face short of it, leaves only boundary edges, as the sequential loop does): a smaller target
 // continues the same sequence (the error is monotone in the target), and the result is the
 // same for any thread count.
+//
+// Within a pass the two halves of the vertex numbering (two halves of the surface) collapse
+// concurrently: each takes, in batch order, the candidates whose ends are both safe on its
+// side (see `split` below: their collapses touch nothing the other side's do), and then the
+// candidates next to the split follow one at a time in batch order. That is the batch order
+// but for those few (near the split: ~1% of a pass's collapses on the 1M benchmarks), and it
+// does not depend on the threads. A pass that may reach the target runs the two sides one
+// after the other with the face count kept current instead: the same collapses in the same
+// order, stopped at the target.
 void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
   constexpr uint64_t kNone = ~uint64_t(0);
   constexpr double kBatchFraction = 0.2;
@@ -364,6 +397,94 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
   std::vector<uint32_t> histogram(1u << 16);
   std::vector<uint64_t> batch;
   dirty.reserve(edges / 8);
+  // The two sides: vertex numbers below and from `split` (the numbering follows a Morton
+  // curve, so each side is one half of the surface). A vertex is unsafe in a pass when it is an
+  // end of an edge across the split, or a neighbour of one: every vertex within two edges of a
+  // safe vertex is on its side. A collapse of an edge whose ends are both safe reads and
+  // writes only the ends' one-rings and the edges at the ends; those rings stay within the
+  // ends' two-rings of the pass's start (a new neighbour is a vertex kept by an earlier
+  // collapse of the pass, which was safe), so it touches its own side alone, away from
+  // anything the other side's collapses touch, and the two sides run concurrently with the
+  // same outcome in any interleaving. The edges across the split are listed (they change only
+  // around the vertices kept by the sequential rest of a pass).
+  constexpr uint8_t kUnsafe = 2;
+  const uint32_t split = vertices / 2;
+  auto side_of = [split](VertexHandle v) { return uint8_t(v.idx >= split ? 1 : 0); };
+  struct SideWork {
+    StepTally tally;
+    std::vector<uint32_t> dirty, kept;
+    LinkTest* link;
+  };
+  SideWork work[3] = {{{}, {}, {}, &link_}, {{}, {}, {}, &link1_}, {{}, {}, {}, &link_}};
+  std::vector<uint32_t> unsafe_at(vertices, 0), crossing;
+  std::vector<uint8_t> is_crossing(edges, 0), batch_side;
+  for (uint32_t e = 0; e < edges; ++e) {
+    HalfedgeHandle h0 = HalfEdgeMesh::halfedge(mesh::EdgeHandle(e), 0);
+    if (!m_.is_deleted(mesh::EdgeHandle(e)) && side_of(m_.from_vertex(h0)) != side_of(m_.to_vertex(h0))) {
+      is_crossing[e] = 1;
+      crossing.push_back(e);
+    }
+  }
+  // Marks the pass's unsafe vertices (dropping listed edges that are gone or no longer cross),
+  // then each batch entry's side, kUnsafe when an end is unsafe.
+  auto classify_batch = [&](uint32_t pass) {
+    size_t n = 0;
+    for (uint32_t ce : crossing) {
+      HalfedgeHandle h0 = HalfEdgeMesh::halfedge(mesh::EdgeHandle(ce), 0);
+      VertexHandle u = m_.from_vertex(h0), w = m_.to_vertex(h0);
+      if (m_.is_deleted(mesh::EdgeHandle(ce)) || side_of(u) == side_of(w)) {
+        is_crossing[ce] = 0;
+        continue;
+      }
+      crossing[n++] = ce;
+      for (VertexHandle x : {u, w}) {
+        unsafe_at[x.idx] = pass;
+        for (VertexHandle y : m_.vertices(x)) unsafe_at[y.idx] = pass;
+      }
+    }
+    crossing.resize(n);
+    batch_side.resize(batch.size());
+    parallel_for(int64_t(batch.size()), 1 << 14, [&](int64_t b, int64_t e) {
+      for (int64_t i = b; i < e; ++i) {
+        HalfedgeHandle h0 = HalfEdgeMesh::halfedge(mesh::EdgeHandle(uint32_t(batch[size_t(i)])), 0);
+        VertexHandle u = m_.from_vertex(h0), w = m_.to_vertex(h0);
+        batch_side[size_t(i)] =
+            unsafe_at[u.idx] == pass || unsafe_at[w.idx] == pass ? kUnsafe : side_of(u);
+      }
+    });
+  };
+  // One candidate, checked and collapsed against the current mesh (faces: the count to check
+  // the target against).
+  auto try_candidate = [&](uint64_t k, uint32_t pass, uint32_t faces, SideWork& w) {
+    uint32_t ei = uint32_t(k);
+    if (keys[ei] != k) return;  // deleted or dropped by this pass
+    mesh::EdgeHandle e(ei);
+    HalfedgeHandle h0 = HalfEdgeMesh::halfedge(e, 0);
+    if (kept_at[m_.from_vertex(h0).idx] == pass || kept_at[m_.to_vertex(h0).idx] == pass)
+      return;  // dirty: re-evaluated for the next pass
+    Candidate c;
+    double err;
+    uint32_t removed;
+    const bool ok = admissible(e, target, faces, *w.link, c, err, removed);
+    keys[ei] = kNone;
+    if (!ok) return;
+    HalfedgeHandle o = HalfEdgeMesh::twin(c.h);
+    mesh::EdgeHandle sides[4] = {m_.edge(m_.next(c.h)), m_.edge(m_.prev(c.h)),
+                                 m_.edge(m_.next(o)), m_.edge(m_.prev(o))};
+    VertexHandle v1 = m_.to_vertex(c.h);
+    collapse(c, err, removed, w.tally);
+    for (mesh::EdgeHandle sd : sides)
+      if (m_.is_deleted(sd)) keys[sd.idx] = kNone;
+    kept_at[v1.idx] = pass;
+    if (&w == &work[2]) w.kept.push_back(v1.idx);
+    for (HalfedgeHandle g : m_.outgoing_halfedges(v1)) {
+      uint32_t ge = g.idx >> 1;
+      if (!is_dirty[ge]) {  // v1's edges are this side's alone
+        is_dirty[ge] = 1;
+        w.dirty.push_back(ge);
+      }
+    }
+  };
   for (uint32_t pass = 1; dm_.faces > target; ++pass) {
     parallel_for(int64_t(dirty.size()), 2048,
                  [&](int64_t b, int64_t e) { evaluate_into(dirty.data(), b, e); });
@@ -415,36 +536,53 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
         i = j;
       }
     });
-    for (uint64_t k : batch) {
+    // The two sides collapse their safe candidates (first vertex's side), each in batch
+    // order; then the rest, in batch order, one at a time.
+    classify_batch(pass);
+    bool concurrent = uint64_t(dm_.faces) >= uint64_t(target) + 2 * uint64_t(batch.size()) + 2;
+    auto run_side = [&](uint8_t s, uint32_t faces_start) {
+      SideWork& w = work[s];
+      for (size_t i = 0; i < batch.size(); ++i) {
+        if (batch_side[i] != s) continue;
+        uint32_t faces_now = faces_start - w.tally.faces_removed;
+        if (faces_now <= target) break;
+        try_candidate(batch[i], pass, faces_now, w);
+      }
+    };
+    if (concurrent) {
+      uint32_t faces_start = dm_.faces;
+      parallel_for(2, 1, [&](int64_t b, int64_t e) {
+        for (int64_t s = b; s < e; ++s) run_side(uint8_t(s), faces_start);
+      });
+      add(work[0].tally, result);
+      add(work[1].tally, result);
+    } else {  // the same collapses in the same order, stopped at the target
+      run_side(0, dm_.faces);
+      add(work[0].tally, result);
+      run_side(1, dm_.faces);
+      add(work[1].tally, result);
+    }
+    SideWork& rest = work[2];
+    for (size_t i = 0; i < batch.size(); ++i) {
+      if (batch_side[i] != kUnsafe) continue;
       if (dm_.faces <= target) break;
-      uint32_t ei = uint32_t(k);
-      if (keys[ei] != k) continue;  // deleted or dropped by this pass
-      mesh::EdgeHandle e(ei);
-      HalfedgeHandle h0 = HalfEdgeMesh::halfedge(e, 0);
-      if (kept_at[m_.from_vertex(h0).idx] == pass || kept_at[m_.to_vertex(h0).idx] == pass)
-        continue;  // dirty: re-evaluated for the next pass
-      Candidate c;
-      double err;
-      uint32_t removed;
-      const bool ok = admissible(e, target, c, err, removed);
-      keys[ei] = kNone;
-      if (!ok) continue;
-      HalfedgeHandle o = HalfEdgeMesh::twin(c.h);
-      mesh::EdgeHandle sides[4] = {m_.edge(m_.next(c.h)), m_.edge(m_.prev(c.h)),
-                                   m_.edge(m_.next(o)), m_.edge(m_.prev(o))};
-      VertexHandle v1 = m_.to_vertex(c.h);
-      collapse(c, err, removed, result);
-      for (mesh::EdgeHandle sd : sides)
-        if (m_.is_deleted(sd)) keys[sd.idx] = kNone;
-      kept_at[v1.idx] = pass;
-      for (HalfedgeHandle g : m_.outgoing_halfedges(v1)) {
+      try_candidate(batch[i], pass, dm_.faces, rest);
+      add(rest.tally, result);
+    }
+    for (SideWork& w : work) {
+      dirty.insert(dirty.end(), w.dirty.begin(), w.dirty.end());
+      w.dirty.clear();
+    }
+    // Edges across the split appear only around the vertices the sequential part kept.
+    for (uint32_t v : rest.kept)
+      for (HalfedgeHandle g : m_.outgoing_halfedges(VertexHandle(v))) {
         uint32_t ge = g.idx >> 1;
-        if (!is_dirty[ge]) {
-          is_dirty[ge] = 1;
-          dirty.push_back(ge);
+        if (!is_crossing[ge] && side_of(m_.from_vertex(g)) != side_of(m_.to_vertex(g))) {
+          is_crossing[ge] = 1;
+          crossing.push_back(ge);
         }
       }
-    }
+    rest.kept.clear();
   }
 }
 
@@ -475,7 +613,7 @@ void QemDecimator::heap_loop(uint32_t target, SimplifyResult& result) {
     Candidate c;
     double err;
     uint32_t removed;
-    if (!admissible(e, target, c, err, removed)) continue;
+    if (!admissible(e, target, dm_.faces, link_, c, err, removed)) continue;
     VertexHandle v1 = m_.to_vertex(c.h);
     dm_.region_normal[v1.idx] += dm_.region_normal[m_.from_vertex(c.h).idx];
     carry_attributes(c.h, c.p);
@@ -485,10 +623,12 @@ void QemDecimator::heap_loop(uint32_t target, SimplifyResult& result) {
     mesh::EdgeHandle sides[4] = {m_.edge(m_.next(c.h)), m_.edge(m_.prev(c.h)), m_.edge(m_.next(o)),
                                  m_.edge(m_.prev(o))};
     for (mesh::EdgeHandle s : sides) heap_.prefetch_slot(s.idx);
-    m_.collapse(c.h);
+    StepTally tally;
+    m_.collapse(c.h, tally.deleted);
     for (mesh::EdgeHandle s : sides)
       if (m_.is_deleted(s)) heap_.erase(s.idx);
-    settle(v1, c, err, removed, result);
+    settle(v1, c, err, removed, tally);
+    add(tally, result);
     bool reclassify = dm_.kinds_follow_rings();
     for (VertexHandle w : m_.vertices(v1)) {
       // The pushes below read each neighbour's quadric (88 bytes, scattered): start the loads.

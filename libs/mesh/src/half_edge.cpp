@@ -849,7 +849,8 @@ bool HalfEdgeMesh::is_collapse_ok(HalfedgeHandle h) const {
   return true;
 }
 
-void HalfEdgeMesh::remove_loop(HalfedgeHandle h0, VertexHandle kept, bool kept_boundary) {
+void HalfEdgeMesh::remove_loop(HalfedgeHandle h0, VertexHandle kept, bool kept_boundary,
+                               DeletedCounts& counts) {
   HalfedgeHandle h1 = next(h0), o1 = twin(h1);
   VertexHandle a = to_vertex(h0), b = to_vertex(h1);  // h0: b -> a, h1: a -> b
   FaceHandle f = face(h0), fo1 = face(o1);
@@ -866,9 +867,9 @@ void HalfEdgeMesh::remove_loop(HalfedgeHandle h0, VertexHandle kept, bool kept_b
   set_halfedge(b, h0);
   set_halfedge(a, twin(h0));
   face_deleted_[f.idx] = 1;
-  ++deleted_faces_;
+  ++counts.faces;
   edge_deleted_[edge(h1).idx] = 1;
-  ++deleted_edges_;
+  ++counts.edges;
   // An interior vertex has no boundary half-edge to move its outgoing one to (the walk would
   // find none): only boundary vertices are walked.
   if (a_boundary) adjust_outgoing(a);
@@ -876,6 +877,12 @@ void HalfEdgeMesh::remove_loop(HalfedgeHandle h0, VertexHandle kept, bool kept_b
 }
 
 void HalfEdgeMesh::collapse(HalfedgeHandle h) {
+  DeletedCounts counts;
+  collapse(h, counts);
+  add_deleted(counts);
+}
+
+void HalfEdgeMesh::collapse(HalfedgeHandle h, DeletedCounts& counts) {
   CGPIPE_DCHECK(is_collapse_ok(h));
   HalfedgeHandle o = twin(h);
   VertexHandle v0 = from_vertex(h), v1 = to_vertex(h);
@@ -891,12 +898,12 @@ void HalfEdgeMesh::collapse(HalfedgeHandle h) {
   if (fo.valid()) set_halfedge(fo, on);
   if (halfedge(v1) == o) set_halfedge(v1, hn);
   vertex_deleted_[v0.idx] = 1;
-  ++deleted_vertices_;
+  ++counts.vertices;
   set_halfedge(v0, HalfedgeHandle());
   edge_deleted_[edge(h).idx] = 1;
-  ++deleted_edges_;
-  if (fh.valid() && next(next(hn)) == hn) remove_loop(hn, v1, v1_boundary);
-  if (fo.valid() && next(next(on)) == on) remove_loop(on, v1, v1_boundary);
+  ++counts.edges;
+  if (fh.valid() && next(next(hn)) == hn) remove_loop(hn, v1, v1_boundary, counts);
+  if (fo.valid() && next(next(on)) == on) remove_loop(on, v1, v1_boundary, counts);
   if (v1_boundary) adjust_outgoing(v1);
 }
 

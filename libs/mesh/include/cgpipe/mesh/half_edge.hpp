@@ -371,6 +371,19 @@ class HalfEdgeMesh {
   // disappear, larger faces lose one vertex. Requires is_collapse_ok(h). Deleted elements are
   // flagged until garbage_collection().
   void collapse(HalfedgeHandle h);
+  // Counts of deleted elements, for collapses made concurrently on disjoint neighbourhoods:
+  // collapse(h, counts) is collapse(h) but adds to `counts` instead of the mesh's own totals
+  // (the one shared thing every collapse writes); add_deleted(counts) adds them in later.
+  // Until then n_vertices(), n_edges() and n_faces() still count those elements.
+  struct DeletedCounts {
+    uint32_t vertices = 0, edges = 0, faces = 0;
+  };
+  void collapse(HalfedgeHandle h, DeletedCounts& counts);
+  void add_deleted(const DeletedCounts& counts) {
+    deleted_vertices_ += counts.vertices;
+    deleted_edges_ += counts.edges;
+    deleted_faces_ += counts.faces;
+  }
 
   // Removes deleted elements; handles are renumbered in order, properties follow.
   void garbage_collection();
@@ -455,7 +468,7 @@ class HalfEdgeMesh {
   // Removes the 2-gon face of h (h and next(h)) left by a collapse, merging its two edges.
   // `kept` is the collapse's surviving vertex (one of the loop's two), which adjust_outgoing
   // needs only when `kept_boundary`; the other one needs it only when it is on the boundary.
-  void remove_loop(HalfedgeHandle h, VertexHandle kept, bool kept_boundary);
+  void remove_loop(HalfedgeHandle h, VertexHandle kept, bool kept_boundary, DeletedCounts& counts);
   void resize(uint32_t nv, uint32_t ne, uint32_t nf);
   void rebind();
 
