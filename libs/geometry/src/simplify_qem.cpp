@@ -361,7 +361,7 @@ void QemDecimator::add(StepTally& tally, SimplifyResult& result) {
 // concurrently: each takes, in batch order, the candidates whose ends are both safe on its
 // side (see `split` below: their collapses touch nothing the other side's do), and then the
 // candidates next to the split follow one at a time in batch order. That is the batch order
-// but for those few (near the split: ~1% of a pass's collapses on the 1M benchmarks), and it
+// but for those few (near the split: 2-3% of the batch entries on the 1M benchmarks), and it
 // does not depend on the threads. A pass that may reach the target runs the two sides one
 // after the other with the face count kept current instead: the same collapses in the same
 // order, stopped at the target.
