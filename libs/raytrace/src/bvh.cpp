@@ -180,6 +180,7 @@ struct Builder {
   // leaf_block = 2^block_shift (when pow2): the sweeps' block counts shift instead of dividing.
   bool pow2 = (opt.leaf_block & (opt.leaf_block - 1)) == 0;
   uint32_t block_shift = uint32_t(__builtin_ctz(uint32_t(opt.leaf_block)));
+  uint32_t parallel_threshold = 0;  // opt.parallel_threshold, or the automatic one (build_bvh)
 
   // The intersection cost of n primitives of which s are singles.
   float blocks(uint32_t n, uint32_t s) const {
@@ -394,7 +395,7 @@ struct Builder {
       lb = bounds_of(r + begin, mid - begin), rb = bounds_of(r + mid, end - mid);
     }
     out[me].axis = uint8_t(axis);
-    if (n > uint32_t(opt.parallel_threshold)) {
+    if (n > parallel_threshold) {
       // The halves become parts of their own (no copies while building; flattened once).
       const uint32_t slot = uint32_t(part.parts.size());
       part.parts.push_back(std::make_unique<Part>());
@@ -484,6 +485,10 @@ Bvh build_bvh(std::span<const Bbox3f> boxes, const BvhOptions& opt) {
   if (n == 0) return bvh;
   std::unique_ptr<uint32_t[]> scratch(new uint32_t[n]);
   Builder b{refs.get(), scratch.get(), opt};
+  // Automatic: halves of more than 1024 references in parallel, but no more than ~64 parts
+  // (each part costs a few microseconds of allocation and flattening).
+  b.parallel_threshold =
+      opt.parallel_threshold > 0 ? uint32_t(opt.parallel_threshold) : std::max<uint32_t>(1024, n / 64);
   Part root;
   root.nodes.reserve(2 * size_t(n) / size_t(opt.leaf_block) + 1);
   b.build(0, n, all, root, 0);

@@ -46,7 +46,9 @@ struct BvhOptions {
   // a block or more (TraceScene's analytic objects and instances, after its triangles): they
   // do not share blocks, so the SAH splits them into leaves of their own where it pays.
   uint32_t first_single = 0xffffffffu;
-  int parallel_threshold = 4096;  // subtrees with more primitives build their halves in parallel
+  // Subtrees with more primitives build their halves in parallel (the tree is the same for any
+  // value); 0: automatic, max(1024, n / 64) for n primitives.
+  int parallel_threshold = 0;
   // TraceScene: a mesh that several objects share (equal content) and that has at least this
   // many triangles is stored and built once, and the objects become instances of it (one
   // transform each); smaller shared meshes are copied into world space like the others.
