@@ -9,9 +9,11 @@
 #include <glm/gtc/matrix_inverse.hpp>
 #include <glm/matrix.hpp>
 
+#include <array>
 #include <climits>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <unordered_map>
 
 #include "cgpipe/raytrace/intersect.hpp"
@@ -105,11 +107,23 @@ std::vector<int> TraceScene::find_shared_meshes(const scene::Scene& s, const Bvh
   std::vector<size_t> rep_of(s.objects.size());
   std::vector<int> members(s.objects.size(), 0);
   std::vector<size_t> candidates;
+  // Meshes can only be equal with equal array sizes: only those whose sizes another candidate
+  // shares are hashed (a scene of distinct meshes hashes nothing).
+  auto sizes = [](const mesh::IndexedMesh& m) {
+    return std::array<size_t, 3>{m.positions.size(), m.face_offsets.size(), m.face_vertices.size()};
+  };
+  std::map<std::array<size_t, 3>, int> size_count;
   for (size_t oi = 0; oi < s.objects.size(); ++oi) {
     const scene::Object& ob = s.objects[oi];
     if (ob.kind != scene::ObjectKind::Mesh || opt.instance_min_triangles == INT_MAX) continue;
     if (fan_triangles(ob.mesh) < size_t(std::max(1, opt.instance_min_triangles))) continue;
     if (!invertible(ob.world_from_object) || uses_maps(s, ob)) continue;
+    candidates.push_back(oi);
+    ++size_count[sizes(ob.mesh)];
+  }
+  std::erase_if(candidates, [&](size_t oi) { return size_count[sizes(s.objects[oi].mesh)] < 2; });
+  for (size_t oi : candidates) {
+    const scene::Object& ob = s.objects[oi];
     std::vector<size_t>& reps = by_hash[geometry_hash(ob.mesh)];
     size_t rep = oi;
     for (size_t r : reps)
@@ -120,7 +134,6 @@ std::vector<int> TraceScene::find_shared_meshes(const scene::Scene& s, const Bvh
     if (rep == oi) reps.push_back(oi);
     rep_of[oi] = rep;
     ++members[rep];
-    candidates.push_back(oi);
   }
   // Groups of two or more, numbered in the order of their first object.
   std::vector<int> id(s.objects.size(), -1);

@@ -245,6 +245,23 @@ TEST(Instancing, SmallOrSingleMeshesStayFlattened) {
   const TraceScene ts(s);
   EXPECT_EQ(ts.num_instances(), 0u);  // 12 triangles: under instance_min_triangles
   EXPECT_EQ(TraceScene(s, {.instance_min_triangles = 1}).num_instances(), 2u);
+  // Meshes of equal array sizes are compared by content: one moved vertex keeps them apart,
+  // and a third mesh of other sizes does not disturb the pair that is equal.
+  {
+    scene::Scene e;
+    e.materials.push_back(scene::Material{});
+    scene::Object big;
+    big.mesh = scene::tessellate(scene::Sphere{{0, 0, 0}, 1.0f}, 16);
+    e.objects.push_back(big);
+    e.objects.push_back(big);
+    e.objects.back().mesh.positions[5].x += 0.25f;
+    EXPECT_EQ(TraceScene(e).num_instances(), 0u);
+    e.objects.push_back(big);
+    scene::Object other;
+    other.mesh = scene::tessellate(scene::Sphere{{3, 0, 0}, 1.0f}, 20);
+    e.objects.push_back(other);
+    EXPECT_EQ(TraceScene(e).num_instances(), 2u);  // objects 0 and 2
+  }
   // A bump-mapped material (per-material triangles and tangents): flattened, and hits equal
   // to the same scene without the second copy being instanced.
   scene::Scene b = instanced_scene(3, 8);
