@@ -216,6 +216,15 @@ bool traced_as_triangles(const scene::Scene& s, const scene::Object& ob) {
   return has_map(s.materials[size_t(ob.material)].displacement_map);
 }
 
+namespace {
+// (Computed once per triangle: a hit used to compute it, now fill_triangle_hit copies it.)
+glm::vec3 unit_geometric_normal(const glm::vec3 v[3]) {
+  const glm::vec3 ng = glm::cross(v[1] - v[0], v[2] - v[0]);
+  const float len = glm::length(ng);
+  return len > 0 ? ng / len : glm::vec3(0, 0, 1);
+}
+}  // namespace
+
 void append_world_triangles(const scene::Scene& s, int object, std::vector<WorldTriangle>& out,
                             std::vector<glm::vec4>& tangents) {
   const scene::Object& ob = s.objects[size_t(object)];
@@ -247,6 +256,7 @@ void append_world_triangles(const scene::Scene& s, int object, std::vector<World
             tangents.push_back(glm::vec4(tl > 0 ? tw / tl : glm::vec3(0), rm.tangents[v].w * handedness));
           }
         }
+        t.ng = unit_geometric_normal(t.v);
         out.push_back(t);
       }
     }
@@ -267,6 +277,7 @@ void append_world_triangles(const scene::Scene& s, int object, std::vector<World
         t.n[i] = len > 0 && std::isfinite(len) ? n / len : glm::vec3(0);
         t.uv[i] = m.uvs.present() ? m.uvs.at(c, v) : glm::vec2(0);
       }
+      t.ng = unit_geometric_normal(t.v);
       t.object = object;
       t.material = m.face_materials.empty() || m.face_materials[f] < 0 ? ob.material : m.face_materials[f];
       out.push_back(t);
@@ -378,9 +389,7 @@ void TraceScene::fill_triangle_hit(const WorldTriangle& tri, float t, float b0, 
   hit.material = tri.material;
   hit.point = b0 * tri.v[0] + b1 * tri.v[1] + b2 * tri.v[2];
   hit.p_error = gamma_bound(7) * (glm::abs(b0 * tri.v[0]) + glm::abs(b1 * tri.v[1]) + glm::abs(b2 * tri.v[2]));
-  glm::vec3 ng = glm::cross(tri.v[1] - tri.v[0], tri.v[2] - tri.v[0]);
-  float len = glm::length(ng);
-  ng = len > 0 ? ng / len : glm::vec3(0, 0, 1);
+  const glm::vec3 ng = tri.ng;
   hit.geometric_normal = ng;
   glm::vec3 ns = b0 * tri.n[0] + b1 * tri.n[1] + b2 * tri.n[2];
   float ls = glm::length(ns);

@@ -44,6 +44,7 @@ struct Hit {
 
 struct WorldTriangle {
   glm::vec3 v[3];
+  glm::vec3 ng;    // unit geometric normal, cross(v1 - v0, v2 - v0) normalized ((0, 0, 1) if degenerate)
   glm::vec3 n[3];  // world-space vertex normals (unit)
   glm::vec2 uv[3];
   int object;
