@@ -189,11 +189,9 @@ Timing run_cgpipe(const Case& c, const std::vector<Ray>& rays) {
 }
 
 #ifdef CGPIPE_HAVE_EMBREE
-Timing run_embree(const Case& c, const std::vector<Ray>& rays, int threads, const Timing& ours) {
-  Timing r;
-  std::string cfg = "threads=" + std::to_string(threads);
-  RTCDevice dev = rtcNewDevice(cfg.c_str());
-  double t0 = now_ms();
+// The case's meshes as Embree triangle geometries (world-space vertices, fans), committed at
+// medium quality: the scene build both timings of Embree's side measure.
+RTCScene embree_scene(RTCDevice dev, const Case& c) {
   RTCScene sc = rtcNewScene(dev);
   rtcSetSceneBuildQuality(sc, RTC_BUILD_QUALITY_MEDIUM);
   for (const scene::Object& o : c.scene.objects) {
@@ -217,6 +215,15 @@ Timing run_embree(const Case& c, const std::vector<Ray>& rays, int threads, cons
     rtcReleaseGeometry(g);
   }
   rtcCommitScene(sc);
+  return sc;
+}
+
+Timing run_embree(const Case& c, const std::vector<Ray>& rays, int threads, const Timing& ours) {
+  Timing r;
+  std::string cfg = "threads=" + std::to_string(threads);
+  RTCDevice dev = rtcNewDevice(cfg.c_str());
+  double t0 = now_ms();
+  RTCScene sc = embree_scene(dev, c);
   r.build_ms = now_ms() - t0;
   r.t.assign(rays.size(), kInf);
   r.primary_ms = best_of([&] {
@@ -361,37 +368,12 @@ BuildOnly build_embree(const std::vector<Bbox3f>& boxes, int threads) {
   return r;
 }
 
-// Embree's whole scene build (geometry buffers filled, rtcCommitScene at medium quality, as
-// run_embree) for --build-only, best of g_reps like TraceScene's.
+// Embree's whole scene build (embree_scene: buffers filled and committed, as run_embree)
+// for --build-only, best of g_reps like TraceScene's.
 Ms build_embree_scene(const Case& c, int threads) {
   std::string cfg = "threads=" + std::to_string(threads);
   RTCDevice dev = rtcNewDevice(cfg.c_str());
-  const Ms t = best_of([&] {
-    RTCScene sc = rtcNewScene(dev);
-    rtcSetSceneBuildQuality(sc, RTC_BUILD_QUALITY_MEDIUM);
-    for (const scene::Object& o : c.scene.objects) {
-      const mesh::IndexedMesh& m = o.mesh;
-      RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-      float* v = (float*)rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), m.num_vertices());
-      for (uint32_t i = 0; i < m.num_vertices(); ++i) {
-        glm::vec3 p = glm::vec3(o.world_from_object * glm::vec4(m.positions[i], 1.0f));
-        v[3 * i] = p.x, v[3 * i + 1] = p.y, v[3 * i + 2] = p.z;
-      }
-      uint32_t ntri = 0;
-      for (uint32_t f = 0; f < m.num_faces(); ++f) ntri += m.face_size(mesh::FaceHandle(f)) - 2;
-      unsigned* idx = (unsigned*)rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), ntri);
-      size_t k = 0;
-      for (uint32_t f = 0; f < m.num_faces(); ++f) {
-        auto fv = m.face(mesh::FaceHandle(f));
-        for (size_t j = 1; j + 1 < fv.size(); ++j) idx[k++] = fv[0], idx[k++] = fv[j], idx[k++] = fv[j + 1];
-      }
-      rtcCommitGeometry(g);
-      rtcAttachGeometry(sc, g);
-      rtcReleaseGeometry(g);
-    }
-    rtcCommitScene(sc);
-    rtcReleaseScene(sc);
-  });
+  const Ms t = best_of([&] { rtcReleaseScene(embree_scene(dev, c)); });
   rtcReleaseDevice(dev);
   return t;
 }
