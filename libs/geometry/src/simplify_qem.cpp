@@ -389,12 +389,32 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
   };
   parallel_for(edges, 8192, [&](int64_t b, int64_t e) { evaluate_into(nullptr, b, e); });
   phases_.mark("first costs");
-  // The edges not deleted, ascending (compacted by each pass's scan); the dirty ones, each once.
-  std::vector<uint32_t> live(edges), dirty, kept_at(vertices, 0);
+  // The dirty edges, each once. The live list (the edges not deleted, ascending) in kScanParts
+  // fixed parts of the edge numbering (the same for any thread count), each compacted in place
+  // by each pass's scan: part p's entries are live[parts[p].begin, + parts[p].kept). Each part
+  // counts its keys' top 16 bits in its own histogram (counts add up the same in any order)
+  // and, after the threshold, lists its batch entries (the first part straight into the
+  // batch); the lists are joined in part order, so the batch keeps edge order. Nothing moves
+  // across parts: at one thread this costs only the second histogram and the copy.
+  std::vector<uint32_t> dirty, kept_at(vertices, 0);
+  UninitializedArray<uint32_t> live;
+  live.reset(edges);
   parallel_for(edges, 1 << 16, [&](int64_t b, int64_t e) {
     for (int64_t i = b; i < e; ++i) live[size_t(i)] = uint32_t(i);
   });
-  std::vector<uint32_t> histogram(1u << 16);
+  constexpr int kScanParts = 2;
+  constexpr size_t kBins = size_t(1) << 16;
+  std::vector<uint32_t> histograms(kScanParts * kBins);
+  struct ScanPart {
+    size_t begin = 0, kept = 0, batch_offset = 0;
+    uint64_t queued = 0;
+    std::vector<uint64_t> batch;
+  };
+  ScanPart parts[kScanParts];
+  for (int p = 0; p < kScanParts; ++p) {
+    parts[p].begin = size_t(edges) * size_t(p) / kScanParts;
+    parts[p].kept = size_t(edges) * size_t(p + 1) / kScanParts - parts[p].begin;
+  }
   std::vector<uint64_t> batch;
   dirty.reserve(edges / 8);
   // The two sides: vertex numbers below and from `split` (the numbering follows a Morton
@@ -489,25 +509,42 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
     parallel_for(int64_t(dirty.size()), 2048,
                  [&](int64_t b, int64_t e) { evaluate_into(dirty.data(), b, e); });
     dirty.clear();
-    std::fill(histogram.begin(), histogram.end(), 0u);
+    bool boundary_only = last_face();
+    parallel_for(kScanParts, 1, [&](int64_t b, int64_t end) {
+      for (int64_t p = b; p < end; ++p) {
+        ScanPart& part = parts[p];
+        uint32_t* histogram = histograms.data() + size_t(p) * kBins;
+        std::fill(histogram, histogram + kBins, 0u);
+        uint32_t* list = live.data() + part.begin;
+        size_t kept = 0;
+        uint64_t queued = 0;
+        uint64_t* const key = keys.data();
+        for (size_t i = 0, n = part.kept; i < n; ++i) {
+          uint32_t e = list[i];
+          if (m_.is_deleted(mesh::EdgeHandle(e))) continue;
+          list[kept++] = e;
+          uint64_t& k = key[e];
+          if (boundary_only && !m_.is_boundary(mesh::EdgeHandle(e))) k = kNone;
+          if (k == kNone) continue;
+          ++histogram[k >> 48];
+          ++queued;
+        }
+        part.kept = kept;
+        part.queued = queued;
+      }
+    });
     uint64_t queued = 0;
     size_t kept = 0;
-    bool boundary_only = last_face();
-    for (uint32_t e : live) {
-      if (m_.is_deleted(mesh::EdgeHandle(e))) continue;
-      live[kept++] = e;
-      uint64_t& k = keys[e];
-      if (boundary_only && !m_.is_boundary(mesh::EdgeHandle(e))) k = kNone;
-      if (k == kNone) continue;
-      ++histogram[k >> 48];
-      ++queued;
+    for (const ScanPart& part : parts) {
+      kept += part.kept;
+      queued += part.queued;
     }
-    live.resize(kept);
     if (queued == 0) break;
-    if (live.size() < kSequentialBelow) {
+    if (kept < kSequentialBelow) {
       heap_.resize(edges);
-      for (uint32_t e : live)
-        if (keys[e] != kNone) heap_.append(keys[e]);
+      for (const ScanPart& part : parts)
+        for (size_t i = part.begin; i < part.begin + part.kept; ++i)
+          if (keys[live[i]] != kNone) heap_.append(keys[live[i]]);
       heap_.heapify();
       phases_.mark("passes");
       heap_loop(target, result);
@@ -516,14 +553,38 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
     }
     uint64_t want = std::max<uint64_t>(1, uint64_t(kBatchFraction * double(queued))), sum = 0;
     uint32_t top = 0;
-    while ((sum += histogram[top]) < want) ++top;
+    auto bin = [&](uint32_t t) {
+      uint64_t n = 0;
+      for (int p = 0; p < kScanParts; ++p) n += histograms[size_t(p) * kBins + t];
+      return n;
+    };
+    while ((sum += bin(top)) < want) ++top;
     uint64_t limit = (uint64_t(top) + 1) << 48;
     // The batch in edge order (the live list's), then each tile sorted by key: each chunk of
     // the batch sorts the tiles that start in it (keys are distinct: the same order for any
     // thread count).
-    batch.clear();
-    for (uint32_t e : live)
-      if (keys[e] < limit) batch.push_back(keys[e]);
+    parallel_for(kScanParts, 1, [&](int64_t b, int64_t end) {
+      for (int64_t p = b; p < end; ++p) {
+        ScanPart& part = parts[p];
+        std::vector<uint64_t>& out = p == 0 ? batch : part.batch;  // the first part's in place
+        out.clear();
+        const uint32_t* list = live.data() + part.begin;
+        const uint64_t* const key = keys.data();
+        for (size_t i = 0, n = part.kept; i < n; ++i)
+          if (key[list[i]] < limit) out.push_back(key[list[i]]);
+      }
+    });
+    size_t batch_n = batch.size();
+    for (int p = 1; p < kScanParts; ++p) {
+      parts[p].batch_offset = batch_n;
+      batch_n += parts[p].batch.size();
+    }
+    batch.resize(batch_n);
+    parallel_for(kScanParts - 1, 1, [&](int64_t b, int64_t end) {
+      for (int64_t p = b + 1; p < end + 1; ++p)
+        std::copy(parts[p].batch.begin(), parts[p].batch.end(),
+                  batch.begin() + ptrdiff_t(parts[p].batch_offset));
+    });
     constexpr int64_t kChunk = int64_t(1) << 15;
     auto tile_of = [&](size_t i) { return uint32_t(batch[i]) >> kTileShift; };
     parallel_for(int64_t(batch.size()), kChunk, [&](int64_t b, int64_t e) {
