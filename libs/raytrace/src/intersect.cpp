@@ -26,10 +26,6 @@ bool t_then_surface(const Shape& shape, glm::dvec3 o, glm::dvec3 d, double t_min
   return true;
 }
 
-}  // namespace
-
-namespace {
-
 // An edge function that is exactly zero: the point lies on the edge a->b (in the sheared
 // plane). Inside only when the edge, oriented by the triangle's winding sign, is a "top" or
 // "left" edge; the neighbour across the edge sees it reversed, so exactly one accepts.
