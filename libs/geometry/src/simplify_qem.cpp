@@ -580,22 +580,31 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
       batch_n += parts[p].batch.size();
     }
     batch.resize(batch_n);
-    parallel_for(kScanParts - 1, 1, [&](int64_t b, int64_t end) {
-      for (int64_t p = b + 1; p < end + 1; ++p)
-        std::copy(parts[p].batch.begin(), parts[p].batch.end(),
-                  batch.begin() + ptrdiff_t(parts[p].batch_offset));
-    });
-    constexpr int64_t kChunk = int64_t(1) << 15;
+    for (int p = 1; p < kScanParts; ++p)
+      std::copy(parts[p].batch.begin(), parts[p].batch.end(), batch.begin() + ptrdiff_t(parts[p].batch_offset));
+    // Each tile sorted by cost, in parallel over fixed chunks of the batch: a chunk takes the
+    // tiles that start in it (the first found in a read-only pass, before any sorting, since a
+    // tile may run on into the next chunk).
+    constexpr size_t kChunk = size_t(1) << 15;
     auto tile_of = [&](size_t i) { return uint32_t(batch[i]) >> kTileShift; };
-    parallel_for(int64_t(batch.size()), kChunk, [&](int64_t b, int64_t e) {
-      size_t i = size_t(b);
-      while (i > 0 && i < batch.size() && tile_of(i) == tile_of(i - 1)) ++i;  // the tile of b-1's chunk
-      while (i < size_t(e) && i < batch.size()) {
-        size_t j = i + 1;
-        while (j < batch.size() && tile_of(j) == tile_of(i)) ++j;
-        std::sort(batch.begin() + ptrdiff_t(i), batch.begin() + ptrdiff_t(j));
-        i = j;
+    const size_t chunks = (batch.size() + kChunk - 1) / kChunk;
+    std::vector<size_t> tile_starts(chunks + 1);  // non-decreasing
+    parallel_for(int64_t(chunks), 1, [&](int64_t c0, int64_t c1) {
+      for (size_t c = size_t(c0); c < size_t(c1); ++c) {
+        size_t i = c * kChunk;
+        while (i > 0 && i < batch.size() && tile_of(i) == tile_of(i - 1)) ++i;
+        tile_starts[c] = i;
       }
+    });
+    tile_starts[chunks] = batch.size();
+    parallel_for(int64_t(chunks), 1, [&](int64_t c0, int64_t c1) {
+      for (size_t c = size_t(c0); c < size_t(c1); ++c)
+        for (size_t i = tile_starts[c]; i < tile_starts[c + 1];) {
+          size_t j = i + 1;
+          while (j < batch.size() && tile_of(j) == tile_of(i)) ++j;
+          std::sort(batch.begin() + ptrdiff_t(i), batch.begin() + ptrdiff_t(j));
+          i = j;
+        }
     });
     // The two sides collapse their safe candidates (first vertex's side), each in batch
     // order; then the rest, in batch order, one at a time.
