@@ -217,6 +217,31 @@ TEST(Simplify, SameOutputForAnyThreadCount) {
     }
 }
 
+// The same with attributes, on a mesh large enough for the batched passes and their two
+// concurrent sides (97k faces, ~145k edges): a bumpy grid with a UV seam, per-vertex colours and
+// a boundary, so re-classification, attribute carrying and seam constraints run on both sides.
+TEST(Simplify, SameOutputForAnyThreadCountWithSeamsAndColors) {
+  IndexedMesh g = test::grid(220, [](float x, float y) { return 0.05f * std::sin(17 * x) * std::cos(13 * y); }, true);
+  g.colors.binding = mesh::Binding::PerVertex;
+  for (const auto& p : g.positions) g.colors.values.push_back({p.x, p.y, 0.5f});
+  SimplifyResult ref;
+  for (int threads : {1, 2, 3}) {
+    ThreadLimit limit(threads);
+    SimplifyResult r = simplify(g, {.ratio = 0.1});
+    if (threads == 1) {
+      ASSERT_LT(r.mesh.num_faces(), g.num_faces() / 5);
+      ref = std::move(r);
+      continue;
+    }
+    EXPECT_EQ(r.steps, ref.steps) << threads << " threads";
+    EXPECT_EQ(r.mesh.face_vertices, ref.mesh.face_vertices) << threads << " threads";
+    EXPECT_EQ(r.mesh.positions, ref.mesh.positions) << threads << " threads";
+    EXPECT_EQ(r.mesh.uvs.values, ref.mesh.uvs.values) << threads << " threads";
+    EXPECT_EQ(r.mesh.uvs.indices, ref.mesh.uvs.indices) << threads << " threads";
+    EXPECT_EQ(r.mesh.colors.values, ref.mesh.colors.values) << threads << " threads";
+  }
+}
+
 // Simplify renumbers its input along a Morton curve before decimating (vertices by the 30-bit
 // interleaved code of their cell in a 1024^3 grid over the bounding cube, ties in input order;
 // faces by their first vertex's new number, ties in input order), by radix sorts that run in
