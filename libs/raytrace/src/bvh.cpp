@@ -26,6 +26,7 @@
 #endif
 
 #include "cgpipe/core/check.hpp"
+#include "cgpipe/core/error.hpp"
 #include "cgpipe/core/parallel.hpp"
 
 namespace cgpipe::raytrace {
@@ -37,6 +38,12 @@ constexpr int64_t kPrepChunk = 1 << 15;  // references made (and ids read back) 
 constexpr uint32_t kTwoSets = 256;  // nodes of at least this many references bin into two sets (1M sphere: 128-1024 alike)
 constexpr float kBinScale = 0.99f;  // Embree's: the last bin is not the only one to hold the max centroid
 constexpr float kInf = std::numeric_limits<float>::infinity();
+// A bin counts its references in its low corner's fourth lane as integer bits added to those
+// of 1.0f, so the lane stays a normal float through min (a denormal count would be flushed to
+// zero where the caller runs with denormals-are-zero, e.g. -ffast-math programs): counts below
+// 2^30 stay finite (0x3f800000 + 2^30 - 1 = FLT_MAX's bits), hence kMaxPrimitives.
+constexpr uint32_t kCountBias = 0x3f800000u;
+constexpr size_t kMaxPrimitives = size_t(1) << 30;
 
 // Four floats: xyz and a lane that carries primitive data (ignored by every result).
 #ifdef CGPIPE_BVH_BUILD_SSE
@@ -57,9 +64,10 @@ struct F4 {
   // Lane 3 read and incremented as an integer (a bin's count; lanes 0-2 unchanged).
   F4 inc_w() const { return {_mm_castsi128_ps(_mm_add_epi32(_mm_castps_si128(m), _mm_set_epi32(1, 0, 0, 0)))}; }
   uint32_t w_bits() const { return uint32_t(_mm_cvtsi128_si32(_mm_shuffle_epi32(_mm_castps_si128(m), 0xff))); }
-  F4 lo_w_sum(F4 o) const {  // min of xyz, integer sum of lane 3
+  F4 lo_w_sum(F4 o) const {  // min of xyz, lane 3 the two counts' sum (one kCountBias off)
     const __m128 mask = _mm_castsi128_ps(_mm_set_epi32(-1, 0, 0, 0));
-    const __m128 sum = _mm_castsi128_ps(_mm_add_epi32(_mm_castps_si128(m), _mm_castps_si128(o.m)));
+    const __m128i both = _mm_add_epi32(_mm_castps_si128(m), _mm_castps_si128(o.m));
+    const __m128 sum = _mm_castsi128_ps(_mm_sub_epi32(both, _mm_set_epi32(int32_t(kCountBias), 0, 0, 0)));
     return {_mm_or_ps(_mm_andnot_ps(mask, _mm_min_ps(m, o.m)), _mm_and_ps(mask, sum))};
   }
   // The bin per lane: clamp(f, 0, top) truncated; NaN (0 * inf for a zero extent) is bin 0.
@@ -87,10 +95,10 @@ struct F4 {
   friend F4 min(F4 a, F4 b) { return map(a, b, [](float x, float y) { return x < y ? x : y; }); }
   friend F4 max(F4 a, F4 b) { return map(a, b, [](float x, float y) { return x > y ? x : y; }); }
   F4 xyz() const { return {{v[0], v[1], v[2], 0}}; }
-  F4 lo_w_sum(F4 o) const {  // min of xyz, integer sum of lane 3
+  F4 lo_w_sum(F4 o) const {  // min of xyz, lane 3 the two counts' sum (one kCountBias off)
     F4 r = min(*this, o);
     uint32_t a, b;
-    std::memcpy(&a, &v[3], 4), std::memcpy(&b, &o.v[3], 4), a += b, std::memcpy(&r.v[3], &a, 4);
+    std::memcpy(&a, &v[3], 4), std::memcpy(&b, &o.v[3], 4), a += b - kCountBias, std::memcpy(&r.v[3], &a, 4);
     return r;
   }
   F4 inc_w() const {
@@ -154,8 +162,8 @@ Bounds2 bounds_of(const PrimRef* r, uint32_t n) {
 }
 
 struct Bin {
-  F4 lo, hi;  // lo's fourth lane: the count (integer bits)
-  uint32_t count() const { return lo.w_bits(); }
+  F4 lo, hi;  // lo's fourth lane: kCountBias + the count (integer bits)
+  uint32_t count() const { return lo.w_bits() - kCountBias; }
 };
 
 struct Split {
@@ -195,7 +203,7 @@ struct Builder {
     void clear(int nbins) {
       for (int a = 0; a < 3; ++a)
         for (int b = 0; b < nbins; ++b) {
-          box[a][b] = {F4::xyz0(kInf, kInf, kInf), F4::all(-kInf)};
+          box[a][b] = {F4::xyzw(kInf, kInf, kInf, 1.0f), F4::all(-kInf)};  // 1.0f: kCountBias
           if constexpr (kSingles) scnt[a][b] = 0;
         }
     }
@@ -445,7 +453,8 @@ Bvh build_bvh(std::span<const Bbox3f> boxes, const BvhOptions& opt) {
   Bvh bvh;
   CGPIPE_CHECK(opt.max_leaf_size >= 1 && opt.max_leaf_size <= 65535);
   CGPIPE_CHECK(opt.leaf_block >= 1 && opt.leaf_block <= 64);
-  CGPIPE_CHECK_MSG(boxes.size() < (size_t(1) << 31), "build_bvh: at most 2^31 - 1 primitives");
+  if (boxes.size() >= kMaxPrimitives)
+    throw Error(fmt::format("too many primitives for the BVH: {} (at most {})", boxes.size(), kMaxPrimitives - 1));
   // The references and the root's bounds in fixed chunks (in parallel), the chunks' bounds
   // merged in order: the same bits as one loop (a min keeps the later of equal values either way).
   const uint32_t total = uint32_t(boxes.size());

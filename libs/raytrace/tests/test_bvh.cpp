@@ -5,10 +5,15 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <cstring>
 #include <memory>
 #include <vector>
+
+#if defined(__SSE2__) || defined(_M_X64)
+#include <xmmintrin.h>
+#endif
 
 #include "cgpipe/core/parallel.hpp"
 #include "cgpipe/core/rng.hpp"
@@ -273,6 +278,29 @@ TEST(Bvh, TreeEqualsTheBinnedSahDefinition) {
     }
   }
 }
+
+#if defined(__SSE2__) || defined(_M_X64)
+// A caller running with denormals-are-zero and flush-to-zero (what -ffast-math programs and
+// Embree's advice set) gets the same tree: the builder keeps bin counts in float lanes, which
+// must never be denormal (a count kept as raw small integer bits was flushed to 0 and aborted).
+TEST(Bvh, SameTreeWithDenormalsAreZero) {
+  Pcg32 rng(11);
+  std::vector<Bbox3f> boxes;
+  for (int i = 0; i < 30000; ++i) {
+    glm::vec3 c = rvec(rng, -10, 10);
+    boxes.emplace_back(c, c + rvec(rng, 0, 0.2f));
+  }
+  ThreadLimit one(1);  // the flags are the calling thread's
+  const Bvh normal = build_bvh(boxes);
+  const unsigned csr = _mm_getcsr();
+  _mm_setcsr(csr | 0x8040);  // DAZ | FTZ
+  const Bvh daz = build_bvh(boxes);
+  _mm_setcsr(csr);
+  ASSERT_EQ(daz.nodes.size(), normal.nodes.size());
+  EXPECT_EQ(daz.order, normal.order);
+  EXPECT_EQ(0, std::memcmp(daz.nodes.data(), normal.nodes.data(), normal.nodes.size() * sizeof(BvhNode)));
+}
+#endif
 
 TEST(Bvh, SameTreeForAnyThreadCount) {
   Pcg32 rng(2);
