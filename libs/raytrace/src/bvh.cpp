@@ -190,6 +190,12 @@ struct Builder {
   uint32_t block_shift = uint32_t(__builtin_ctz(uint32_t(opt.leaf_block)));
   uint32_t parallel_threshold = 0;  // opt.parallel_threshold, or the automatic one (build_bvh)
 
+  // The nodes to reserve for a part of n references: its whole tree when it is built in one
+  // piece, else its root (the halves go to parts of their own).
+  size_t part_nodes(uint32_t n) const {
+    return n > parallel_threshold ? 1 : 2 * size_t(n) / size_t(opt.leaf_block) + 1;
+  }
+
   // The intersection cost of n primitives of which s are singles.
   float blocks(uint32_t n, uint32_t s) const {
     return float((n - s + uint32_t(opt.leaf_block) - 1) / uint32_t(opt.leaf_block) + s);
@@ -410,8 +416,8 @@ struct Builder {
       part.parts.push_back(std::make_unique<Part>());
       out[me].offset = slot, out[me].pad = kHasParts;
       Part &left = *part.parts[slot], &right = *part.parts[slot + 1];
-      left.nodes.reserve(2 * (mid - begin) / uint32_t(opt.leaf_block) + 1);
-      right.nodes.reserve(2 * (end - mid) / uint32_t(opt.leaf_block) + 1);
+      left.nodes.reserve(part_nodes(mid - begin));
+      right.nodes.reserve(part_nodes(end - mid));
       tbb::parallel_invoke([&] { build(begin, mid, lb, left, depth + 1); },
                            [&] { build(mid, end, rb, right, depth + 1); });
     } else {
@@ -499,7 +505,7 @@ Bvh build_bvh(std::span<const Bbox3f> boxes, const BvhOptions& opt) {
   b.parallel_threshold =
       opt.parallel_threshold > 0 ? uint32_t(opt.parallel_threshold) : std::max<uint32_t>(1024, n / 64);
   Part root;
-  root.nodes.reserve(2 * size_t(n) / size_t(opt.leaf_block) + 1);
+  root.nodes.reserve(b.part_nodes(n));
   b.build(0, n, all, root, 0);
   if (root.parts.empty()) {
     bvh.nodes = std::move(root.nodes);
