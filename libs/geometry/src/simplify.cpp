@@ -13,6 +13,7 @@
 #include <optional>
 #include <vector>
 
+#include "cgpipe/core/counting_sort.hpp"
 #include "cgpipe/core/error.hpp"
 #include "cgpipe/core/parallel.hpp"
 #include "simplify_support.hpp"
@@ -308,11 +309,9 @@ mesh::IndexedMesh spatial_order(const mesh::IndexedMesh& in) {
   });
   // Faces by their first vertex's new number, ties in input order (a counting sort: one pass
   // of nv buckets costs less than the radix sort's two or more).
-  std::vector<uint32_t> first(size_t(nv) + 1, 0), face_order(nf);
-  auto first_vertex = [&](uint32_t f) { return new_of[in.face_vertices[in.face_offsets[f]]]; };
-  for (uint32_t f = 0; f < nf; ++f) ++first[first_vertex(f) + 1];
-  for (uint32_t i = 1; i <= nv; ++i) first[i] += first[i - 1];
-  for (uint32_t f = 0; f < nf; ++f) face_order[first[first_vertex(f)]++] = f;
+  std::vector<uint32_t> first, face_order(nf);
+  stable_counting_sort(nf, nv, first, [&](uint32_t f) { return new_of[in.face_vertices[in.face_offsets[f]]]; },
+                       [&](uint32_t f, uint32_t at) { face_order[at] = f; });
   out.face_offsets.resize(size_t(nf) + 1);
   out.face_vertices.resize(in.face_vertices.size());
   auto reorder_attribute = [&](const auto& a, auto& b) {

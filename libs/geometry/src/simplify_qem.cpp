@@ -160,17 +160,28 @@ void QemDecimator::init_quadrics() {
     }
   });
   dm_.input_face_area.reset(0);  // not needed after this
-  for (mesh::EdgeHandle e : m_.edges()) {
-    HalfedgeHandle h0 = HalfEdgeMesh::halfedge(e, 0), h1 = HalfEdgeMesh::halfedge(e, 1);
-    if (m_.is_boundary(h0))
-      add_constraint(h1, m_.face(h1));
-    else if (m_.is_boundary(h1))
-      add_constraint(h0, m_.face(h0));
-    else if (dm_.is_seam_edge(h0)) {
-      add_constraint(h0, m_.face(h0));
-      add_constraint(h1, m_.face(h1));
-    }
-  }
+  // The boundary and seam edges' constraint planes: listed in parallel over fixed chunks of
+  // the edges, added in edge order (the sums of one loop over the edges).
+  constexpr uint32_t kChunk = 1u << 16;
+  const uint32_t edges = m_.edges_size(), chunks = (edges + kChunk - 1) / kChunk;
+  std::vector<std::vector<HalfedgeHandle>> constrained(chunks);
+  parallel_for(chunks, 1, [&](int64_t b, int64_t e) {
+    for (int64_t k = b; k < e; ++k)
+      for (uint32_t i = uint32_t(k) * kChunk, end = std::min(edges, i + kChunk); i < end; ++i) {
+        const mesh::EdgeHandle edge(i);
+        if (m_.is_deleted(edge)) continue;
+        HalfedgeHandle h0 = HalfEdgeMesh::halfedge(edge, 0), h1 = HalfEdgeMesh::halfedge(edge, 1);
+        std::vector<HalfedgeHandle>& out = constrained[size_t(k)];
+        if (m_.is_boundary(h0))
+          out.push_back(h1);
+        else if (m_.is_boundary(h1))
+          out.push_back(h0);
+        else if (dm_.is_seam_edge(h0))
+          out.push_back(h0), out.push_back(h1);
+      }
+  });
+  for (const std::vector<HalfedgeHandle>& list : constrained)
+    for (HalfedgeHandle h : list) add_constraint(h, m_.face(h));
 }
 
 bool QemDecimator::can_remove(HalfedgeHandle h) const {

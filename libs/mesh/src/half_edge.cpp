@@ -6,8 +6,8 @@
 //  2. The twin of corner a->b is searched in b's short bucket (parallel over corners); the
 //     same pass counts same-direction duplicates, which flags non-manifold edges and
 //     inconsistent orientation.
-//  3. Edge numbers by one prefix pass: a paired edge belongs to its lower corner, an unpaired
-//     one gets a boundary half-edge as twin (while the mesh's arrays are allocated).
+//  3. Edge numbers by a prefix over fixed chunks: a paired edge belongs to its lower corner,
+//     an unpaired one gets a boundary half-edge as twin (while the mesh's arrays are allocated).
 //  4. Per vertex (parallel): rotate around the vertex to find its boundary half-edge (if any),
 //     link the boundary loop through it, and count the fan: a vertex whose rotation misses
 //     some of its corners has several fans (non-manifold).
@@ -20,6 +20,7 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "cgpipe/core/counting_sort.hpp"
 #include "cgpipe/core/error.hpp"
 #include "cgpipe/core/parallel.hpp"
 
@@ -101,20 +102,30 @@ HalfEdgeMesh& HalfEdgeMesh::operator=(const HalfEdgeMesh& o) {
 void HalfEdgeMesh::rebind() { points_ = get_vertex_property<glm::vec3>(kPointProperty); }
 
 void HalfEdgeMesh::resize(uint32_t nv, uint32_t ne, uint32_t nf) {
-  halfedge_vertex_.assign(2 * size_t(ne), kInvalidIndex);
-  halfedge_next_.assign(2 * size_t(ne), kInvalidIndex);
-  halfedge_prev_.assign(2 * size_t(ne), kInvalidIndex);
-  halfedge_face_.assign(2 * size_t(ne), kInvalidIndex);
-  vertex_outgoing_.assign(nv, kInvalidIndex);
-  face_halfedge_.assign(nf, kInvalidIndex);
-  vertex_deleted_.assign(nv, 0);
-  edge_deleted_.assign(ne, 0);
-  face_deleted_.assign(nf, 0);
   deleted_vertices_ = deleted_edges_ = deleted_faces_ = 0;
-  vprops_.resize(nv);
-  hprops_.resize(2 * size_t(ne));
-  eprops_.resize(ne);
-  fprops_.resize(nf);
+  // The arrays filled side by side (their first-touch page faults are most of the cost).
+  parallel_for(7, 1, [&](int64_t b, int64_t e) {
+    for (int64_t task = b; task < e; ++task) switch (task) {
+        case 0: halfedge_vertex_.assign(2 * size_t(ne), kInvalidIndex); break;
+        case 1: halfedge_next_.assign(2 * size_t(ne), kInvalidIndex); break;
+        case 2: halfedge_prev_.assign(2 * size_t(ne), kInvalidIndex); break;
+        case 3: halfedge_face_.assign(2 * size_t(ne), kInvalidIndex); break;
+        case 4:
+          vertex_outgoing_.assign(nv, kInvalidIndex);
+          vertex_deleted_.assign(nv, 0);
+          vprops_.resize(nv);
+          break;
+        case 5:
+          face_halfedge_.assign(nf, kInvalidIndex);
+          face_deleted_.assign(nf, 0);
+          fprops_.resize(nf);
+          break;
+        default:
+          edge_deleted_.assign(ne, 0);
+          eprops_.resize(ne);
+          hprops_.resize(2 * size_t(ne));
+      }
+  });
 }
 
 VertexHandle HalfEdgeMesh::add_vertex(const glm::vec3& p) {
@@ -260,14 +271,10 @@ struct HalfEdgeBuilder {
       }
     });
     // 1. bucket corners by origin vertex (counting sort, stable)
-    r.out_offset.assign(size_t(nv) + 1, 0);
-    for (uint32_t c = 0; c < nc; ++c) ++r.out_offset[from[c] + 1];
-    for (uint32_t v = 0; v < nv; ++v) r.out_offset[v + 1] += r.out_offset[v];
     r.out.resize(nc);
-    {
-      std::vector<uint32_t> fill(r.out_offset.begin(), r.out_offset.end() - 1);
-      for (uint32_t c = 0; c < nc; ++c) r.out[fill[from[c]]++] = {fv[c], c};
-    }
+    OutEntry* sorted = r.out.data();
+    stable_counting_sort(nc, nv, r.out_offset, [&](uint32_t c) { return from[c]; },
+                         [&](uint32_t c, uint32_t at) { sorted[at] = {fv[c], c}; });
     const OutEntry* out = r.out.data();
     const uint32_t* oo = r.out_offset.data();
 
@@ -300,31 +307,43 @@ struct HalfEdgeBuilder {
     r.bad_corner = bad.load();
     if (r.bad_corner != kInvalidIndex) return r;
 
-    // 3. edge numbering
-    // The edge count first (each edge has one lower or unpaired corner), so that the mesh's
-    // arrays are allocated and filled while the numbering runs (two independent tasks).
-    std::atomic<uint32_t> edge_count{0};
-    parallel_for(nc, 1 << 18, [&](int64_t b, int64_t e) {
-      uint32_t n = 0;
-      for (int64_t c = b; c < e; ++c) n += twin[c] == kInvalidIndex || uint32_t(c) < twin[c];
-      edge_count.fetch_add(n, std::memory_order_relaxed);
+    // 3. edge numbering: a paired edge belongs to its lower corner, an unpaired one to its
+    // corner. Owners are counted in fixed chunks and numbered from their chunk's prefix (the
+    // same numbers as one pass in corner order), each giving its twin the other half-edge, while the
+    // mesh's arrays are allocated.
+    constexpr uint32_t kNumberChunk = 1u << 16;
+    const uint32_t chunks = (nc + kNumberChunk - 1) / kNumberChunk;
+    std::vector<uint32_t> chunk_base(size_t(chunks) + 1, 0);
+    auto owner = [&](uint32_t c) { return twin[c] == kInvalidIndex || c < twin[c]; };
+    parallel_for(chunks, 1, [&](int64_t b, int64_t e) {
+      for (int64_t k = b; k < e; ++k) {
+        uint32_t n = 0;
+        for (uint32_t c = uint32_t(k) * kNumberChunk, end = std::min(nc, c + kNumberChunk); c < end; ++c) n += owner(c);
+        chunk_base[size_t(k) + 1] = n;
+      }
     });
-    const uint32_t ne = edge_count.load();
+    for (uint32_t k = 0; k < chunks; ++k) chunk_base[k + 1] += chunk_base[k];
+    const uint32_t ne = chunk_base[chunks];
     r.corner_halfedge.resize(nc);
+    uint32_t* ch = r.corner_halfedge.data();
     parallel_for(2, 1, [&](int64_t b, int64_t e) {
       for (int64_t task = b; task < e; ++task) {
         if (task == 0) {
           m.resize(nv, ne, nf);
           continue;
         }
-        uint32_t next_edge = 0;
-        for (uint32_t c = 0; c < nc; ++c) {
-          uint32_t t = twin[c];
-          if (t == kInvalidIndex || c < t)
-            r.corner_halfedge[c] = 2 * next_edge++;
-          else
-            r.corner_halfedge[c] = r.corner_halfedge[t] + 1;
-        }
+        parallel_for(chunks, 1, [&](int64_t b2, int64_t e2) {
+          for (int64_t k = b2; k < e2; ++k) {
+            uint32_t next_edge = chunk_base[size_t(k)];
+            for (uint32_t c = uint32_t(k) * kNumberChunk, end = std::min(nc, c + kNumberChunk); c < end; ++c) {
+              const uint32_t t = twin[c];
+              if (t != kInvalidIndex && t < c) continue;  // numbered by its twin
+              ch[c] = 2 * next_edge;
+              if (t != kInvalidIndex) ch[t] = 2 * next_edge + 1;  // only this corner writes it
+              ++next_edge;
+            }
+          }
+        });
       }
     });
     const uint32_t* he = r.corner_halfedge.data();
