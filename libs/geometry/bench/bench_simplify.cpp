@@ -294,7 +294,7 @@ void run_case(const char* name, const IndexedMesh& in, double ratio, bool openme
               100 * ratio, flips.count(in));
   const Row& ours = rows[0];
   for (const Row& r : rows)
-    std::printf("%s %.0f%%: %-15s %u -> %u tris, %8.1f ms (CPU %8.1f ms), Hausdorff %.4f%%, mean %.5f%%, RMS %.5f%% "
+    std::printf("%s %.0f%%: %-15s %u -> %u tris, %8.1f ms (CPU %8.1f ms), Hausdorff %.4g%%, mean %.4g%%, RMS %.5g%% "
                 "of diagonal, %s, %u flipped (vs %s: %.2fx the time, %.2fx the CPU, %.2fx the Hausdorff, "
                 "%.2fx the RMS) hash %016llx\n",
                 name, 100 * ratio, r.method.c_str(), in.num_faces(), r.faces, r.ms, r.cpu_ms,

@@ -373,9 +373,11 @@ void QemDecimator::add(StepTally& tally, SimplifyResult& result) {
 // side (see `split` below: their collapses touch nothing the other side's do), and then the
 // candidates next to the split follow one at a time in batch order. That is the batch order
 // but for those few (near the split: 2-3% of the batch entries on the 1M benchmarks), and it
-// does not depend on the threads. A pass that may reach the target runs the two sides one
-// after the other with the face count kept current instead: the same collapses in the same
-// order, stopped at the target.
+// does not depend on the threads. The order of the safe ones is fixed too (by rank within their
+// side, the sides alternating), so the target only stops it: a pass that may reach the target
+// runs the two sides concurrently in rounds that cannot reach it (each of n entries removes at
+// most 2 faces), the last few entries one at a time. The collapses for a target are thus the
+// first ones of the sequence a smaller target runs, and the error stays monotone.
 void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
   constexpr uint64_t kNone = ~uint64_t(0);
   constexpr double kBatchFraction = 0.2;
@@ -620,28 +622,62 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
     // The two sides collapse their safe candidates (first vertex's side), each in batch
     // order; then the rest, in batch order, one at a time.
     classify_batch(pass);
-    bool concurrent = uint64_t(dm_.faces) >= uint64_t(target) + 2 * uint64_t(batch.size()) + 2;
-    auto run_side = [&](uint8_t s, uint32_t faces_start) {
+    // The safe candidates go in one fixed order: by rank within their side, side 0 first at
+    // each rank (s0[0], s1[0], s0[1], s1[1], ..., then the longer side's rest), stopped at the
+    // target. Any n of them, the first n0(n) of side 0 and n1(n) of side 1, remove at most 2n
+    // faces, so while 2n <= faces - target none of them meets the target and the two sides run
+    // those concurrently (a round); the last few (under kMinRound a round) go one at a time.
+    // Each side keeps its place in the batch (cursor) across the rounds.
+    size_t cursor[2] = {0, 0}, done[2] = {0, 0};
+    auto run_side = [&](uint8_t s, size_t upto, uint32_t faces_start) {
       SideWork& w = work[s];
-      for (size_t i = 0; i < batch.size(); ++i) {
+      size_t i = cursor[s], n = done[s];
+      for (; i < batch.size() && n < upto; ++i) {
         if (batch_side[i] != s) continue;
+        ++n;
         uint32_t faces_now = faces_start - w.tally.faces_removed;
-        if (faces_now <= target) break;
+        if (faces_now <= target) break;  // not reached in a round (see above)
         try_candidate(batch[i], pass, faces_now, w);
       }
+      cursor[s] = i;
+      done[s] = n;
     };
-    if (concurrent) {
+    auto run_both = [&](size_t upto0, size_t upto1) {
       uint32_t faces_start = dm_.faces;
       parallel_for(2, 1, [&](int64_t b, int64_t e) {
-        for (int64_t s = b; s < e; ++s) run_side(uint8_t(s), faces_start);
+        for (int64_t s = b; s < e; ++s) run_side(uint8_t(s), s == 0 ? upto0 : upto1, faces_start);
       });
       add(work[0].tally, result);
       add(work[1].tally, result);
-    } else {  // the same collapses in the same order, stopped at the target
-      run_side(0, dm_.faces);
-      add(work[0].tally, result);
-      run_side(1, dm_.faces);
-      add(work[1].tally, result);
+    };
+    constexpr size_t kAll = ~size_t(0);
+    if (uint64_t(dm_.faces - target) / 2 >= batch.size()) {
+      run_both(kAll, kAll);  // the whole batch cannot reach the target
+    } else {
+      size_t count[2] = {0, 0};
+      for (uint8_t bs : batch_side)
+        if (bs != kUnsafe) ++count[bs];
+      const size_t total = count[0] + count[1], paired = std::min(count[0], count[1]);
+      // The first n entries of the order: n0(n) of side 0, n - n0(n) of side 1.
+      auto first_of_side0 = [&](size_t n) {
+        if (n <= 2 * paired) return (n + 1) / 2;
+        return count[0] > count[1] ? n - count[1] : count[0];
+      };
+      constexpr size_t kMinRound = 64;
+      size_t n = 0;
+      while (n < total && dm_.faces > target) {
+        size_t fit = (dm_.faces - target) / 2;  // entries that cannot reach the target
+        if (fit < kMinRound) {  // the rest one at a time, in the order
+          for (; n < total && dm_.faces > target; ++n) {
+            uint8_t s = first_of_side0(n + 1) > first_of_side0(n) ? 0 : 1;
+            run_side(s, done[s] + 1, dm_.faces);
+            add(work[s].tally, result);
+          }
+          break;
+        }
+        n = std::min(total, n + fit);
+        run_both(first_of_side0(n), n - first_of_side0(n));
+      }
     }
     SideWork& rest = work[2];
     for (size_t i = 0; i < batch.size(); ++i) {

@@ -434,6 +434,62 @@ TEST(Simplify, ErrorIsMonotoneInTheTarget) {
   }
 }
 
+// The same for targets that stop QEM inside its batched passes (above the mesh size where the
+// heap loop takes over), where the two sides of a pass run concurrently in rounds that cannot
+// reach the target and the last few collapses go one at a time: the collapses for a target are
+// the first ones of the sequence for any smaller target. Checked through a consequence that
+// needs no access to the sequence: a vertex never collapsed into or away keeps its input
+// position exactly (a moved vertex lands elsewhere), so the input positions left in the
+// output for a smaller target are a subset of those for a larger one. Also: the error is
+// monotone, targets are reached exactly (even on the closed sphere, odd on the open grid),
+// and the output is the same at 1 and 2 threads.
+TEST(Simplify, BatchedPassesStopOnTheSequenceOfSmallerTargets) {
+  IndexedMesh sphere = test::irregular_noisy_sphere(6, 0.004f, 0.02f, 11);  // 81920 faces
+  IndexedMesh wavy = test::grid(200, [](float x, float y) {  // 80000 faces, a boundary
+    return 0.1f * std::sin(7 * x) * std::cos(5 * y) + 0.02f * std::sin(31 * x * y);
+  });
+  struct Case {
+    const char* what;
+    const IndexedMesh* mesh;
+    std::vector<uint32_t> targets;  // descending
+  };
+  const Case cases[] = {{"sphere", &sphere, {76000, 70000, 64000, 63998, 63900, 60000, 52000, 50000}},
+                        {"wavy", &wavy, {75001, 69999, 64001, 63999, 63995, 60001, 52001, 50001}}};
+  auto input_points = [](const IndexedMesh& in, const IndexedMesh& out) {
+    std::set<std::array<float, 3>> all, left;
+    for (const glm::vec3& p : in.positions) all.insert({p.x, p.y, p.z});
+    for (const glm::vec3& p : out.positions)
+      if (all.count({p.x, p.y, p.z})) left.insert({p.x, p.y, p.z});
+    return left;
+  };
+  for (const Case& c : cases) {
+    std::set<std::array<float, 3>> last_points;
+    double last_error = 0;
+    for (uint32_t target : c.targets) {
+      std::string what = std::string(c.what) + " -> " + std::to_string(target);
+      SimplifyResult r = simplify(*c.mesh, {.target_faces = target});
+      EXPECT_EQ(r.faces_out, target) << what;
+      EXPECT_GE(r.error, last_error) << what;
+      std::set<std::array<float, 3>> points = input_points(*c.mesh, r.mesh);
+      EXPECT_LT(points.size(), c.mesh->num_vertices()) << what;
+      if (!last_points.empty())
+        EXPECT_TRUE(std::includes(last_points.begin(), last_points.end(), points.begin(), points.end()))
+            << what;
+      last_points = std::move(points);
+      last_error = r.error;
+      if (target == c.targets[3]) {
+        expect_topology(*c.mesh, r, what.c_str());
+        for (int threads : {1, 2}) {
+          ThreadLimit limit(threads);
+          SimplifyResult t = simplify(*c.mesh, {.target_faces = target});
+          EXPECT_EQ(t.mesh.positions, r.mesh.positions) << what << ", " << threads << " threads";
+          EXPECT_EQ(t.mesh.face_vertices, r.mesh.face_vertices) << what << ", " << threads << " threads";
+        }
+      }
+    }
+  }
+}
+
 TEST(Simplify, SphereErrorShrinksAsFacesGrow) {
   IndexedMesh s = test::icosphere(5);
   for (SimplifyMethod method : kMethods) {
