@@ -361,8 +361,9 @@ void QemDecimator::add(StepTally& tally, SimplifyResult& result) {
 // pass) gives the same error but jumps about the mesh: 3.5x the time of the collapses
 // themselves on a 1M-triangle mesh, all cache misses; the tiles keep the error and walk the
 // mesh once per pass. Once fewer than kSequentialBelow edges are left (the mesh fits in the
-// caches, where the heap costs little), the sequential loop takes over from the current keys,
-// so small meshes and the last steps of large ones go exactly in cost order. The passes and
+// caches, where the heap costs little, but it runs on one thread while the passes run on two),
+// the sequential loop takes over from the current keys, so small meshes and the last steps
+// of large ones go exactly in cost order. The passes and
 // that switch depend on the mesh alone, not on the target, which only stops them (and, one
 // face short of it, leaves only boundary edges, as the sequential loop does): a smaller target
 // continues the same sequence (the error is monotone in the target), and the result is the
@@ -382,8 +383,9 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
   constexpr uint64_t kNone = ~uint64_t(0);
   constexpr double kBatchFraction = 0.2;
   constexpr int kTileShift = 10;  // 1024 edges: ~340 vertices, their quadrics ~30 KB (in L1/L2)
-  // Below this many edges the mesh fits in cache: the rest goes one collapse at a time.
-  constexpr size_t kSequentialBelow = size_t(1) << 16;
+  // Below this many edges the rest goes one collapse at a time (2^16 before: its heap loop was
+  // ~75 ms of one thread on the 1M benchmarks at 1%, see DECISIONS).
+  constexpr size_t kSequentialBelow = size_t(1) << 14;
   uint32_t edges = m_.edges_size(), vertices = m_.vertices_size();
   UninitializedArray<uint64_t> keys;  // every edge's written by the first evaluation below
   keys.reset(edges);

@@ -308,7 +308,7 @@ TEST(Simplify, RenumbersAlongTheStableMortonOrder) {
 // bounded by its own, as in IrregularNoisyInputReachesTenAndOnePercent), and the batched result
 // is as close to the input: RMS distance within 5% of the sequential one in every case. The
 // Hausdorff distance is one worst point, which any change of order moves by tens of percent
-// either way (here the batched one is 10% lower on the bunny at 10%, 20% higher on the wavy
+// either way (here the batched one is 16% lower on the bunny at 10%, 21% higher on the wavy
 // grid at 10%):
 // within 10% of the sequential one on average over the cases, 40% in each.
 TEST(Simplify, BatchedOrderKeepsTheGuaranteesAndTheSequentialError) {
