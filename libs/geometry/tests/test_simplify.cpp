@@ -442,7 +442,7 @@ TEST(Simplify, ErrorIsMonotoneInTheTarget) {
 // position exactly (a moved vertex lands elsewhere), so the input positions left in the
 // output for a smaller target are a subset of those for a larger one. Also: the error is
 // monotone, targets are reached exactly (even on the closed sphere, odd on the open grid),
-// and the output is the same at 1 and 2 threads.
+// and the output is the same at 1, 2 and 3 threads.
 TEST(Simplify, BatchedPassesStopOnTheSequenceOfSmallerTargets) {
   IndexedMesh sphere = test::irregular_noisy_sphere(6, 0.004f, 0.02f, 11);  // 81920 faces
   IndexedMesh wavy = test::grid(200, [](float x, float y) {  // 80000 faces, a boundary
@@ -479,7 +479,7 @@ TEST(Simplify, BatchedPassesStopOnTheSequenceOfSmallerTargets) {
       last_error = r.error;
       if (target == c.targets[3]) {
         expect_topology(*c.mesh, r, what.c_str());
-        for (int threads : {1, 2}) {
+        for (int threads : {1, 2, 3}) {
           ThreadLimit limit(threads);
           SimplifyResult t = simplify(*c.mesh, {.target_faces = target});
           EXPECT_EQ(t.mesh.positions, r.mesh.positions) << what << ", " << threads << " threads";
