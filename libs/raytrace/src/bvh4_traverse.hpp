@@ -59,6 +59,17 @@ struct F4 {
     const __m128 a = _mm_min_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
     return _mm_cvtss_f32(_mm_min_ps(a, _mm_shuffle_ps(a, a, _MM_SHUFFLE(1, 0, 3, 2))));
   }
+  // For the hit completion (division correctly rounded as the scalar one: the same bits).
+  static F4 loadu(const void* p) { return {_mm_loadu_ps(static_cast<const float*>(p))}; }
+  void storeu(void* p) const { _mm_storeu_ps(static_cast<float*>(p), m); }
+  // two floats (lanes 0, 1; 0 above), through __m64, which may alias anything
+  static F4 load2(const void* p) { return {_mm_loadl_pi(_mm_setzero_ps(), static_cast<const __m64*>(p))}; }
+  void store2(void* p) const { _mm_storel_pi(static_cast<__m64*>(p), m); }
+  float hsum3() const {  // (lane 0 + lane 1) + lane 2
+    return (_mm_cvtss_f32(m) + _mm_cvtss_f32(_mm_shuffle_ps(m, m, 1))) + _mm_cvtss_f32(_mm_movehl_ps(m, m));
+  }
+  friend F4 operator/(F4 a, F4 b) { return {_mm_div_ps(a.m, b.m)}; }
+  static F4 abs(F4 a) { return {_mm_andnot_ps(_mm_set1_ps(-0.0f), a.m)}; }  // std::abs: the sign bit cleared
 };
 #else
 struct F4 {  // portable fallback with the same semantics
@@ -85,6 +96,7 @@ struct F4 {  // portable fallback with the same semantics
   CGPIPE_F4_OP(+, a.v[i] + b.v[i])
   CGPIPE_F4_OP(-, a.v[i] - b.v[i])
   CGPIPE_F4_OP(*, a.v[i] * b.v[i])
+  CGPIPE_F4_OP(/, a.v[i] / b.v[i])
   CGPIPE_F4_OP(&, bits(on(a.v[i]) && on(b.v[i])))
   CGPIPE_F4_OP(|, bits(on(a.v[i]) || on(b.v[i])))
   CGPIPE_F4_OP(^, bits(on(a.v[i]) != on(b.v[i])))
@@ -132,6 +144,25 @@ struct F4 {  // portable fallback with the same semantics
     for (int i = 0; i < 4; ++i) p[i] = v[i];
   }
   float hmin() const { return std::min(std::min(v[0], v[1]), std::min(v[2], v[3])); }
+  static F4 loadu(const void* p) {
+    F4 r;
+    __builtin_memcpy(r.v, p, 16);
+    return r;
+  }
+  void storeu(void* p) const { __builtin_memcpy(p, v, 16); }
+  static F4 load2(const void* p) {
+    F4 r{{0, 0, 0, 0}};
+    __builtin_memcpy(r.v, p, 8);
+    return r;
+  }
+  void store2(void* p) const { __builtin_memcpy(p, v, 8); }
+  float hsum3() const { return (v[0] + v[1]) + v[2]; }
+  static F4 abs(F4 a) { return bit_and(a, bits_of(0x7fffffffu)); }
+  static F4 bits_of(uint32_t u) {
+    float f;
+    __builtin_memcpy(&f, &u, 4);
+    return all(f);
+  }
 };
 #endif
 

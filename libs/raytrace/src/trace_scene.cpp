@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 #include "cgpipe/core/error.hpp"
@@ -383,24 +384,56 @@ TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene
   }
 }
 
-void TraceScene::fill_triangle_hit(const WorldTriangle& tri, float t, float b0, float b1, float b2, Hit& hit) const {
+namespace {
+// The float layout the hit completion reads and writes in 16-byte pieces.
+static_assert(offsetof(WorldTriangle, v) == 0 && offsetof(WorldTriangle, ng) == 36 && offsetof(WorldTriangle, n) == 48 &&
+              offsetof(WorldTriangle, uv) == 84 && offsetof(WorldTriangle, object) == 108 &&
+              sizeof(WorldTriangle) >= 112);
+static_assert(offsetof(Hit, point) == 12 && offsetof(Hit, p_error) == 24 && offsetof(Hit, geometric_normal) == 36 &&
+              offsetof(Hit, shading_normal) == 48 && offsetof(Hit, uv) == 60 && offsetof(Hit, tangent) == 68 &&
+              sizeof(Hit) == 84 && sizeof(TriangleHit) == 16);
+
+// The Hit of triangle tri at t with barycentrics b0, b1, b2:
+//   point = b0 v0 + b1 v1 + b2 v2, p_error = gamma(7) (|b0 v0| + |b1 v1| + |b2 v2|) (pbrt-v4's
+//   bound for barycentric interpolation), the stored unit geometric normal, the shading normal
+//   b0 n0 + b1 n1 + b2 n2 normalized (the geometric normal where that is 0 or not finite), uv
+//   and the tangent interpolated alike (0 without tangents).
+// Each vector is one F4 per field (x, y, z in lanes 0-2, lane 3 the next field's first float,
+// computed and overwritten): the same float operations per component in the same order as the
+// scalar form (sums left to right; the length's sqrt and the division correctly rounded), so
+// the same bits. The 16-byte stores run in field order, each overwriting the previous one's
+// fourth lane.
+inline void complete_triangle_hit(const WorldTriangle& tri, const glm::vec4* tangents, float t, float b0, float b1,
+                                  float b2, Hit& hit) {
+  using detail::F4;
+  const char* p = reinterpret_cast<const char*>(&tri);
+  char* out = reinterpret_cast<char*>(&hit);
+  const F4 c0 = F4::all(b0), c1 = F4::all(b1), c2 = F4::all(b2);
   hit.t = t;
   hit.object = tri.object;
   hit.material = tri.material;
-  hit.point = b0 * tri.v[0] + b1 * tri.v[1] + b2 * tri.v[2];
-  hit.p_error = gamma_bound(7) * (glm::abs(b0 * tri.v[0]) + glm::abs(b1 * tri.v[1]) + glm::abs(b2 * tri.v[2]));
-  const glm::vec3 ng = tri.ng;
-  hit.geometric_normal = ng;
-  glm::vec3 ns = b0 * tri.n[0] + b1 * tri.n[1] + b2 * tri.n[2];
-  float ls = glm::length(ns);
-  hit.shading_normal = ls > 0 && std::isfinite(ls) ? ns / ls : ng;
-  hit.uv = b0 * tri.uv[0] + b1 * tri.uv[1] + b2 * tri.uv[2];
+  const F4 p0 = c0 * F4::loadu(p), p1 = c1 * F4::loadu(p + 12), p2 = c2 * F4::loadu(p + 24);
+  ((p0 + p1) + p2).storeu(out + offsetof(Hit, point));
+  (F4::all(gamma_bound(7)) * ((F4::abs(p0) + F4::abs(p1)) + F4::abs(p2))).storeu(out + offsetof(Hit, p_error));
+  const F4 ng = F4::loadu(p + offsetof(WorldTriangle, ng));
+  ng.storeu(out + offsetof(Hit, geometric_normal));
+  const char* n = p + offsetof(WorldTriangle, n);
+  const F4 ns = (c0 * F4::loadu(n) + c1 * F4::loadu(n + 12)) + c2 * F4::loadu(n + 24);
+  const float ls = std::sqrt((ns * ns).hsum3());
+  (ls > 0 && std::isfinite(ls) ? ns / F4::all(ls) : ng).storeu(out + offsetof(Hit, shading_normal));
+  const char* uv = p + offsetof(WorldTriangle, uv);
+  ((c0 * F4::load2(uv) + c1 * F4::load2(uv + 8)) + c2 * F4::load2(uv + 16)).store2(out + offsetof(Hit, uv));
   if (tri.tangents >= 0) {
-    const glm::vec4* tg = &tangents_[size_t(tri.tangents)];
-    hit.tangent = b0 * tg[0] + b1 * tg[1] + b2 * tg[2];
+    const glm::vec4* tg = &tangents[size_t(tri.tangents)];
+    ((c0 * F4::loadu(&tg[0]) + c1 * F4::loadu(&tg[1])) + c2 * F4::loadu(&tg[2])).storeu(&hit.tangent);
   } else {
     hit.tangent = glm::vec4(0);
   }
+}
+}  // namespace
+
+void TraceScene::fill_triangle_hit(const WorldTriangle& tri, float t, float b0, float b1, float b2, Hit& hit) const {
+  complete_triangle_hit(tri, tangents_.data(), t, b0, b1, b2, hit);
 }
 
 bool TraceScene::hit_primitive(uint32_t prim, const Ray& ray, const void* wray, float t_max, Hit& hit) const {
