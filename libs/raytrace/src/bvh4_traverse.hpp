@@ -70,6 +70,10 @@ struct F4 {
   }
   friend F4 operator/(F4 a, F4 b) { return {_mm_div_ps(a.m, b.m)}; }
   static F4 abs(F4 a) { return {_mm_andnot_ps(_mm_set1_ps(-0.0f), a.m)}; }  // std::abs: the sign bit cleared
+  template <int C>
+  F4 broadcast() const {  // lane C in every lane
+    return {_mm_shuffle_ps(m, m, _MM_SHUFFLE(C, C, C, C))};
+  }
 };
 #else
 struct F4 {  // portable fallback with the same semantics
@@ -158,6 +162,10 @@ struct F4 {  // portable fallback with the same semantics
   void store2(void* p) const { __builtin_memcpy(p, v, 8); }
   float hsum3() const { return (v[0] + v[1]) + v[2]; }
   static F4 abs(F4 a) { return bit_and(a, bits_of(0x7fffffffu)); }
+  template <int C>
+  F4 broadcast() const {
+    return all(v[C]);
+  }
   static F4 bits_of(uint32_t u) {
     float f;
     __builtin_memcpy(&f, &u, 4);
@@ -388,9 +396,22 @@ struct Packet4 {
   F4 sx, sy, sz;    // per ray
 };
 
-// Rays (lanes) that enter child c's box within [0, t_max[lane]] (all ones); their entry
+// A node's near and far planes per axis for the packet's direction signs (four children
+// each); packet_hit_box takes child C's from them.
+struct PacketNode {
+  F4 near[3], far[3];
+  PacketNode(const Bvh4Node& n, const Packet4& p) {
+    for (int a = 0; a < 3; ++a) {
+      near[a] = F4::load(p.neg[a] ? n.hi[a] : n.lo[a]);
+      far[a] = F4::load(p.neg[a] ? n.lo[a] : n.hi[a]);
+    }
+  }
+};
+
+// Rays (lanes) that enter child C's box within [0, t_max[lane]] (all ones); their entry
 // distances in t0.
-inline F4 packet_hit_box(const Bvh4Node& n, int c, const Packet4& p, F4 t_max, F4& t0) {
+template <int C>
+inline F4 packet_hit_box(const PacketNode& n, const Packet4& p, F4 t_max, F4& t0) {
   const F4 widen = F4::all(1 + 2 * gamma_bound(3));
   t0 = F4::all(0.0f);
   F4 tf = F4::all(std::numeric_limits<float>::infinity());
@@ -398,10 +419,8 @@ inline F4 packet_hit_box(const Bvh4Node& n, int c, const Packet4& p, F4 t_max, F
   // min(f_a * w) = min(f_a) * w, and NaN distances are skipped either way (t_max when all
   // are); the mask is that of widening each axis as hit_boxes does.
   for (int a = 0; a < 3; ++a) {
-    const F4 near = F4::all(p.neg[a] ? n.hi[a][c] : n.lo[a][c]);
-    const F4 far = F4::all(p.neg[a] ? n.lo[a][c] : n.hi[a][c]);
-    t0 = F4::max_keep((near - p.o[a]) * p.inv[a], t0);
-    tf = F4::min_keep((far - p.o[a]) * p.inv[a], tf);
+    t0 = F4::max_keep((n.near[a].template broadcast<C>() - p.o[a]) * p.inv[a], t0);
+    tf = F4::min_keep((n.far[a].template broadcast<C>() - p.o[a]) * p.inv[a], tf);
   }
   return t0 <= F4::min_keep(tf * widen, t_max);
 }
@@ -436,11 +455,12 @@ inline void traverse_packet(const Bvh4& b, const Packet4& p, float best[4], Leaf
       const F4 inf = F4::all(std::numeric_limits<float>::infinity());
       Entry hit[4];
       int count = 0;
-      for (int c = 0; c < 4; ++c) {
-        if (n.child[c] == kBvh4Empty) continue;
+      const PacketNode pn(n, p);
+      auto child = [&]<int C>() {
+        if (n.child[C] == kBvh4Empty) return;
         F4 t0;
-        const F4 rays = packet_hit_box(n, c, p, t_max, t0);
-        if (!rays.mask()) continue;
+        const F4 rays = packet_hit_box<C>(pn, p, t_max, t0);
+        if (!rays.mask()) return;
         // the smallest entry distance of the rays that enter (t0 is never NaN: max_keep from 0)
         const float tmin = F4::bit_xor(inf, F4::bit_and(rays, F4::bit_xor(t0, inf))).hmin();
         // insertion by distance, farthest first
@@ -449,8 +469,12 @@ inline void traverse_packet(const Bvh4& b, const Packet4& p, float best[4], Leaf
           hit[at] = hit[at - 1];
           --at;
         }
-        hit[at] = {n.child[c], tmin};
-      }
+        hit[at] = {n.child[C], tmin};
+      };
+      child.template operator()<0>();
+      child.template operator()<1>();
+      child.template operator()<2>();
+      child.template operator()<3>();
       if (count == 0) goto pop;
       for (int k = 0; k + 1 < count; ++k) stack[sp++] = hit[k];
       node = hit[count - 1].node;
