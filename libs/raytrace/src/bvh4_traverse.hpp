@@ -74,6 +74,7 @@ struct F4 {
   F4 broadcast() const {  // lane C in every lane
     return {_mm_shuffle_ps(m, m, _MM_SHUFFLE(C, C, C, C))};
   }
+  static F4 set(float a, float b, float c, float d) { return {_mm_setr_ps(a, b, c, d)}; }
 };
 #else
 struct F4 {  // portable fallback with the same semantics
@@ -166,6 +167,7 @@ struct F4 {  // portable fallback with the same semantics
   F4 broadcast() const {
     return all(v[C]);
   }
+  static F4 set(float a, float b, float c, float d) { return {{a, b, c, d}}; }
   static F4 bits_of(uint32_t u) {
     float f;
     __builtin_memcpy(&f, &u, 4);

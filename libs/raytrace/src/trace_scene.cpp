@@ -539,20 +539,21 @@ void TraceScene::intersect4(const Ray* rays, float t_max, Hit* hits, bool* found
   // The watertight axes now (the packet needs them shared), the shear at the first pack with
   // triangles; the inverse directions for the box tests and the sign check.
   WatertightRay wr[4];
-  alignas(16) float lane[12][4];  // o, inv, s per ray
-  for (int i = 0; i < 4; ++i) {
-    wr[i].origin = rays[i].origin;
-    wr[i].set_axes(rays[i].direction);
-    for (int a = 0; a < 3; ++a) {
-      lane[a][i] = rays[i].origin[a];
-      lane[3 + a][i] = 1.0f / rays[i].direction[a];
-    }
+  using detail::F4;
+  F4 dir[3];  // per axis, the four rays' components (built in registers: no store-forwarding stalls)
+  detail::Packet4 p;
+  for (int i = 0; i < 4; ++i) wr[i].origin = rays[i].origin, wr[i].set_axes(rays[i].direction);
+  int negative[3];
+  for (int a = 0; a < 3; ++a) {
+    p.o[a] = F4::set(rays[0].origin[a], rays[1].origin[a], rays[2].origin[a], rays[3].origin[a]);
+    dir[a] = F4::set(rays[0].direction[a], rays[1].direction[a], rays[2].direction[a], rays[3].direction[a]);
+    p.inv[a] = F4::all(1.0f) / dir[a];  // correctly rounded per lane: the scalar quotients
+    negative[a] = (p.inv[a] < F4::all(0.0f)).mask();
   }
   bool coherent = bvh4_.root != kBvh4Empty && !(bvh4_.root & kBvh4Leaf);
-  for (int i = 1; i < 4 && coherent; ++i) {
+  for (int i = 1; i < 4 && coherent; ++i)
     coherent = wr[i].kx == wr[0].kx && wr[i].ky == wr[0].ky && wr[i].kz == wr[0].kz;
-    for (int a = 0; a < 3; ++a) coherent = coherent && (lane[3 + a][i] < 0) == (lane[3 + a][0] < 0);
-  }
+  for (int a = 0; a < 3; ++a) coherent = coherent && (negative[a] == 0 || negative[a] == 0xf);
   if (!coherent) {
     for (int i = 0; i < 4; ++i) found[i] = intersect(rays[i], t_max, hits[i]);
     return;
@@ -560,7 +561,6 @@ void TraceScene::intersect4(const Ray* rays, float t_max, Hit* hits, bool* found
   alignas(16) float best[4];
   uint32_t best_tri[4];
   TriangleHit best_th[4];
-  detail::Packet4 p;
   for (int i = 0; i < 4; ++i) {
     found[i] = false;
     best[i] = t_max;
@@ -568,20 +568,17 @@ void TraceScene::intersect4(const Ray* rays, float t_max, Hit* hits, bool* found
     for (const AnalyticObject& pl : planes_)
       if (hit_analytic(pl, rays[i], best[i], hits[i])) found[i] = true, best[i] = hits[i].t;
   }
-  for (int a = 0; a < 3; ++a) {
-    p.o[a] = detail::F4::load(lane[a]);
-    p.inv[a] = detail::F4::load(lane[3 + a]);
-    p.neg[a] = lane[3 + a][0] < 0;
-  }
+  for (int a = 0; a < 3; ++a) p.neg[a] = negative[a] & 1;
   p.kx = wr[0].kx, p.ky = wr[0].ky, p.kz = wr[0].kz;
   bool sheared = false;  // p's shear is added at the first pack with triangles
   detail::traverse_packet(bvh4_, p, best, [&](const PrimPack4& pack, float* t) {
     if (!sheared && !(pack.flags & kPackNoTriangles)) {
-      for (int i = 0; i < 4; ++i) {
-        wr[i].set_shear(rays[i].direction);
-        lane[6][i] = wr[i].sx, lane[7][i] = wr[i].sy, lane[8][i] = wr[i].sz;
-      }
-      p.sx = detail::F4::load(lane[6]), p.sy = detail::F4::load(lane[7]), p.sz = detail::F4::load(lane[8]);
+      // WatertightRay::set_shear of the four rays (their axes are the packet's), each quotient
+      // one division for the four
+      p.sx = dir[p.kx] / dir[p.kz], p.sy = dir[p.ky] / dir[p.kz], p.sz = F4::all(1.0f) / dir[p.kz];
+      alignas(16) float s[3][4];
+      p.sx.store(s[0]), p.sy.store(s[1]), p.sz.store(s[2]);
+      for (int i = 0; i < 4; ++i) wr[i].sx = s[0][i], wr[i].sy = s[1][i], wr[i].sz = s[2][i];
       sheared = true;
     }
     for (int j = 0; j < 4; ++j) {
