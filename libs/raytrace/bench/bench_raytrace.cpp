@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <cstring>
 #include <ctime>
 #include <cmath>
@@ -24,6 +25,9 @@
 #include "cgpipe/raytrace/trace_scene.hpp"
 #include "cgpipe/scene/primitives.hpp"
 #include "cgpipe/scene/scene_loader.hpp"
+
+static_assert(offsetof(cgpipe::raytrace::Hit, tangent) + sizeof(glm::vec4) - offsetof(cgpipe::raytrace::Hit, point) ==
+              18 * sizeof(float));  // the fields compared by memcmp below
 
 #ifdef CGPIPE_HAVE_EMBREE
 #include <embree3/rtcore.h>
@@ -74,7 +78,7 @@ struct Case {
 struct Timing {
   double build_ms = 0;
   Ms primary_ms, shadow_ms, packet_ms;
-  int64_t packet_differ = 0;  // packet hits that differ from the single-ray ones
+  int64_t packet_differ = 0;  // packet hits that differ from the single-ray ones (t, or any Hit field)
   int64_t hits = 0, shadow_rays = 0, occluded = 0;
   std::vector<float> t;  // per primary ray (inf = miss)
 };
@@ -163,6 +167,29 @@ Timing run_cgpipe(const Case& c, const std::vector<Ray>& rays) {
     });
   });
   for (size_t i = 0; i < rays.size(); ++i) r.packet_differ += !(t4[i] == r.t[i]);
+  // Untimed: every Hit field of the packets, bit for bit against the single rays' (rays whose t
+  // already differs are counted once).
+  std::vector<int64_t> field_differ(size_t(kH / 2), 0);
+  parallel_for(kH / 2, 4, [&](int64_t y0, int64_t y1) {
+    for (int64_t y = 2 * y0; y < 2 * y1; y += 2)
+      for (int64_t x = 0; x < kW; x += 2) {
+        const size_t idx[4] = {size_t(y * kW + x), size_t(y * kW + x + 1), size_t((y + 1) * kW + x),
+                               size_t((y + 1) * kW + x + 1)};
+        const Ray q[4] = {rays[idx[0]], rays[idx[1]], rays[idx[2]], rays[idx[3]]};
+        Hit h[4];
+        bool f[4];
+        ts.intersect4(q, kInf, h, f);
+        for (int k = 0; k < 4; ++k) {
+          Hit s;
+          const bool fs = ts.intersect(q[k], kInf, s);
+          if (fs != f[k] || !fs || !(h[k].t == s.t)) continue;  // (misses and t counted above)
+          const bool same = h[k].object == s.object && h[k].material == s.material &&
+                            !std::memcmp(&h[k].point, &s.point, sizeof(float) * 18);  // point .. tangent
+          field_differ[size_t(y / 2)] += !same;
+        }
+      }
+  });
+  for (int64_t d : field_differ) r.packet_differ += d;
   for (size_t i = 0; i < rays.size(); ++i) {
     if (!std::isfinite(r.t[i])) continue;
     ++r.hits;
