@@ -542,7 +542,6 @@ void TraceScene::intersect4(const Ray* rays, float t_max, Hit* hits, bool* found
   using detail::F4;
   F4 dir[3];  // per axis, the four rays' components (built in registers: no store-forwarding stalls)
   detail::Packet4 p;
-  for (int i = 0; i < 4; ++i) wr[i].origin = rays[i].origin, wr[i].set_axes(rays[i].direction);
   int negative[3];
   for (int a = 0; a < 3; ++a) {
     p.o[a] = F4::set(rays[0].origin[a], rays[1].origin[a], rays[2].origin[a], rays[3].origin[a]);
@@ -550,10 +549,22 @@ void TraceScene::intersect4(const Ray* rays, float t_max, Hit* hits, bool* found
     p.inv[a] = F4::all(1.0f) / dir[a];  // correctly rounded per lane: the scalar quotients
     negative[a] = (p.inv[a] < F4::all(0.0f)).mask();
   }
-  bool coherent = bvh4_.root != kBvh4Empty && !(bvh4_.root & kBvh4Leaf);
-  for (int i = 1; i < 4 && coherent; ++i)
-    coherent = wr[i].kx == wr[0].kx && wr[i].ky == wr[0].ky && wr[i].kz == wr[0].kz;
+  // WatertightRay::set_axes of the four rays at once (the same comparisons; |x| by the sign
+  // bit, which compares as its conditional negation does): a packet needs one kz for all four
+  // and one sign of direction[kz] (the kx, ky swap).
+  const F4 mag[3] = {F4::abs(dir[0]), F4::abs(dir[1]), F4::abs(dir[2])};
+  const int x_ge_y = (mag[1] <= mag[0]).mask(), x_ge_z = (mag[2] <= mag[0]).mask(), y_ge_z = (mag[2] <= mag[1]).mask();
+  const int z_is_x = x_ge_y & x_ge_z, z_is_y = ~x_ge_y & y_ge_z & 0xf;
+  const int kz = z_is_x == 0xf ? 0 : z_is_y == 0xf ? 1 : (z_is_x | z_is_y) == 0 ? 2 : -1;
+  bool coherent = kz >= 0 && bvh4_.root != kBvh4Empty && !(bvh4_.root & kBvh4Leaf);
   for (int a = 0; a < 3; ++a) coherent = coherent && (negative[a] == 0 || negative[a] == 0xf);
+  if (coherent) {
+    const int swap = (dir[kz] < F4::all(0.0f)).mask();
+    coherent = swap == 0 || swap == 0xf;
+    int kx = kz == 2 ? 0 : kz + 1, ky = kx == 2 ? 0 : kx + 1;
+    if (swap) std::swap(kx, ky);
+    for (int i = 0; i < 4; ++i) wr[i].origin = rays[i].origin, wr[i].kx = kx, wr[i].ky = ky, wr[i].kz = kz;
+  }
   if (!coherent) {
     for (int i = 0; i < 4; ++i) found[i] = intersect(rays[i], t_max, hits[i]);
     return;

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <vector>
 
+#include "cgpipe/core/rng.hpp"
 #include "cgpipe/raytrace/intersect.hpp"
 #include "cgpipe/raytrace/trace_scene.hpp"
 #include "cgpipe/scene/primitives.hpp"
@@ -85,7 +86,9 @@ scene::Object grid(int w, int h, float z0, bool cancelling_normals) {
   return o;
 }
 
-TEST(HitCompletion, EveryFieldIsTheScalarFormulaOnTheBruteForceTriangle) {
+// Two spheres (normals, uvs; one bump-mapped: tangents), a grid without normals behind and
+// one with cancelling normals.
+scene::Scene completion_scene() {
   scene::Scene s;
   s.materials.resize(2);
   ImageF height(8, 8, 1);
@@ -106,6 +109,11 @@ TEST(HitCompletion, EveryFieldIsTheScalarFormulaOnTheBruteForceTriangle) {
   for (glm::vec3& p : s.objects.back().mesh.positions) p.x = p.x * 0.5f - 1.5f;
   s.camera.eye = {0.1f, 0.05f, 4.0f};
   s.camera.target = {0, 0, 0};
+  return s;
+}
+
+TEST(HitCompletion, EveryFieldIsTheScalarFormulaOnTheBruteForceTriangle) {
+  const scene::Scene s = completion_scene();
   const TraceScene ts(s, {.instance_min_triangles = INT_MAX});
 
   std::vector<WorldTriangle> tris;
@@ -169,6 +177,47 @@ TEST(HitCompletion, EveryFieldIsTheScalarFormulaOnTheBruteForceTriangle) {
   EXPECT_GT(without_tangent, 2000);
   EXPECT_GT(fallback, 1000);
   EXPECT_GT(packets, 1000);
+}
+
+TEST(HitCompletion, PacketsOfTiedAxesSignedZerosAndMixedAxesGiveTheSingleRayHits) {
+  // intersect4 derives the four rays' watertight axes at once: directions with equal
+  // |components| (set_axes' ties), signed zeros, axis-aligned ones and packets whose rays
+  // differ in kz or in the sign of direction[kz] (traced one by one) must all give
+  // intersect()'s hits, every field.
+  const scene::Scene s = completion_scene();
+  const TraceScene ts(s, {.instance_min_triangles = INT_MAX});
+  const float comps[] = {1.0f, -1.0f, 0.5f, -0.5f, 0.0f, -0.0f, 0.25f, -0.25f};
+  Pcg32 rng(41);
+  auto pick = [&] { return comps[rng.next_u32() % 8]; };
+  int hits = 0, packets = 0, shared = 0;
+  for (int k = 0; k < 6000; ++k) {
+    glm::vec3 base(pick(), pick(), pick());
+    if (base == glm::vec3(0)) continue;
+    base = glm::normalize(base);
+    const glm::vec3 target(rng.uniform_float() * 4 - 2, rng.uniform_float() * 3 - 1.5f, rng.uniform_float() * 2 - 1.5f);
+    Ray q[4];
+    for (int i = 0; i < 4; ++i) {
+      glm::vec3 d = base;
+      if (k % 4 == 1 && i == 3) d = glm::normalize(glm::vec3(pick(), pick(), pick()) + glm::vec3(0, 0, 1e-3f));  // mixed
+      const glm::vec3 jitter(0.01f * float(i & 1), 0.01f * float(i >> 1), 0.0f);
+      q[i] = {target + jitter - 5.0f * d, d};
+    }
+    Hit h[4];
+    bool f[4];
+    ts.intersect4(q, std::numeric_limits<float>::infinity(), h, f);
+    ++packets;
+    int n = 0;
+    for (int i = 0; i < 4; ++i) {
+      Hit r;
+      const bool fr = ts.intersect(q[i], std::numeric_limits<float>::infinity(), r);
+      ASSERT_EQ(f[i], fr) << k << " " << i;
+      if (fr) expect_same_hit(h[i], r, "intersect4", k), ++hits, ++n;
+    }
+    shared += n == 4 && k % 4 != 1;
+  }
+  std::printf("%d packets, %d hits, %d packets of one direction with four hits\n", packets, hits, shared);
+  EXPECT_GT(hits, 8000);
+  EXPECT_GT(shared, 1000);
 }
 
 }  // namespace
