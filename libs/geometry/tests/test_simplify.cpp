@@ -472,9 +472,10 @@ TEST(Simplify, BatchedPassesStopOnTheSequenceOfSmallerTargets) {
       EXPECT_GE(r.error, last_error) << what;
       std::set<std::array<float, 3>> points = input_points(*c.mesh, r.mesh);
       EXPECT_LT(points.size(), c.mesh->num_vertices()) << what;
-      if (!last_points.empty())
+      if (!last_points.empty()) {
         EXPECT_TRUE(std::includes(last_points.begin(), last_points.end(), points.begin(), points.end()))
             << what;
+      }
       last_points = std::move(points);
       last_error = r.error;
       if (target == c.targets[3]) {
