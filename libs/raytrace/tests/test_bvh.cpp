@@ -27,6 +27,16 @@ glm::vec3 rvec(Pcg32& rng, float lo, float hi) {
   return glm::vec3(rng.uniform_float(), rng.uniform_float(), rng.uniform_float()) * (hi - lo) + lo;
 }
 
+// n boxes with corners uniform in [-10, 10]^3 and sides up to max_size.
+std::vector<Bbox3f> random_boxes(Pcg32& rng, int n, float max_size) {
+  std::vector<Bbox3f> boxes;
+  for (int i = 0; i < n; ++i) {
+    glm::vec3 c = rvec(rng, -10, 10);
+    boxes.emplace_back(c, c + rvec(rng, 0, max_size));
+  }
+  return boxes;
+}
+
 scene::Scene random_scene(uint64_t seed, int triangles, int analytic) {
   Pcg32 rng(seed);
   scene::Scene s;
@@ -68,11 +78,7 @@ scene::Scene random_scene(uint64_t seed, int triangles, int analytic) {
 
 TEST(Bvh, InvariantsOnRandomBoxes) {
   Pcg32 rng(1);
-  std::vector<Bbox3f> boxes;
-  for (int i = 0; i < 20000; ++i) {
-    glm::vec3 c = rvec(rng, -10, 10);
-    boxes.emplace_back(c, c + rvec(rng, 0, 0.5f));
-  }
+  std::vector<Bbox3f> boxes = random_boxes(rng, 20000, 0.5f);
   boxes.push_back(Bbox3f());  // empty: dropped
   for (int i = 0; i < 300; ++i) boxes.emplace_back(glm::vec3(1), glm::vec3(2));  // equal centroids
   Bvh bvh = build_bvh(boxes, {.parallel_threshold = 1000});
@@ -285,11 +291,7 @@ TEST(Bvh, TreeEqualsTheBinnedSahDefinition) {
 // must never be denormal (a count kept as raw small integer bits was flushed to 0 and aborted).
 TEST(Bvh, SameTreeWithDenormalsAreZero) {
   Pcg32 rng(11);
-  std::vector<Bbox3f> boxes;
-  for (int i = 0; i < 30000; ++i) {
-    glm::vec3 c = rvec(rng, -10, 10);
-    boxes.emplace_back(c, c + rvec(rng, 0, 0.2f));
-  }
+  std::vector<Bbox3f> boxes = random_boxes(rng, 30000, 0.2f);
   ThreadLimit one(1);  // the flags are the calling thread's
   const Bvh normal = build_bvh(boxes);
   const unsigned csr = _mm_getcsr();
@@ -304,11 +306,7 @@ TEST(Bvh, SameTreeWithDenormalsAreZero) {
 
 TEST(Bvh, SameTreeForAnyThreadCount) {
   Pcg32 rng(2);
-  std::vector<Bbox3f> boxes;
-  for (int i = 0; i < 50000; ++i) {
-    glm::vec3 c = rvec(rng, -10, 10);
-    boxes.emplace_back(c, c + rvec(rng, 0, 0.2f));
-  }
+  std::vector<Bbox3f> boxes = random_boxes(rng, 50000, 0.2f);
   auto expect_same = [](const Bvh& a, const Bvh& b) {
     ASSERT_EQ(a.nodes.size(), b.nodes.size());
     EXPECT_EQ(a.order, b.order);
