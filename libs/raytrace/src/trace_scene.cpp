@@ -384,7 +384,6 @@ TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene
   }
 }
 
-namespace {
 // The float layout the hit completion reads and writes in 16-byte pieces.
 static_assert(offsetof(WorldTriangle, v) == 0 && offsetof(WorldTriangle, ng) == 36 && offsetof(WorldTriangle, n) == 48 &&
               offsetof(WorldTriangle, uv) == 84 && offsetof(WorldTriangle, object) == 108 &&
@@ -403,8 +402,7 @@ static_assert(offsetof(Hit, point) == 12 && offsetof(Hit, p_error) == 24 && offs
 // scalar form (sums left to right; the length's sqrt and the division correctly rounded), so
 // the same bits. The 16-byte stores run in field order, each overwriting the previous one's
 // fourth lane.
-inline void complete_triangle_hit(const WorldTriangle& tri, const glm::vec4* tangents, float t, float b0, float b1,
-                                  float b2, Hit& hit) {
+void TraceScene::fill_triangle_hit(const WorldTriangle& tri, float t, float b0, float b1, float b2, Hit& hit) const {
   using detail::F4;
   const char* p = reinterpret_cast<const char*>(&tri);
   char* out = reinterpret_cast<char*>(&hit);
@@ -424,16 +422,11 @@ inline void complete_triangle_hit(const WorldTriangle& tri, const glm::vec4* tan
   const char* uv = p + offsetof(WorldTriangle, uv);
   ((c0 * F4::load2(uv) + c1 * F4::load2(uv + 8)) + c2 * F4::load2(uv + 16)).store2(out + offsetof(Hit, uv));
   if (tri.tangents >= 0) {
-    const glm::vec4* tg = &tangents[size_t(tri.tangents)];
+    const glm::vec4* tg = &tangents_[size_t(tri.tangents)];
     ((c0 * F4::loadu(&tg[0]) + c1 * F4::loadu(&tg[1])) + c2 * F4::loadu(&tg[2])).storeu(&hit.tangent);
   } else {
     hit.tangent = glm::vec4(0);
   }
-}
-}  // namespace
-
-void TraceScene::fill_triangle_hit(const WorldTriangle& tri, float t, float b0, float b1, float b2, Hit& hit) const {
-  complete_triangle_hit(tri, tangents_.data(), t, b0, b1, b2, hit);
 }
 
 bool TraceScene::hit_primitive(uint32_t prim, const Ray& ray, const void* wray, float t_max, Hit& hit) const {

@@ -31,10 +31,15 @@ Hit scalar_hit(const WorldTriangle& tri, const std::vector<glm::vec4>& tangents,
   hit.material = tri.material;
   hit.point = b0 * tri.v[0] + b1 * tri.v[1] + b2 * tri.v[2];
   hit.p_error = gamma_bound(7) * (glm::abs(b0 * tri.v[0]) + glm::abs(b1 * tri.v[1]) + glm::abs(b2 * tri.v[2]));
-  hit.geometric_normal = tri.ng;
+  // The unit geometric normal from the vertices (not the stored tri.ng the code under test
+  // copies), as the hit computed it before the triangles stored it.
+  const glm::vec3 cr = glm::cross(tri.v[1] - tri.v[0], tri.v[2] - tri.v[0]);
+  const float lg = glm::length(cr);
+  const glm::vec3 ng = lg > 0 ? cr / lg : glm::vec3(0, 0, 1);
+  hit.geometric_normal = ng;
   const glm::vec3 ns = b0 * tri.n[0] + b1 * tri.n[1] + b2 * tri.n[2];
   const float ls = glm::length(ns);
-  hit.shading_normal = ls > 0 && std::isfinite(ls) ? ns / ls : tri.ng;
+  hit.shading_normal = ls > 0 && std::isfinite(ls) ? ns / ls : ng;
   hit.uv = b0 * tri.uv[0] + b1 * tri.uv[1] + b2 * tri.uv[2];
   hit.tangent = glm::vec4(0);
   if (tri.tangents >= 0) {
