@@ -13,6 +13,7 @@
 #include <optional>
 #include <vector>
 
+#include "cgpipe/core/bbox.hpp"
 #include "cgpipe/core/counting_sort.hpp"
 #include "cgpipe/core/error.hpp"
 #include "cgpipe/core/parallel.hpp"
@@ -211,44 +212,17 @@ uint32_t spread_bits(uint32_t x) {
 }
 
 // Sorts the indices 0..n-1 of `key` by key, ties in index order: a least-significant-digit
-// radix sort, 10 bits a pass over the low `bits` bits. Each pass counts digits in fixed chunks
-// of the indices, places each chunk's run of every digit after the runs of the smaller digits
-// and of the earlier chunks, and scatters the chunks in parallel: the stable order, whatever
-// the thread count.
+// radix sort, 10 bits a pass over the low `bits` bits, each pass a stable counting sort.
 std::vector<uint32_t> stable_order_by(const std::vector<uint32_t>& key, int bits) {
-  constexpr int64_t kChunk = int64_t(1) << 16;
   constexpr uint32_t kDigits = 1024;
-  int64_t n = int64_t(key.size()), chunks = (n + kChunk - 1) / kChunk;
-  std::vector<uint32_t> order(size_t(n), 0), scratch(size_t(n), 0), count(size_t(chunks) * kDigits);
-  parallel_for(n, kChunk, [&](int64_t b, int64_t e) {
+  const uint32_t n = uint32_t(key.size());
+  std::vector<uint32_t> order(n), scratch(n), offsets;
+  parallel_for(n, 1 << 16, [&](int64_t b, int64_t e) {
     for (int64_t i = b; i < e; ++i) order[size_t(i)] = uint32_t(i);
   });
   for (int shift = 0; shift < bits; shift += 10) {
-    parallel_for(chunks, 1, [&](int64_t b, int64_t e) {
-      for (int64_t ch = b; ch < e; ++ch) {
-        uint32_t* c = count.data() + size_t(ch) * kDigits;
-        std::fill(c, c + kDigits, 0u);
-        for (int64_t i = ch * kChunk, end = std::min(n, i + kChunk); i < end; ++i)
-          ++c[key[order[size_t(i)]] >> shift & (kDigits - 1)];
-      }
-    });
-    uint32_t running = 0;
-    for (uint32_t d = 0; d < kDigits; ++d)
-      for (int64_t ch = 0; ch < chunks; ++ch) {
-        uint32_t& c = count[size_t(ch) * kDigits + d];
-        uint32_t here = c;
-        c = running;
-        running += here;
-      }
-    parallel_for(chunks, 1, [&](int64_t b, int64_t e) {
-      for (int64_t ch = b; ch < e; ++ch) {
-        uint32_t* c = count.data() + size_t(ch) * kDigits;
-        for (int64_t i = ch * kChunk, end = std::min(n, i + kChunk); i < end; ++i) {
-          uint32_t v = order[size_t(i)];
-          scratch[c[key[v] >> shift & (kDigits - 1)]++] = v;
-        }
-      }
-    });
+    stable_counting_sort(n, kDigits, offsets, [&](uint32_t i) { return key[order[i]] >> shift & (kDigits - 1); },
+                         [&](uint32_t i, uint32_t at) { scratch[at] = order[i]; });
     order.swap(scratch);
   }
   return order;
@@ -266,23 +240,15 @@ mesh::IndexedMesh spatial_order(const mesh::IndexedMesh& in) {
   constexpr int64_t kGrain = 1 << 14;
   uint32_t nv = in.num_vertices(), nf = in.num_faces();
   int64_t bound_chunks = (int64_t(nv) + kGrain - 1) / kGrain;
-  std::vector<glm::vec3> chunk_lo(static_cast<size_t>(bound_chunks)), chunk_hi(static_cast<size_t>(bound_chunks));
+  std::vector<Bbox3f> chunk_box(static_cast<size_t>(bound_chunks));
   parallel_for(bound_chunks, 1, [&](int64_t b, int64_t e) {
-    for (int64_t ch = b; ch < e; ++ch) {
-      glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
-      for (int64_t v = ch * kGrain, end = std::min(int64_t(nv), v + kGrain); v < end; ++v) {
-        lo = glm::min(lo, in.positions[size_t(v)]);
-        hi = glm::max(hi, in.positions[size_t(v)]);
-      }
-      chunk_lo[size_t(ch)] = lo;
-      chunk_hi[size_t(ch)] = hi;
-    }
+    for (int64_t ch = b; ch < e; ++ch)
+      for (int64_t v = ch * kGrain, end = std::min(int64_t(nv), v + kGrain); v < end; ++v)
+        chunk_box[size_t(ch)].expand(in.positions[size_t(v)]);
   });
-  glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
-  for (int64_t ch = 0; ch < bound_chunks; ++ch) {
-    lo = glm::min(lo, chunk_lo[size_t(ch)]);
-    hi = glm::max(hi, chunk_hi[size_t(ch)]);
-  }
+  Bbox3f box;
+  for (const Bbox3f& b : chunk_box) box.expand(b);
+  const glm::vec3 lo = box.min, hi = box.max;
   glm::vec3 extent = hi - lo;
   float scale = std::max({extent.x, extent.y, extent.z});
   float to_grid = scale > 0 ? 1023.0f / scale : 0.0f;

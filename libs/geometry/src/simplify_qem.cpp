@@ -447,10 +447,11 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
   auto side_of = [split](VertexHandle v) { return uint8_t(v.idx >= split ? 1 : 0); };
   struct SideWork {
     StepTally tally;
-    std::vector<uint32_t> dirty, kept;
+    std::vector<uint32_t> dirty, kept;  // kept: the vertices it kept, if track_kept
     LinkTest* link;
+    bool track_kept;
   };
-  SideWork work[3] = {{{}, {}, {}, &link_}, {{}, {}, {}, &link1_}, {{}, {}, {}, &link_}};
+  SideWork work[3] = {{{}, {}, {}, &link_, false}, {{}, {}, {}, &link1_, false}, {{}, {}, {}, &link_, true}};
   std::vector<uint32_t> unsafe_at(vertices, 0), crossing;
   std::vector<uint8_t> is_crossing(edges, 0), batch_side;
   for (uint32_t e = 0; e < edges; ++e) {
@@ -511,7 +512,7 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
     for (mesh::EdgeHandle sd : sides)
       if (m_.is_deleted(sd)) keys[sd.idx] = kNone;
     kept_at[v1.idx] = pass;
-    if (&w == &work[2]) w.kept.push_back(v1.idx);
+    if (w.track_kept) w.kept.push_back(v1.idx);
     for (HalfedgeHandle g : m_.outgoing_halfedges(v1)) {
       uint32_t ge = g.idx >> 1;
       if (!is_dirty[ge]) {  // v1's edges are this side's alone

@@ -336,10 +336,9 @@ struct HalfEdgeBuilder {
           for (int64_t k = b2; k < e2; ++k) {
             uint32_t next_edge = chunk_base[size_t(k)];
             for (uint32_t c = uint32_t(k) * kNumberChunk, end = std::min(nc, c + kNumberChunk); c < end; ++c) {
-              const uint32_t t = twin[c];
-              if (t != kInvalidIndex && t < c) continue;  // numbered by its twin
+              if (!owner(c)) continue;  // numbered by its twin
               ch[c] = 2 * next_edge;
-              if (t != kInvalidIndex) ch[t] = 2 * next_edge + 1;  // only this corner writes it
+              if (twin[c] != kInvalidIndex) ch[twin[c]] = 2 * next_edge + 1;  // only this corner writes it
               ++next_edge;
             }
           }
