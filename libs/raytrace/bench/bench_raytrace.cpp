@@ -427,6 +427,10 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (!embree && !build_only) {
+    std::fprintf(stderr, "%s: --no-embree needs --build-only (the ray comparisons print Embree's side)\n", argv[0]);
+    return 2;
+  }
   if (reps) g_reps = reps;
   std::vector<Case> cases;
   if (only.empty() || only == "bunny") {
