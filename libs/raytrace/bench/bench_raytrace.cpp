@@ -318,7 +318,7 @@ Timing run_embree(const Case& c, const std::vector<Ray>& rays, int threads, cons
 }
 
 // Embree's own binned SAH builder (rtcBuildBVH, the one behind its scenes) on the same boxes
-// with the same settings (binary, leaves <= 8, blocks of 4, traversal = intersection = 1),
+// with the same settings (binary, leaves <= 4, blocks of 4, traversal = intersection = 1),
 // into nodes whose SAH cost is computed with our formula.
 struct ENode {
   bool leaf = false;
@@ -356,7 +356,7 @@ BuildOnly build_embree(const std::vector<Bbox3f>& boxes, int threads) {
     a.maxDepth = 64;
     a.sahBlockSize = kBlock;
     a.minLeafSize = 1;
-    a.maxLeafSize = 8;
+    a.maxLeafSize = 4;  // BvhOptions::max_leaf_size
     a.traversalCost = 1;
     a.intersectionCost = 1;
     a.bvh = bvh;

@@ -169,7 +169,7 @@ TEST(Bvh, SinglesGetLeavesOfTheirOwnWhereSahPays) {
 // Bins: nb = clamp(4 + n / 20, 2, 32) per axis over the doubled centroids c = lo + hi,
 // bin = trunc(clamp((c - cmin) * 0.99 nb / extent, 0, nb - 1)); cost of a split
 // 1 + (blocks(L) area(L) + blocks(R) area(R)) / area(node), blocks = ceil(n / 4) + singles;
-// a leaf when n <= 8 and no plane is cheaper than blocks(n), else the cheapest plane (first in
+// a leaf when n <= max_leaf and no plane is cheaper than blocks(n), else the cheapest plane (first in
 // axis-then-plane order), else the median of the widest centroid axis by (c, index).
 struct RefNode {
   Bbox3f box;
@@ -182,7 +182,8 @@ float ref_area(const Bbox3f& b) {
   return 2 * (d.x * d.y + d.y * d.z + d.z * d.x);
 }
 
-std::unique_ptr<RefNode> ref_build(const std::vector<Bbox3f>& boxes, std::vector<uint32_t> ids, uint32_t first_single) {
+std::unique_ptr<RefNode> ref_build(const std::vector<Bbox3f>& boxes, std::vector<uint32_t> ids, uint32_t first_single,
+                                   uint32_t max_leaf) {
   auto node = std::make_unique<RefNode>();
   Bbox3f cb;
   uint32_t singles = 0;
@@ -199,10 +200,10 @@ std::unique_ptr<RefNode> ref_build(const std::vector<Bbox3f>& boxes, std::vector
     std::sort(node->prims.begin(), node->prims.end());
     return std::move(node);
   };
-  if (n <= 1 || (singles == 0 && n <= 4)) return leaf();
+  if (n <= 1 || (singles == 0 && n <= std::min(4u, max_leaf))) return leaf();
   const int nb = std::clamp(int(std::min<uint32_t>(4 + n / 20, 32)), 2, 64);
   const glm::vec3 ext = cb.max - cb.min;
-  float best = n <= 8 ? blocks(n, singles) : std::numeric_limits<float>::infinity();
+  float best = n <= max_leaf ? blocks(n, singles) : std::numeric_limits<float>::infinity();
   int best_axis = -1, best_pos = 0;
   auto bin = [&](uint32_t i, int a) {
     float f = (cen(i, a) - cb.min[a]) * (0.99f * float(nb) / ext[a]);
@@ -230,7 +231,7 @@ std::unique_ptr<RefNode> ref_build(const std::vector<Bbox3f>& boxes, std::vector
   if (best_axis >= 0) {
     for (uint32_t i : ids) side[bin(i, best_axis) <= best_pos ? 0 : 1].push_back(i);
   } else {
-    if (n <= 8) return leaf();
+    if (n <= max_leaf) return leaf();
     const int a = ext.x >= ext.y ? (ext.x >= ext.z ? 0 : 2) : (ext.y >= ext.z ? 1 : 2);
     std::sort(ids.begin(), ids.end(), [&](uint32_t x, uint32_t y) {
       return cen(x, a) < cen(y, a) || (cen(x, a) == cen(y, a) && x < y);
@@ -238,7 +239,7 @@ std::unique_ptr<RefNode> ref_build(const std::vector<Bbox3f>& boxes, std::vector
     side[0].assign(ids.begin(), ids.begin() + n / 2);
     side[1].assign(ids.begin() + n / 2, ids.end());
   }
-  for (int k = 0; k < 2; ++k) node->kid[k] = ref_build(boxes, std::move(side[k]), first_single);
+  for (int k = 0; k < 2; ++k) node->kid[k] = ref_build(boxes, std::move(side[k]), first_single, max_leaf);
   return node;
 }
 
@@ -272,17 +273,18 @@ TEST(Bvh, TreeEqualsTheBinnedSahDefinition) {
     glm::vec3 c = rvec(rng, -12, 12);
     boxes.emplace_back(c, c + rvec(rng, 0.5f, 2));
   }
-  for (uint32_t fs : {uint32_t(boxes.size()), first_single}) {
-    std::vector<uint32_t> ids(boxes.size());
-    for (uint32_t i = 0; i < ids.size(); ++i) ids[i] = i;
-    const auto ref = ref_build(boxes, ids, fs);
-    for (int threshold : {64, 1 << 30}) {
-      const Bvh bvh = build_bvh(boxes, {.first_single = fs, .parallel_threshold = threshold});
-      int mismatches = 0;
-      expect_tree_equal(bvh, 0, *ref, mismatches);
-      EXPECT_EQ(mismatches, 0) << "first_single " << fs << " threshold " << threshold;
+  for (int max_leaf : {BvhOptions{}.max_leaf_size, 8})  // the default (4) and larger leaves
+    for (uint32_t fs : {uint32_t(boxes.size()), first_single}) {
+      std::vector<uint32_t> ids(boxes.size());
+      for (uint32_t i = 0; i < ids.size(); ++i) ids[i] = i;
+      const auto ref = ref_build(boxes, ids, fs, uint32_t(max_leaf));
+      for (int threshold : {64, 1 << 30}) {
+        const Bvh bvh = build_bvh(boxes, {.max_leaf_size = max_leaf, .first_single = fs, .parallel_threshold = threshold});
+        int mismatches = 0;
+        expect_tree_equal(bvh, 0, *ref, mismatches);
+        EXPECT_EQ(mismatches, 0) << "max_leaf " << max_leaf << " first_single " << fs << " threshold " << threshold;
+      }
     }
-  }
 }
 
 #if defined(__SSE2__) || defined(_M_X64)

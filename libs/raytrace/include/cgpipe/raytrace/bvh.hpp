@@ -38,7 +38,7 @@ struct Bvh {
 
 struct BvhOptions {
   int bins = 32;           // 2..64 (at most; nodes of n primitives use 4 + n / 20, as Embree)
-  int max_leaf_size = 8;   // leaves larger than this are split even when SAH says no
+  int max_leaf_size = 4;   // leaves larger than this are split even when SAH says no (4: one pack)
   // Primitives intersected as one block (the BVH4's 4-triangle packs): a leaf of n costs
   // ceil(n / leaf_block) in the SAH, so leaves of up to leaf_block cost the same as one.
   int leaf_block = 4;
