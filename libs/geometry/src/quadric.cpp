@@ -1,8 +1,8 @@
-// Quadric evaluation and minimization. The minimizer first tries a direct solve by the
-// adjugate (cheap, the common case); when det(A) / (m2(A) tr(A)) -- a lower bound of
-// λmin/λmax within a factor 9 of it, from the invariants of the characteristic polynomial --
-// is below the tolerance, it falls back to a Jacobi eigen-decomposition and the truncated
-// pseudo-inverse.
+// Quadric planes, RMS distance and minimization (evaluate is inline in the header). The
+// minimizer first tries a direct solve by the adjugate (cheap, the common case); when
+// det(A) / (m2(A) tr(A)) -- a lower bound of λmin/λmax within a factor 9 of it, from the
+// invariants of the characteristic polynomial -- is below the tolerance, it falls back to a
+// Jacobi eigen-decomposition and the truncated pseudo-inverse.
 #include "cgpipe/geometry/quadric.hpp"
 
 #include <algorithm>
@@ -24,13 +24,6 @@ Quadric Quadric::from_plane(const glm::dvec3& n, double d, double w) {
   q.c = w * d * d;
   q.weight = w;
   return q;
-}
-
-double Quadric::evaluate(const glm::dvec3& p) const {
-  double x = p.x, y = p.y, z = p.z;
-  double v = a00 * x * x + a11 * y * y + a22 * z * z +
-             2 * (a01 * x * y + a02 * x * z + a12 * y * z) + 2 * (b0 * x + b1 * y + b2 * z) + c;
-  return v > 0 ? v : 0;
 }
 
 double Quadric::rms_distance(const glm::dvec3& p) const {

@@ -184,7 +184,7 @@ void QemDecimator::init_quadrics() {
     for (HalfedgeHandle h : list) add_constraint(h, m_.face(h));
 }
 
-bool QemDecimator::can_remove(HalfedgeHandle h) const {
+inline bool QemDecimator::can_remove(HalfedgeHandle h) const {
   VertexKind k0 = dm_.kind[m_.from_vertex(h).idx], k1 = dm_.kind[m_.to_vertex(h).idx];
   switch (k0) {
     case VertexKind::Interior: return true;
@@ -232,23 +232,35 @@ bool QemDecimator::evaluate(mesh::EdgeHandle e, Candidate& c) const {
 
 bool QemDecimator::normals_ok_around(VertexHandle v, FaceHandle skip0, FaceHandle skip1,
                                      const glm::dvec3& p, const glm::dvec3& region) const {
-  for (HalfedgeHandle g : m_.outgoing_halfedges(v)) {
-    FaceHandle f = m_.face(g);
-    if (!f.valid() || f == skip0 || f == skip1) continue;
-    VertexHandle vb = m_.to_vertex(g), vc = m_.to_vertex(m_.next(g));
-    glm::dvec3 b = pos(vb), c = pos(vc);
-    glm::dvec3 n_old = area_vector(pos(v), b, c);
-    // triangle_ok(p, b, c, n_old, min_cos_) and region_ok against the merged region's normal,
-    // with the new triangle's normal and area test shared (same arithmetic, done once).
-    glm::dvec3 n = area_vector(p, b, c);
-    double n2 = glm::dot(n, n);
-    double longest = std::max({glm::dot(b - p, b - p), glm::dot(c - b, c - b), glm::dot(p - c, p - c)});
-    if (!(n2 > 1e-10 * longest * longest)) return false;
-    if (!turns_at_most(n, n2, n_old, min_cos_)) return false;
-    glm::dvec3 ref = region + glm::dvec3(dm_.region_normal[vb.idx]) +
-                     glm::dvec3(dm_.region_normal[vc.idx]);
-    if (!region_ok(n, ref)) return false;
-  }
+  // The fan walked counter-clockwise (as outgoing_halfedges): the triangle of outgoing g is
+  // (v, to_vertex(g), to_vertex(next(g))), and to_vertex(next(g)) is the next outgoing
+  // half-edge's to_vertex, so each ring vertex's index, position and region normal are loaded
+  // once and carried to the next face (instead of next(g) and its vertex's data read again).
+  const glm::dvec3 pv = pos(v);
+  const HalfedgeHandle start = m_.halfedge(v);
+  HalfedgeHandle g = start;
+  glm::dvec3 b = pos(m_.to_vertex(g)), rb(dm_.region_normal[m_.to_vertex(g).idx]);
+  do {
+    const HalfedgeHandle gn = m_.ccw_rotated(g);
+    const VertexHandle vc = m_.to_vertex(gn);
+    const glm::dvec3 c = pos(vc), rc(dm_.region_normal[vc.idx]);
+    const FaceHandle f = m_.face(g);
+    if (f.valid() && f != skip0 && f != skip1) {
+      glm::dvec3 n_old = area_vector(pv, b, c);
+      // triangle_ok(p, b, c, n_old, min_cos_) and region_ok against the merged region's
+      // normal, with the new triangle's normal and area test shared (same arithmetic, done
+      // once).
+      glm::dvec3 n = area_vector(p, b, c);
+      double n2 = glm::dot(n, n);
+      double longest = std::max({glm::dot(b - p, b - p), glm::dot(c - b, c - b), glm::dot(p - c, p - c)});
+      if (!(n2 > 1e-10 * longest * longest)) return false;
+      if (!turns_at_most(n, n2, n_old, min_cos_)) return false;
+      if (!region_ok(n, region + rb + rc)) return false;
+    }
+    g = gn;
+    b = c;
+    rb = rc;
+  } while (g != start);
   return true;
 }
 

@@ -31,7 +31,13 @@ struct Quadric {
   friend Quadric operator+(Quadric a, const Quadric& b) { return a += b; }
 
   // Q(p), clamped at 0 (it is a sum of squares; rounding can make it slightly negative).
-  double evaluate(const glm::dvec3& p) const;
+  // Inline: decimation calls it once or more for every edge it evaluates.
+  double evaluate(const glm::dvec3& p) const {
+    double x = p.x, y = p.y, z = p.z;
+    double v = a00 * x * x + a11 * y * y + a22 * z * z +
+               2 * (a01 * x * y + a02 * x * z + a12 * y * z) + 2 * (b0 * x + b1 * y + b2 * z) + c;
+    return v > 0 ? v : 0;
+  }
   // sqrt(Q(p) / weight): the RMS distance of p to the face planes (0 when weight is 0).
   double rms_distance(const glm::dvec3& p) const;
 };
