@@ -10,6 +10,8 @@
 #include <utility>
 #include <vector>
 
+#include "cgpipe/core/default_init.hpp"
+
 namespace cgpipe {
 
 // Largest image accepted anywhere (absurd sizes are an error, not an allocation).
@@ -19,26 +21,6 @@ inline constexpr int64_t kMaxImagePixels = int64_t(1) << 28;  // 16384 x 16384
 // Throws cgpipe::Error when w x h x channels is not a sane image size.
 void check_image_size(int64_t width, int64_t height, int64_t channels);
 
-// std::allocator, except that a value-less construct default-initializes: a vector of
-// pixels grown by resize() is left uninitialized instead of zero-filled (Image::uninitialized).
-template <typename T>
-struct DefaultInitAllocator {
-  using value_type = T;
-  DefaultInitAllocator() = default;
-  template <typename U>
-  DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
-  T* allocate(size_t n) { return std::allocator<T>{}.allocate(n); }
-  void deallocate(T* p, size_t n) noexcept { std::allocator<T>{}.deallocate(p, n); }
-  template <typename U>
-  void construct(U* p) noexcept {
-    ::new (static_cast<void*>(p)) U;
-  }
-  template <typename U, typename... A>
-  void construct(U* p, A&&... a) {
-    ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
-  }
-  friend bool operator==(const DefaultInitAllocator&, const DefaultInitAllocator&) { return true; }
-};
 
 template <typename T>
 class Image {
