@@ -151,7 +151,9 @@ HalfedgeHandle DecimationMesh::some_corner(VertexHandle v) const {
 }
 
 mesh::IndexedMesh DecimationMesh::to_indexed() {
-  mesh.garbage_collection();
+  // No garbage collection first: to_indexed walks the live elements in index order, which
+  // numbers them as the (order-keeping) collection would, so the mesh is the same without
+  // the compaction's serial passes over every half-edge of the input.
   mesh::IndexedMesh out = mesh.to_indexed();
   mesh::remove_unreferenced_vertices(out);
   return out;
