@@ -226,18 +226,16 @@ struct OutEntry {
 
 enum class EdgeProblem : uint8_t { None, NonManifold, Orientation };
 
-// Arrays that build_core's parallel loops fill whole: resize leaves them uninitialized (no
-// serial zero-fill of ~50 MB for 1M triangles; their pages are first touched in parallel).
-template <class T>
-using FilledArray = std::vector<T, DefaultInitAllocator<T>>;
-
+// The corner arrays that build_core's parallel loops fill whole are DefaultInitVectors:
+// resize leaves them uninitialized (no serial zero-fill of ~50 MB for 1M triangles; their
+// pages are first touched in parallel).
 struct CoreResult {
   // Smallest corner on a non-manifold or misoriented edge (kInvalidIndex when none).
   uint32_t bad_corner = kInvalidIndex;
   std::vector<uint8_t> bad_edge_corner;  // filled only when `collect_bad`: per corner
   std::vector<uint32_t> nonmanifold_vertices;
-  FilledArray<uint32_t> corner_halfedge;  // half-edge of each corner
-  FilledArray<OutEntry> out;              // corners bucketed by origin vertex
+  DefaultInitVector<uint32_t> corner_halfedge;  // half-edge of each corner
+  DefaultInitVector<OutEntry> out;              // corners bucketed by origin vertex
   std::vector<uint32_t> out_offset;
 };
 
@@ -265,7 +263,7 @@ struct HalfEdgeBuilder {
     const uint32_t* off = in.offsets.data();
 
     // from-vertex of every corner's half-edge (the previous corner's vertex)
-    FilledArray<uint32_t> from(nc);
+    DefaultInitVector<uint32_t> from(nc);
     parallel_for(nf, 4096, [&](int64_t b, int64_t e) {
       for (int64_t f = b; f < e; ++f) {
         uint32_t s = off[f], t = off[f + 1];
@@ -285,7 +283,7 @@ struct HalfEdgeBuilder {
     const uint32_t* oo = r.out_offset.data();
 
     // 2. twins (each corner's written below unless it is bad, which ends the build)
-    FilledArray<uint32_t> twin(nc);
+    DefaultInitVector<uint32_t> twin(nc);
     if (collect_bad) r.bad_edge_corner.assign(nc, 0);
     std::atomic<uint32_t> bad{kInvalidIndex};
     parallel_for(nc, 16384, [&](int64_t b, int64_t e) {

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <memory>
 #include <utility>
+#include <vector>
 
 namespace cgpipe {
 
@@ -28,5 +29,9 @@ struct DefaultInitAllocator {
   }
   friend bool operator==(const DefaultInitAllocator&, const DefaultInitAllocator&) { return true; }
 };
+
+// A vector whose resize(n) leaves trivial elements uninitialized (to be filled whole).
+template <typename T>
+using DefaultInitVector = std::vector<T, DefaultInitAllocator<T>>;
 
 }  // namespace cgpipe
