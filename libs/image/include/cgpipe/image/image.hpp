@@ -21,7 +21,6 @@ inline constexpr int64_t kMaxImagePixels = int64_t(1) << 28;  // 16384 x 16384
 // Throws cgpipe::Error when w x h x channels is not a sane image size.
 void check_image_size(int64_t width, int64_t height, int64_t channels);
 
-
 template <typename T>
 class Image {
  public:
