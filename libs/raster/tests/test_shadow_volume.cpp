@@ -10,11 +10,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/matrix.hpp>
 
-#include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
-#include <ctime>
 #include <map>
 #include <set>
 #include <tuple>
@@ -513,46 +510,36 @@ TEST(ShadowVolume, RejectsAMismatchedDepthImage) {
   EXPECT_THROW(shadow_volume_masks(rs, glm::mat4(1), d), Error);
 }
 
-// The measurement of the report (not run by default): a 100k-triangle torus at 1920x1080.
-TEST(ShadowVolume, DISABLED_Perf100kAt1080p) {
-  const int W = 1920, H = 1080;
+// The masks and the fill count are the same for any thread count (each tile writes its own
+// pixels; the fill is a sum of integers): a 20k-triangle torus over a floor, one thread against
+// two and three. (The timing, against OpenGL's stencil volumes, is bench_shadows' case (v).)
+TEST(ShadowVolume, MasksAreTheSameForAnyThreadCount) {
+  const int W = 640, H = 360;
   scene::Scene s = testing::base_scene(W, H);
   s.lights = {point_light({2, 6, 3})};
   s.camera.eye = {0, 2.5f, 4};
   s.camera.target = {0, 0.3f, 0};
   s.objects.push_back(object_of(quad_mesh({-8, 0, 8}, {8, 0, 8}, {8, 0, -8}, {-8, 0, -8})));
-  s.objects.push_back(object_of(torus_mesh(250, 200, 1.2f, 0.4f), 0, glm::translate(glm::mat4(1), glm::vec3(0, 1, 0))));
+  s.objects.push_back(object_of(torus_mesh(100, 100, 1.2f, 0.4f), 0, glm::translate(glm::mat4(1), glm::vec3(0, 1, 0))));
   RasterScene rs(s);
-  ASSERT_EQ(rs.meshes[1].num_triangles(), 100000u);
+  ASSERT_EQ(rs.meshes[1].num_triangles(), 20000u);
   const glm::mat4 clip = rs.camera.clip_from_world(float(W) / float(H));
-  auto t0 = std::chrono::steady_clock::now();
-  DepthImage d = render_depth(rs, clip, W, H, {});
-  auto t1 = std::chrono::steady_clock::now();
-  ShadowVolume v = shadow_volume(rs.meshes[1], rs.lights[0]);
-  auto t2 = std::chrono::steady_clock::now();
-  uint64_t fill = 0;
-  std::vector<uint32_t> mask = shadow_volume_masks(rs, clip, d, &fill);
-  auto t3 = std::chrono::steady_clock::now();
-  double one_thread;
-  {
-    ThreadLimit limit(1);
-    // CPU time of this thread (the machine may be shared): with one worker TBB runs the
-    // loops on the calling thread.
-    timespec a, b;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &a);
-    std::vector<uint32_t> again = shadow_volume_masks(rs, clip, d);
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &b);
-    one_thread = 1e3 * double(b.tv_sec - a.tv_sec) + 1e-6 * double(b.tv_nsec - a.tv_nsec);
-    EXPECT_EQ(again, mask);  // the same for any thread count
+  const DepthImage d = render_depth(rs, clip, W, H, {});
+  std::vector<uint32_t> masks[3];
+  uint64_t fill[3] = {};
+  for (int t = 1; t <= 3; ++t) {
+    ThreadLimit limit(t);
+    masks[t - 1] = shadow_volume_masks(rs, clip, d, &fill[t - 1]);
   }
-  std::printf("shadow_volume_masks on one thread: %.1f ms CPU\n", one_thread);
+  for (int t = 2; t <= 3; ++t) {
+    EXPECT_TRUE(masks[t - 1] == masks[0]) << t << " threads";
+    EXPECT_EQ(fill[t - 1], fill[0]) << t << " threads";
+  }
   size_t shadowed = 0;
-  for (uint32_t m : mask) shadowed += m & 1u;
-  auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
-  std::printf("render_depth %.1f ms; shadow_volume %.1f ms (%zu triangles, %llu silhouette edges); "
-              "shadow_volume_masks %.1f ms, fill %llu (%.2f per pixel), %zu pixels shadowed\n",
-              ms(t0, t1), ms(t1, t2), v.indices.size() / 3, (unsigned long long)v.silhouette_edges, ms(t2, t3),
-              (unsigned long long)fill, double(fill) / (double(W) * H), shadowed);
+  for (uint32_t m : masks[0]) shadowed += m & 1u;
+  // The torus shadows part of the floor and of itself: neither no pixel nor every pixel.
+  EXPECT_GT(shadowed, size_t(W) * H / 50) << shadowed;
+  EXPECT_LT(shadowed, size_t(W) * H / 2) << shadowed;
 }
 
 }  // namespace
