@@ -433,7 +433,7 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
   constexpr size_t kBins = size_t(1) << 16;
   std::vector<uint32_t> histograms(kScanParts * kBins);
   struct ScanPart {
-    size_t begin = 0, kept = 0, batch_offset = 0;
+    size_t begin = 0, kept = 0;
     uint64_t queued = 0;
     std::vector<uint64_t> batch;
   };
@@ -602,14 +602,13 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
           if (key[list[i]] < limit) out.push_back(key[list[i]]);
       }
     });
-    size_t batch_n = batch.size();
-    for (int p = 1; p < kScanParts; ++p) {
-      parts[p].batch_offset = batch_n;
-      batch_n += parts[p].batch.size();
-    }
+    size_t at = batch.size(), batch_n = at;
+    for (int p = 1; p < kScanParts; ++p) batch_n += parts[p].batch.size();
     batch.resize(batch_n);
-    for (int p = 1; p < kScanParts; ++p)
-      std::copy(parts[p].batch.begin(), parts[p].batch.end(), batch.begin() + ptrdiff_t(parts[p].batch_offset));
+    for (int p = 1; p < kScanParts; ++p) {
+      std::copy(parts[p].batch.begin(), parts[p].batch.end(), batch.begin() + ptrdiff_t(at));
+      at += parts[p].batch.size();
+    }
     // Each tile sorted by cost, in parallel over fixed chunks of the batch: a chunk takes the
     // tiles that start in it (the first found in a read-only pass, before any sorting, since a
     // tile may run on into the next chunk).

@@ -43,10 +43,11 @@ struct CornerValue {
 template <class T>
 class UninitializedArray {
   static_assert(std::is_trivially_copyable_v<T> && std::is_trivially_destructible_v<T>);
+  static constexpr std::align_val_t kAlign{alignof(T) < 64 ? 64 : alignof(T)};  // whole cache lines
 
  public:
   void reset(size_t n) {
-    data_.reset(n ? static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(alignof(T) < 64 ? 64 : alignof(T)))) : nullptr);
+    data_.reset(n ? static_cast<T*>(::operator new(n * sizeof(T), kAlign)) : nullptr);
     size_ = n;
   }
   T& operator[](size_t i) { return data_.get()[i]; }
@@ -56,7 +57,7 @@ class UninitializedArray {
 
  private:
   struct Free {
-    void operator()(T* p) const { ::operator delete(p, std::align_val_t(alignof(T) < 64 ? 64 : alignof(T))); }
+    void operator()(T* p) const { ::operator delete(p, kAlign); }
   };
   std::unique_ptr<T, Free> data_;
   size_t size_ = 0;
