@@ -26,7 +26,7 @@ namespace detail {
 DecimationMesh::DecimationMesh(const mesh::IndexedMesh& input, const SimplifyOptions& opt,
                                PhaseTimer* phases)
     : keep_boundary_(opt.keep_boundary), keep_seams_(opt.keep_seams) {
-  mesh = HalfEdgeMesh::from_indexed(input, {.repair = opt.repair, .checked = true});
+  mesh = HalfEdgeMesh::from_indexed(input, {.repair = opt.repair});
   if (phases) phases->mark("from_indexed");
   huv_ = mesh.get_halfedge_property<glm::vec2>(mesh::kHalfedgeUvProperty);
   hnormal_ = mesh.get_halfedge_property<glm::vec3>(mesh::kHalfedgeNormalProperty);

@@ -81,7 +81,6 @@ class PhaseTimer {
 
 class DecimationMesh {
  public:
-  // `input` must be valid (IndexedMesh::check: simplify checks it before renumbering);
   // `phases` (optional) is marked after the half-edge build and after the set-up.
   DecimationMesh(const mesh::IndexedMesh& input, const SimplifyOptions& opt,
                  PhaseTimer* phases = nullptr);

@@ -567,7 +567,7 @@ bool has_repeated_vertex(std::span<const uint32_t> f, std::vector<uint32_t>& scr
 
 HalfEdgeMesh HalfEdgeMesh::from_indexed(const IndexedMesh& mesh,
                                         const HalfEdgeFromIndexedOptions& opt) {
-  if (!opt.checked) mesh.check();
+  mesh.check();
   const uint32_t nf = mesh.num_faces();
   // Degenerate faces.
   std::atomic<uint32_t> first_bad{kInvalidIndex};

@@ -241,9 +241,6 @@ struct HalfEdgeFromIndexedOptions {
   // New vertices are appended after the input's (in creation order) and copy its per-vertex
   // attributes; face indices shift down past dropped faces.
   bool repair = false;
-  // true: the caller has already run IndexedMesh::check on this mesh (or built it valid), so
-  // its index and finiteness scans are not repeated.
-  bool checked = false;
 };
 
 class HalfEdgeMesh {
