@@ -5,6 +5,17 @@
 
 #include <immintrin.h>
 
+// CGPIPE_AVX2_BEGIN ... CGPIPE_AVX2_END: every function between them is compiled for AVX2 (not
+// "fma": each product rounds as the scalar one). gcc takes "#pragma GCC target"; clang ignores
+// that pragma and takes "#pragma clang attribute" instead.
+#ifdef __clang__
+#define CGPIPE_AVX2_BEGIN _Pragma("clang attribute push(__attribute__((target(\"avx2\"))), apply_to = function)")
+#define CGPIPE_AVX2_END _Pragma("clang attribute pop")
+#else
+#define CGPIPE_AVX2_BEGIN _Pragma("GCC push_options") _Pragma("GCC target(\"avx2\")")
+#define CGPIPE_AVX2_END _Pragma("GCC pop_options")
+#endif
+
 namespace cgpipe::raster::detail {
 
 // Eight packed vec3 (24 floats at p) as x, y, z vectors: four at a time with 128-bit loads and

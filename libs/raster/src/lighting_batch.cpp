@@ -41,14 +41,7 @@ bool exponents_ok(const VertexLighting& l) {
 }
 
 #if CGPIPE_LIGHT_AVX2
-// Every function below is compiled for AVX2 (not "fma": each product rounds as the scalar one); clang has no
-// "#pragma GCC target", so it gets the attribute through "#pragma clang attribute".
-#ifdef __clang__
-#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
-#else
-#pragma GCC push_options
-#pragma GCC target("avx2")
-#endif
+CGPIPE_AVX2_BEGIN
 
 
 struct V3 {
@@ -207,11 +200,7 @@ size_t light_avx2(const VertexLighting& l, const glm::vec3* world, const glm::ve
   }
   return i;
 }
-#ifdef __clang__
-#pragma clang attribute pop
-#else
-#pragma GCC pop_options
-#endif
+CGPIPE_AVX2_END
 
 using detail::cpu_has_avx2;
 #endif

@@ -37,14 +37,7 @@ void transform_scalar(const VertexTransform& t, const glm::vec3* positions, size
 }
 
 #if CGPIPE_VERTEX_AVX2
-// Every function below is compiled for AVX2 (not "fma": no contraction, each product rounds as the scalar one); clang has no
-// "#pragma GCC target", so it gets the attribute through "#pragma clang attribute".
-#ifdef __clang__
-#pragma clang attribute push(__attribute__((target("avx2"))), apply_to = function)
-#else
-#pragma GCC push_options
-#pragma GCC target("avx2")
-#endif
+CGPIPE_AVX2_BEGIN
 // Eight vertices per step. Each product and sum is the one glm's mat4 · vec4 does, in its
 // order: (m0·x + m1·y) + (m2·z + m3·w) with w = 1 (m3·1 = m3 exactly); the compare
 // predicates keep the scalar NaN behaviour (a NaN distance is outside, NaN depth stays NaN
@@ -141,11 +134,7 @@ size_t transform_avx2(const VertexTransform& t, const glm::vec3* positions, size
   }
   return i;
 }
-#ifdef __clang__
-#pragma clang attribute pop
-#else
-#pragma GCC pop_options
-#endif
+CGPIPE_AVX2_END
 
 using detail::cpu_has_avx2;
 #endif
