@@ -356,7 +356,7 @@ BuildOnly build_embree(const std::vector<Bbox3f>& boxes, int threads) {
     a.maxDepth = 64;
     a.sahBlockSize = kBlock;
     a.minLeafSize = 1;
-    a.maxLeafSize = 4;  // BvhOptions::max_leaf_size
+    a.maxLeafSize = unsigned(BvhOptions{}.max_leaf_size);
     a.traversalCost = 1;
     a.intersectionCost = 1;
     a.bvh = bvh;

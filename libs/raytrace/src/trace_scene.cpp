@@ -606,7 +606,7 @@ void TraceScene::intersect4(const Ray* rays, float t_max, Hit* hits, bool* found
         if (lh.zero & (1 << i)) {
           TriangleHit scalar;
           hit = intersect_triangle(wr[i], v0, v1, v2, t[i], scalar);
-          th = scalar;
+          if (hit) th = scalar;  // (unwritten on a miss)
         } else {
           hit = detail::finish_lane(lh, i, t[i], th);
         }

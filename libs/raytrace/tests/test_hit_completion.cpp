@@ -10,7 +10,9 @@
 
 #include <climits>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #include "cgpipe/core/rng.hpp"
