@@ -18,10 +18,7 @@
 #include <string>
 #include <vector>
 
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
-
+#include "cgpipe/core/default_init.hpp"
 #include "cgpipe/core/error.hpp"
 #include "cgpipe/core/parallel.hpp"
 
@@ -48,67 +45,17 @@ void atomic_min(std::atomic<uint32_t>& a, uint32_t v) {
   }
 }
 
-// std::vector whose resize() leaves new elements uninitialized (each is written before it is
-// read), so the topology tables are not zeroed first.
-// Large tables are 2 MiB-aligned and advised for transparent huge pages (Linux), which cuts
-// the page faults of first touch ~500-fold; that is most of the kernel time of a level.
-constexpr size_t kHugePage = size_t(2) << 20;
+// Topology tables: resize() leaves new elements uninitialized (each is written before it is
+// read), so they are not zeroed first; large ones are on transparent huge pages (core's
+// allocate_array: first-touch page faults were most of the kernel time of a level).
+using Table = DefaultInitVector<uint32_t>;
 
-void* allocate_table(size_t bytes) {
-#if defined(__linux__)
-  if (bytes >= 2 * kHugePage) {
-    // Only whole huge pages are advised: a partly used one would be zeroed in full.
-    void* p = std::aligned_alloc(kHugePage, (bytes + 4095) / 4096 * 4096);
-    if (!p) throw std::bad_alloc();
-    madvise(p, bytes / kHugePage * kHugePage, MADV_HUGEPAGE);
-    return p;
-  }
-#endif
-  void* p = std::malloc(bytes ? bytes : 1);
-  if (!p) throw std::bad_alloc();
-  return p;
-}
-
-// std::vector::resize of a large output array with the same huge-page advice (the vector
-// keeps its allocator; only the 2 MiB-aligned interior of its block is advised).
+// std::vector::resize of a large output array with the same huge-page advice.
 template <class V>
 void resize_huge(V& v, size_t n) {
-#if defined(__linux__)
-  const size_t bytes = n * sizeof(typename V::value_type);
-  if (v.capacity() < n && bytes >= 4 * kHugePage) {
-    v.reserve(n);
-    uintptr_t lo = (reinterpret_cast<uintptr_t>(v.data()) + kHugePage - 1) / kHugePage * kHugePage;
-    uintptr_t hi = (reinterpret_cast<uintptr_t>(v.data()) + bytes) / kHugePage * kHugePage;
-    if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
-  }
-#endif
+  reserve_huge(v, n);
   v.resize(n);
 }
-
-template <class T>
-struct DefaultInit {
-  using value_type = T;
-  template <class U>
-  struct rebind {
-    using other = DefaultInit<U>;
-  };
-  DefaultInit() = default;
-  template <class U>
-  DefaultInit(const DefaultInit<U>&) {}
-  T* allocate(size_t n) { return static_cast<T*>(allocate_table(n * sizeof(T))); }
-  void deallocate(T* p, size_t) { std::free(p); }
-  template <class U>
-  bool operator==(const DefaultInit<U>&) const { return true; }
-  template <class U>
-  void construct(U* p) {
-    ::new (static_cast<void*>(p)) U;
-  }
-  template <class U, class... A>
-  void construct(U* p, A&&... a) {
-    ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
-  }
-};
-using Table = std::vector<uint32_t, DefaultInit<uint32_t>>;
 
 // The adjacency of one level: corners, edges, and the ordered one-ring of every vertex.
 struct Topology {
@@ -235,7 +182,7 @@ void build_topology(const IndexedMesh& m, Topology& t) {
     if (corner_count[a]++ == 0) some_corner[a] = c;
   }
   for (uint32_t v = 0; v < nv; ++v) bucket_offsets[v + 1] += bucket_offsets[v];
-  std::vector<uint64_t, DefaultInit<uint64_t>> bucket(nc);
+  DefaultInitVector<uint64_t> bucket(nc);
   {
     Table fill(bucket_offsets.begin(), bucket_offsets.end() - 1);
     for (uint32_t c = 0; c < nc; ++c) {

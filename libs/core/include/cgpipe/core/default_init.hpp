@@ -1,24 +1,70 @@
-// DefaultInitAllocator: std::allocator, except that a value-less construct default-
-// initializes, so a vector of trivial elements grown by resize() is left uninitialized instead
-// of zero-filled (for arrays that parallel loops fill: no serial memset, and their pages are
-// first touched by the threads that fill them).
+// Large-array storage.
+//
+// allocate_array: blocks of 1 MiB or more are whole 2 MiB pages advised for transparent huge
+// pages (Linux), which cuts the page faults of first touch ~500-fold. On a virtual machine a
+// 4 KiB fault can cost ~10 us (measured on the CI-class VM: touching 400 MB took 1.1-1.3 s in
+// 4 KiB pages, 26-31 ms advised), so for arrays that are filled once and read a few times the
+// faults were most of the time.
+//
+// ArrayAllocator: std::allocator's behaviour on allocate_array's storage. DefaultInitAllocator:
+// the same, except that a value-less construct default-initializes, so a vector of trivial
+// elements grown by resize() is left uninitialized instead of zero-filled (for arrays that
+// parallel loops fill: no serial memset, and their pages are first touched by the threads that
+// fill them).
 #pragma once
 
 #include <cstddef>
-#include <memory>
+#include <iterator>
+#include <new>
 #include <utility>
 #include <vector>
 
 namespace cgpipe {
 
+// At least `bytes` (0 allowed) aligned to `align` (a power of two, at most 2 MiB), released
+// with free_array. Throws std::bad_alloc.
+void* allocate_array(size_t bytes, size_t align);
+void free_array(void* p) noexcept;
+// Advises the whole 2 MiB pages inside [p, p + bytes) for transparent huge pages, when bytes
+// is at least 4 MiB (a no-op below, and off Linux).
+void advise_huge_pages(const void* p, size_t bytes) noexcept;
+
+// Before a resize or assign to n elements of a vector with the standard allocator: when that
+// needs a block of 4 MiB or more, grows the capacity as resize would (to n, or twice the old
+// capacity) into a block advised before the elements are moved in, whose whole huge pages
+// the moves and the fill then touch.
+template <class V>
+void reserve_huge(V& v, size_t n) {
+  using T = typename V::value_type;
+  if (v.capacity() >= n || n < (size_t(4) << 20) / sizeof(T)) return;
+  const size_t cap = v.capacity() <= v.max_size() / 2 ? 2 * v.capacity() : v.max_size();
+  V grown(v.get_allocator());
+  grown.reserve(cap > n ? cap : n);
+  advise_huge_pages(grown.data(), grown.capacity() * sizeof(T));
+  grown.insert(grown.end(), std::make_move_iterator(v.begin()), std::make_move_iterator(v.end()));
+  v.swap(grown);
+}
+
+// std::allocator's behaviour with allocate_array's storage.
 template <typename T>
-struct DefaultInitAllocator {
+struct ArrayAllocator {
   using value_type = T;
+  ArrayAllocator() = default;
+  template <typename U>
+  ArrayAllocator(const ArrayAllocator<U>&) noexcept {}
+  T* allocate(size_t n) {
+    if (n > size_t(-1) / sizeof(T)) throw std::bad_array_new_length();
+    return static_cast<T*>(allocate_array(n * sizeof(T), alignof(T)));
+  }
+  void deallocate(T* p, size_t) noexcept { free_array(p); }
+  friend bool operator==(const ArrayAllocator&, const ArrayAllocator&) { return true; }
+};
+
+template <typename T>
+struct DefaultInitAllocator : ArrayAllocator<T> {
   DefaultInitAllocator() = default;
   template <typename U>
   DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
-  T* allocate(size_t n) { return std::allocator<T>{}.allocate(n); }
-  void deallocate(T* p, size_t n) noexcept { std::allocator<T>{}.deallocate(p, n); }
   template <typename U>
   void construct(U* p) noexcept {
     ::new (static_cast<void*>(p)) U;
@@ -29,6 +75,10 @@ struct DefaultInitAllocator {
   }
   friend bool operator==(const DefaultInitAllocator&, const DefaultInitAllocator&) { return true; }
 };
+
+// A vector on allocate_array's storage (large ones on huge pages), values initialized as usual.
+template <typename T>
+using ArrayVector = std::vector<T, ArrayAllocator<T>>;
 
 // A vector whose resize(n) leaves trivial elements uninitialized (to be filled whole).
 template <typename T>
