@@ -215,10 +215,11 @@ uint32_t spread_bits(uint32_t x) {
 
 // Sorts the indices 0..n-1 of `key` by key, ties in index order: a least-significant-digit
 // radix sort, 10 bits a pass over the low `bits` bits, each pass a stable counting sort.
-std::vector<uint32_t> stable_order_by(const std::vector<uint32_t>& key, int bits) {
+DefaultInitVector<uint32_t> stable_order_by(const DefaultInitVector<uint32_t>& key, int bits) {
   constexpr uint32_t kDigits = 1024;
   const uint32_t n = uint32_t(key.size());
-  std::vector<uint32_t> order(n), scratch(n), offsets;
+  DefaultInitVector<uint32_t> order(n), scratch(n);  // (each written whole)
+  std::vector<uint32_t> offsets;
   parallel_for(n, 1 << 16, [&](int64_t b, int64_t e) {
     for (int64_t i = b; i < e; ++i) order[size_t(i)] = uint32_t(i);
   });
@@ -254,7 +255,7 @@ mesh::IndexedMesh spatial_order(const mesh::IndexedMesh& in) {
   glm::vec3 extent = hi - lo;
   float scale = std::max({extent.x, extent.y, extent.z});
   float to_grid = scale > 0 ? 1023.0f / scale : 0.0f;
-  std::vector<uint32_t> code(nv);
+  DefaultInitVector<uint32_t> code(nv);  // (the arrays of this function are written whole)
   parallel_for(nv, kGrain, [&](int64_t b, int64_t e) {
     for (int64_t v = b; v < e; ++v) {
       glm::vec3 g = (in.positions[size_t(v)] - lo) * to_grid;
@@ -263,10 +264,11 @@ mesh::IndexedMesh spatial_order(const mesh::IndexedMesh& in) {
           spread_bits(cell(g.x)) | spread_bits(cell(g.y)) << 1 | spread_bits(cell(g.z)) << 2;
     }
   });
-  std::vector<uint32_t> order = stable_order_by(code, 30);
-  std::vector<uint32_t>().swap(code);
-  std::vector<uint32_t> new_of(nv);
+  DefaultInitVector<uint32_t> order = stable_order_by(code, 30);
+  DefaultInitVector<uint32_t>().swap(code);
+  DefaultInitVector<uint32_t> new_of(nv);
   mesh::IndexedMesh out;
+  reserve_huge(out.positions, nv);
   out.positions.resize(nv);
   parallel_for(nv, kGrain, [&](int64_t b, int64_t e) {
     for (int64_t i = b; i < e; ++i) {
@@ -277,10 +279,13 @@ mesh::IndexedMesh spatial_order(const mesh::IndexedMesh& in) {
   });
   // Faces by their first vertex's new number, ties in input order (a counting sort: one pass
   // of nv buckets costs less than the radix sort's two or more).
-  std::vector<uint32_t> first, face_order(nf);
+  std::vector<uint32_t> first;
+  DefaultInitVector<uint32_t> face_order(nf);
   stable_counting_sort(nf, nv, first, [&](uint32_t f) { return new_of[in.face_vertices[in.face_offsets[f]]]; },
                        [&](uint32_t f, uint32_t at) { face_order[at] = f; });
+  reserve_huge(out.face_offsets, size_t(nf) + 1);
   out.face_offsets.resize(size_t(nf) + 1);
+  reserve_huge(out.face_vertices, in.face_vertices.size());
   out.face_vertices.resize(in.face_vertices.size());
   auto reorder_attribute = [&](const auto& a, auto& b) {
     b.binding = a.binding;

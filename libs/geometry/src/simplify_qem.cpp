@@ -401,7 +401,7 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
   uint32_t edges = m_.edges_size(), vertices = m_.vertices_size();
   UninitializedArray<uint64_t> keys;  // every edge's written by the first evaluation below
   keys.reset(edges);
-  std::vector<uint8_t> is_dirty(edges, 0);
+  ArrayVector<uint8_t> is_dirty(edges, 0);
   // Within one face of the target only a boundary edge (one face) may still go.
   auto last_face = [&] { return dm_.faces - target < 2; };
   auto evaluate_into = [&](const uint32_t* list, int64_t begin, int64_t end) {
@@ -423,7 +423,8 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
   // and, after the threshold, lists its batch entries (the first part straight into the
   // batch); the lists are joined in part order, so the batch keeps edge order. Nothing moves
   // across parts: at one thread this costs only the second histogram and the copy.
-  std::vector<uint32_t> dirty, kept_at(vertices, 0);
+  std::vector<uint32_t> dirty;
+  ArrayVector<uint32_t> kept_at(vertices, 0);
   UninitializedArray<uint32_t> live;
   live.reset(edges);
   parallel_for(edges, 1 << 16, [&](int64_t b, int64_t e) {
@@ -464,8 +465,10 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
     bool track_kept;
   };
   SideWork work[3] = {{{}, {}, {}, &link_, false}, {{}, {}, {}, &link1_, false}, {{}, {}, {}, &link_, true}};
-  std::vector<uint32_t> unsafe_at(vertices, 0), crossing;
-  std::vector<uint8_t> is_crossing(edges, 0), batch_side;
+  ArrayVector<uint32_t> unsafe_at(vertices, 0);
+  std::vector<uint32_t> crossing;
+  ArrayVector<uint8_t> is_crossing(edges, 0);
+  std::vector<uint8_t> batch_side;
   for (uint32_t e = 0; e < edges; ++e) {
     HalfedgeHandle h0 = HalfEdgeMesh::halfedge(mesh::EdgeHandle(e), 0);
     if (!m_.is_deleted(mesh::EdgeHandle(e)) && side_of(m_.from_vertex(h0)) != side_of(m_.to_vertex(h0))) {
@@ -720,7 +723,7 @@ void QemDecimator::run_batched(uint32_t target, SimplifyResult& result) {
 void QemDecimator::run_sequential(uint32_t target, SimplifyResult& result) {
   // Initial costs in parallel (evaluate only reads), queued in edge order.
   uint32_t edges = m_.edges_size();
-  std::vector<uint64_t> keys(edges, ~uint64_t(0));
+  ArrayVector<uint64_t> keys(edges, ~uint64_t(0));
   parallel_for(edges, 8192, [&](int64_t begin, int64_t end) {
     Candidate c;
     for (int64_t i = begin; i < end; ++i) {
@@ -731,7 +734,7 @@ void QemDecimator::run_sequential(uint32_t target, SimplifyResult& result) {
   heap_.resize(edges);
   for (uint64_t k : keys)
     if (k != ~uint64_t(0)) heap_.append(k);
-  std::vector<uint64_t>().swap(keys);
+  ArrayVector<uint64_t>().swap(keys);
   heap_.heapify();
   heap_loop(target, result);
 }

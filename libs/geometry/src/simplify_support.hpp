@@ -13,6 +13,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "cgpipe/core/default_init.hpp"
 #include "cgpipe/geometry/simplify.hpp"
 #include "cgpipe/mesh/half_edge.hpp"
 
@@ -43,11 +44,13 @@ struct CornerValue {
 template <class T>
 class UninitializedArray {
   static_assert(std::is_trivially_copyable_v<T> && std::is_trivially_destructible_v<T>);
-  static constexpr std::align_val_t kAlign{alignof(T) < 64 ? 64 : alignof(T)};  // whole cache lines
+  static constexpr size_t kAlign = alignof(T) < 64 ? 64 : alignof(T);  // whole cache lines
 
  public:
   void reset(size_t n) {
-    data_.reset(n ? static_cast<T*>(::operator new(n * sizeof(T), kAlign)) : nullptr);
+    if (n > size_t(-1) / sizeof(T)) throw std::bad_array_new_length();
+    // (large arrays on transparent huge pages: core's allocate_array)
+    data_.reset(n ? static_cast<T*>(allocate_array(n * sizeof(T), kAlign)) : nullptr);
     size_ = n;
   }
   T& operator[](size_t i) { return data_.get()[i]; }
@@ -57,7 +60,7 @@ class UninitializedArray {
 
  private:
   struct Free {
-    void operator()(T* p) const { ::operator delete(p, kAlign); }
+    void operator()(T* p) const { free_array(p); }
   };
   std::unique_ptr<T, Free> data_;
   size_t size_ = 0;
@@ -86,7 +89,7 @@ class DecimationMesh {
                  PhaseTimer* phases = nullptr);
 
   HalfEdgeMesh mesh;
-  std::vector<VertexKind> kind;
+  ArrayVector<VertexKind> kind;
   // Per vertex: the area-weighted normal sum of the input surface the vertex stands for (its
   // input faces' area vectors, summed as vertices merge: a collapse adds the removed vertex's
   // sum to the kept one, a removal shares it among the ring). A face's reference normal is the
@@ -94,7 +97,7 @@ class DecimationMesh {
   // the input is noisy. Every face a step makes or moves must face within 90 degrees of its
   // reference (region_ok), so no face turns against the input surface, whatever number of
   // steps built it (the test against the face's current normal alone lets folds accumulate).
-  std::vector<glm::vec3> region_normal;
+  ArrayVector<glm::vec3> region_normal;
   glm::dvec3 face_area_vector(FaceHandle f) const;
   // face_area_vector of every input face, computed once (the region normals and QEM's face
   // quadrics both sum them around each vertex); stale once the mesh changes.

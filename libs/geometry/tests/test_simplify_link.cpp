@@ -73,7 +73,7 @@ void check_kinds_stay(const mesh::IndexedMesh& input, bool keep_boundary, uint64
     m.collapse(h);
     dm.classify(v1);  // what the collapse loop does
     ++collapses;
-    std::vector<VertexKind> kept = dm.kind;
+    std::vector<VertexKind> kept(dm.kind.begin(), dm.kind.end());
     for (mesh::VertexHandle v : m.vertices()) {
       dm.classify(v);
       ASSERT_EQ(int(dm.kind[v.idx]), int(kept[v.idx])) << "vertex " << v.idx << " after " << collapses;

@@ -105,24 +105,25 @@ void HalfEdgeMesh::rebind() { points_ = get_vertex_property<glm::vec3>(kPointPro
 void HalfEdgeMesh::resize(uint32_t nv, uint32_t ne, uint32_t nf) {
   deleted_vertices_ = deleted_edges_ = deleted_faces_ = 0;
   // The arrays filled side by side (their first-touch page faults are most of the cost).
+  auto fill = [](auto& v, size_t n, auto value) { v.assign(n, value); };
   parallel_for(7, 1, [&](int64_t b, int64_t e) {
     for (int64_t task = b; task < e; ++task) switch (task) {
-        case 0: halfedge_vertex_.assign(2 * size_t(ne), kInvalidIndex); break;
-        case 1: halfedge_next_.assign(2 * size_t(ne), kInvalidIndex); break;
-        case 2: halfedge_prev_.assign(2 * size_t(ne), kInvalidIndex); break;
-        case 3: halfedge_face_.assign(2 * size_t(ne), kInvalidIndex); break;
+        case 0: fill(halfedge_vertex_, 2 * size_t(ne), kInvalidIndex); break;
+        case 1: fill(halfedge_next_, 2 * size_t(ne), kInvalidIndex); break;
+        case 2: fill(halfedge_prev_, 2 * size_t(ne), kInvalidIndex); break;
+        case 3: fill(halfedge_face_, 2 * size_t(ne), kInvalidIndex); break;
         case 4:
-          vertex_outgoing_.assign(nv, kInvalidIndex);
-          vertex_deleted_.assign(nv, 0);
+          fill(vertex_outgoing_, nv, kInvalidIndex);
+          fill(vertex_deleted_, nv, uint8_t(0));
           vprops_.resize(nv);
           break;
         case 5:
-          face_halfedge_.assign(nf, kInvalidIndex);
-          face_deleted_.assign(nf, 0);
+          fill(face_halfedge_, nf, kInvalidIndex);
+          fill(face_deleted_, nf, uint8_t(0));
           fprops_.resize(nf);
           break;
         default:
-          edge_deleted_.assign(ne, 0);
+          fill(edge_deleted_, ne, uint8_t(0));
           eprops_.resize(ne);
           hprops_.resize(2 * size_t(ne));
       }
@@ -931,7 +932,7 @@ void HalfEdgeMesh::collapse(HalfedgeHandle h, DeletedCounts& counts) {
 
 void HalfEdgeMesh::garbage_collection() {
   if (!has_garbage()) return;
-  auto kept_of = [](const std::vector<uint8_t>& deleted, std::vector<uint32_t>& map) {
+  auto kept_of = [](const ArrayVector<uint8_t>& deleted, std::vector<uint32_t>& map) {
     std::vector<uint32_t> kept;
     map.assign(deleted.size(), kInvalidIndex);
     for (uint32_t i = 0; i < deleted.size(); ++i)
@@ -985,7 +986,7 @@ void HalfEdgeMesh::check() const {
       face_deleted_.size() != nf || vprops_.size() != nv || hprops_.size() != nh ||
       eprops_.size() != edges_size() || fprops_.size() != nf)
     fail("half-edge: array sizes disagree");
-  auto count = [](const std::vector<uint8_t>& d) {
+  auto count = [](const ArrayVector<uint8_t>& d) {
     return uint32_t(std::count(d.begin(), d.end(), uint8_t(1)));
   };
   if (count(vertex_deleted_) != deleted_vertices_ || count(edge_deleted_) != deleted_edges_ ||

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "cgpipe/core/check.hpp"
+#include "cgpipe/core/default_init.hpp"
 #include "cgpipe/mesh/indexed_mesh.hpp"
 
 namespace cgpipe::mesh {
@@ -63,7 +64,10 @@ class PropertyArray final : public BasePropertyArray {
  public:
   PropertyArray(std::string name, T default_value)
       : BasePropertyArray(std::move(name)), default_(std::move(default_value)) {}
-  void resize(size_t n) override { data_.resize(n, default_); }
+  void resize(size_t n) override {
+    reserve_huge(data_, n);  // (large arrays on transparent huge pages)
+    data_.resize(n, default_);
+  }
   void copy_element(size_t from, size_t to) override { data_[to] = data_[from]; }
   void compact(const std::vector<uint32_t>& kept) override {
     for (size_t i = 0; i < kept.size(); ++i)
@@ -197,7 +201,7 @@ class ElementRange {
   struct Sentinel {};
   class Iterator {
    public:
-    Iterator(const std::vector<uint8_t>* deleted, uint32_t i, uint32_t n, uint32_t shift)
+    Iterator(const ArrayVector<uint8_t>* deleted, uint32_t i, uint32_t n, uint32_t shift)
         : deleted_(deleted), i_(i), n_(n), shift_(shift) {
       skip();
     }
@@ -213,16 +217,16 @@ class ElementRange {
     void skip() {
       while (i_ < n_ && (*deleted_)[i_ >> shift_]) ++i_;
     }
-    const std::vector<uint8_t>* deleted_;
+    const ArrayVector<uint8_t>* deleted_;
     uint32_t i_, n_, shift_;
   };
-  ElementRange(const std::vector<uint8_t>* deleted, uint32_t n, uint32_t shift)
+  ElementRange(const ArrayVector<uint8_t>* deleted, uint32_t n, uint32_t shift)
       : deleted_(deleted), n_(n), shift_(shift) {}
   Iterator begin() const { return Iterator(deleted_, 0, n_, shift_); }
   Sentinel end() const { return {}; }
 
  private:
-  const std::vector<uint8_t>* deleted_;
+  const ArrayVector<uint8_t>* deleted_;
   uint32_t n_, shift_;
 };
 
@@ -472,9 +476,10 @@ class HalfEdgeMesh {
   void resize(uint32_t nv, uint32_t ne, uint32_t nf);
   void rebind();
 
-  std::vector<uint32_t> halfedge_vertex_, halfedge_next_, halfedge_prev_, halfedge_face_;
-  std::vector<uint32_t> vertex_outgoing_, face_halfedge_;
-  std::vector<uint8_t> vertex_deleted_, edge_deleted_, face_deleted_;
+  // (ArrayVectors: large ones on transparent huge pages)
+  ArrayVector<uint32_t> halfedge_vertex_, halfedge_next_, halfedge_prev_, halfedge_face_;
+  ArrayVector<uint32_t> vertex_outgoing_, face_halfedge_;
+  ArrayVector<uint8_t> vertex_deleted_, edge_deleted_, face_deleted_;
   uint32_t deleted_vertices_ = 0, deleted_edges_ = 0, deleted_faces_ = 0;
   detail::PropertyContainer vprops_, hprops_, eprops_, fprops_;
   VertexProperty<glm::vec3> points_;
