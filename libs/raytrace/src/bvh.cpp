@@ -26,6 +26,7 @@
 #endif
 
 #include "cgpipe/core/check.hpp"
+#include "cgpipe/core/default_init.hpp"
 #include "cgpipe/core/error.hpp"
 #include "cgpipe/core/parallel.hpp"
 
@@ -465,7 +466,12 @@ Bvh build_bvh(std::span<const Bbox3f> boxes, const BvhOptions& opt) {
   // merged in order: the same bits as one loop (a min keeps the later of equal values either way).
   const uint32_t total = uint32_t(boxes.size());
   const int64_t chunks = (int64_t(total) + kPrepChunk - 1) / kPrepChunk;
-  std::unique_ptr<PrimRef[]> refs(new PrimRef[total]);  // not zero-filled: every element is written
+  // (not zero-filled: every element is written; large arrays on huge pages)
+  struct FreeArray {
+    void operator()(void* p) const { free_array(p); }
+  };
+  std::unique_ptr<PrimRef[], FreeArray> refs(
+      static_cast<PrimRef*>(allocate_array(sizeof(PrimRef) * total, alignof(PrimRef))));
   std::vector<Bounds2> chunk_bounds(static_cast<size_t>(chunks));
   std::vector<uint32_t> chunk_empty(static_cast<size_t>(chunks), 0);
   parallel_for(chunks, 1, [&](int64_t k0, int64_t k1) {
@@ -498,7 +504,8 @@ Bvh build_bvh(std::span<const Bbox3f> boxes, const BvhOptions& opt) {
       if (!boxes[i].empty()) refs[j++] = refs[i];
   }
   if (n == 0) return bvh;
-  std::unique_ptr<uint32_t[]> scratch(new uint32_t[n]);
+  std::unique_ptr<uint32_t[], FreeArray> scratch(
+      static_cast<uint32_t*>(allocate_array(sizeof(uint32_t) * n, alignof(uint32_t))));
   Builder b{refs.get(), scratch.get(), opt};
   // Automatic: halves of more than 1024 references in parallel, but no more than ~64 parts
   // (each part costs a few microseconds of allocation and flattening).
@@ -510,9 +517,10 @@ Bvh build_bvh(std::span<const Bbox3f> boxes, const BvhOptions& opt) {
   if (root.parts.empty()) {
     bvh.nodes = std::move(root.nodes);
   } else {
-    bvh.nodes.reserve(2 * size_t(n) / size_t(opt.leaf_block) + 1);
+    reserve_huge(bvh.nodes, 2 * size_t(n) / size_t(opt.leaf_block) + 1);
     Builder::flatten(root, bvh.nodes);
   }
+  reserve_huge(bvh.order, n);
   bvh.order.resize(n);
   parallel_for((int64_t(n) + kPrepChunk - 1) / kPrepChunk, 1, [&](int64_t k0, int64_t k1) {
     const size_t end = size_t(std::min<int64_t>(n, k1 * kPrepChunk));

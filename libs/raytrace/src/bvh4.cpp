@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "cgpipe/core/default_init.hpp"
+
 namespace cgpipe::raytrace {
 namespace {
 
@@ -42,6 +44,7 @@ struct Collapser {
       bool triangles = false;
       for (int lane = 0; lane < 4; ++lane) triangles |= p.prim[lane] != kNoPrim && !(p.flags & (1u << lane));
       if (!triangles) p.flags |= kPackNoTriangles;
+      reserve_huge(out.packs, out.packs.size() + 1);  // (growing on huge pages, as reserved)
       out.packs.push_back(p);
     }
     out.packs.back().flags |= kPackLast;
@@ -68,6 +71,7 @@ struct Collapser {
       ++count;
     }
     const uint32_t me = uint32_t(out.nodes.size());
+    reserve_huge(out.nodes, out.nodes.size() + 1);
     out.nodes.emplace_back();
     Bvh4Node nd;
     for (int i = 0; i < 4; ++i) {
@@ -88,8 +92,11 @@ struct Collapser {
 Bvh4 collapse_bvh4(const Bvh& bvh, const TriangleVertices& vertices) {
   Bvh4 out;
   if (bvh.nodes.empty()) return out;
+  // (large ones on transparent huge pages, as Embree's: fewer TLB misses when tracing)
   out.nodes.reserve(bvh.nodes.size() / 3 + 1);
   out.packs.reserve(bvh.order.size() / 2 + 1);
+  advise_huge_pages(out.nodes.data(), out.nodes.capacity() * sizeof(Bvh4Node));
+  advise_huge_pages(out.packs.data(), out.packs.capacity() * sizeof(PrimPack4));
   Collapser c{bvh, vertices, out};
   out.root = c.node(0);
   return out;

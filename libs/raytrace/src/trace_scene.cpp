@@ -11,7 +11,9 @@
 #include <cstddef>
 #include <limits>
 
+#include "cgpipe/core/default_init.hpp"
 #include "cgpipe/core/error.hpp"
+#include "cgpipe/core/parallel.hpp"
 #include "cgpipe/raster/mapping.hpp"
 #include "cgpipe/raster/pipeline.hpp"
 #include "cgpipe/raytrace/intersect.hpp"
@@ -265,25 +267,50 @@ void append_world_triangles(const scene::Scene& s, int object, std::vector<World
   }
   const mesh::IndexedMesh& m = ob.mesh;
   const glm::mat3 nm = glm::inverseTranspose(glm::mat3(ob.world_from_object));
-  for (uint32_t f = 0; f < m.num_faces(); ++f) {
-    const uint32_t first = m.face_offsets[f], size = m.face_offsets[f + 1] - first;
-    for (uint32_t k = 1; k + 1 < size; ++k) {  // fan
-      WorldTriangle t;
-      const uint32_t corners[3] = {first, first + k, first + k + 1};
-      for (int i = 0; i < 3; ++i) {
-        const uint32_t c = corners[i], v = m.face_vertices[c];
-        t.v[i] = glm::vec3(ob.world_from_object * glm::vec4(m.positions[v], 1.0f));
-        glm::vec3 n = m.normals.present() ? nm * m.normals.at(c, v) : glm::vec3(0);
-        float len = glm::length(n);
-        t.n[i] = len > 0 && std::isfinite(len) ? n / len : glm::vec3(0);
-        t.uv[i] = m.uvs.present() ? m.uvs.at(c, v) : glm::vec2(0);
-      }
-      t.ng = unit_geometric_normal(t.v);
-      t.object = object;
-      t.material = m.face_materials.empty() || m.face_materials[f] < 0 ? ob.material : m.face_materials[f];
-      out.push_back(t);
+  // Each face's fan of size - 2 triangles (none below 3 corners), in face order: face f's
+  // first triangle follows the fans of the faces before it. The triangles are written in
+  // parallel into the grown array (large ones on huge pages; the same values as one loop).
+  const uint32_t nf = m.num_faces();
+  std::vector<uint64_t> first_tri;
+  uint64_t count = 0;
+  bool all_triangles_or_more = true;
+  for (uint32_t f = 0; f < nf && all_triangles_or_more; ++f)
+    all_triangles_or_more = m.face_offsets[f + 1] - m.face_offsets[f] >= 3;
+  if (all_triangles_or_more) {
+    count = uint64_t(m.face_vertices.size()) - 2 * uint64_t(nf);
+  } else {
+    first_tri.resize(size_t(nf) + 1);
+    for (uint32_t f = 0; f < nf; ++f) {
+      const uint32_t size = m.face_offsets[f + 1] - m.face_offsets[f];
+      first_tri[f + 1] = first_tri[f] + (size >= 3 ? size - 2 : 0);
     }
+    count = first_tri[nf];
   }
+  const size_t base = out.size();
+  reserve_huge(out, base + count);
+  out.resize(base + count);
+  WorldTriangle* dst = out.data() + base;
+  parallel_for(nf, 4096, [&](int64_t b, int64_t e) {
+    for (int64_t fi = b; fi < e; ++fi) {
+      const uint32_t f = uint32_t(fi);
+      const uint32_t first = m.face_offsets[f], size = m.face_offsets[f + 1] - first;
+      WorldTriangle* t = dst + (first_tri.empty() ? uint64_t(first) - 2 * uint64_t(f) : first_tri[f]);
+      for (uint32_t k = 1; k + 1 < size; ++k, ++t) {  // fan
+        const uint32_t corners[3] = {first, first + k, first + k + 1};
+        for (int i = 0; i < 3; ++i) {
+          const uint32_t c = corners[i], v = m.face_vertices[c];
+          t->v[i] = glm::vec3(ob.world_from_object * glm::vec4(m.positions[v], 1.0f));
+          glm::vec3 n = m.normals.present() ? nm * m.normals.at(c, v) : glm::vec3(0);
+          float len = glm::length(n);
+          t->n[i] = len > 0 && std::isfinite(len) ? n / len : glm::vec3(0);
+          t->uv[i] = m.uvs.present() ? m.uvs.at(c, v) : glm::vec2(0);
+        }
+        t->ng = unit_geometric_normal(t->v);
+        t->object = object;
+        t->material = m.face_materials.empty() || m.face_materials[f] < 0 ? ob.material : m.face_materials[f];
+      }
+    }
+  });
 }
 
 glm::vec3 mapped_normal(const scene::Material& m, const Hit& hit) {
@@ -344,18 +371,22 @@ TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene
     }
   }
   build_instances(s, shared, bvh_opt);
-  std::vector<Bbox3f> boxes;
-  boxes.reserve(triangles_.size() + analytic_.size() + instances_.size());
-  for (const WorldTriangle& t : triangles_) {
-    Bbox3f b(t.v[0], t.v[1]);
-    b.expand(t.v[2]);
-    boxes.push_back(b);
-  }
+  const size_t nt = triangles_.size();
+  DefaultInitVector<Bbox3f> boxes(nt + analytic_.size() + instances_.size());  // (written whole)
+  parallel_for(int64_t(nt), 1 << 14, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) {
+      const WorldTriangle& t = triangles_[size_t(i)];
+      Bbox3f box(t.v[0], t.v[1]);
+      box.expand(t.v[2]);
+      boxes[size_t(i)] = box;
+    }
+  });
+  size_t next = nt;
   for (const AnalyticObject& a : analytic_)
-    boxes.push_back(transform_box(a.csg ? a.csg->bounds() : local_bounds(a.shape), a.world_from_object));
+    boxes[next++] = transform_box(a.csg ? a.csg->bounds() : local_bounds(a.shape), a.world_from_object);
   for (const MeshInstance& in : instances_) {
     const BvhNode& root = shared_meshes_[in.mesh]->bvh_.nodes[0];
-    boxes.push_back(transform_box(Bbox3f(root.min, root.max), glm::dmat4(in.world_from_object)));
+    boxes[next++] = transform_box(Bbox3f(root.min, root.max), glm::dmat4(in.world_from_object));
   }
   BvhOptions opt = bvh_opt;
   opt.first_single = uint32_t(triangles_.size());  // analytic objects and instances: one test each
