@@ -9,7 +9,9 @@
 // reference the default passes are compared with; not run by default).
 // Filters: --case bunny|noisy, --ratio R, --methods qem,qemseq,vr,meshopt,openmesh,
 // --samples N (mesh_distance samples per side), --repeat N (best of N timings), --small (a
-// quarter of the size: 235k and 328k triangles, for profiling), --threads N (0: all cores).
+// quarter of the size: 235k and 328k triangles, for profiling), --threads N (0: all cores),
+// --meshopt-huge-pages (meshoptimizer allocates through core's allocate_array, as ours does:
+// large blocks on transparent huge pages; by default it uses malloc, as it ships).
 // Times are wall and process CPU time (all threads) of the simplification alone.
 #include <glm/geometric.hpp>
 
@@ -23,6 +25,7 @@
 #include <map>
 #include <string>
 
+#include "cgpipe/core/default_init.hpp"
 #include "cgpipe/core/parallel.hpp"
 #include "cgpipe/core/rng.hpp"
 #include "cgpipe/geometry/aabb_tree.hpp"
@@ -307,12 +310,13 @@ void run_case(const char* name, const IndexedMesh& in, double ratio, bool openme
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool openmesh = false, small = false;
+  bool openmesh = false, small = false, meshopt_huge_pages = false;
   int threads = 0;
   Config cfg;
   for (int i = 1; i < argc; ++i) {
     auto arg = [&](const char* flag) { return std::strcmp(argv[i], flag) == 0 && i + 1 < argc; };
     if (std::strcmp(argv[i], "--openmesh") == 0) openmesh = true;
+    else if (std::strcmp(argv[i], "--meshopt-huge-pages") == 0) meshopt_huge_pages = true;
     else if (std::strcmp(argv[i], "--small") == 0) small = true;
     else if (arg("--case")) cfg.only_case = argv[++i];
     else if (arg("--ratio")) cfg.only_ratio = std::atof(argv[++i]);
@@ -326,6 +330,15 @@ int main(int argc, char** argv) {
     }
   }
   if (openmesh) cfg.methods += ",openmesh";
+  if (meshopt_huge_pages) {
+#ifdef CGPIPE_HAVE_MESHOPTIMIZER
+    meshopt_setAllocator([](size_t bytes) { return cgpipe::allocate_array(bytes, 16); },
+                         [](void* p) { cgpipe::free_array(p); });
+#else
+    std::fprintf(stderr, "--meshopt-huge-pages: built without meshoptimizer\n");
+    return 2;
+#endif
+  }
   ThreadLimit limit(threads);
   IndexedMesh bunny = mesh::read_mesh(std::string(CGPIPE_DATA_DIR) + "/bunny.obj");
   for (int l = 0; l < (small ? 3 : 4); ++l) {
