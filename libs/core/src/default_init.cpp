@@ -1,5 +1,7 @@
 #include "cgpipe/core/default_init.hpp"
 
+#include "cgpipe/core/check.hpp"
+
 #include <cstdint>
 #include <cstdlib>
 
@@ -15,6 +17,7 @@ constexpr size_t kHugeFrom = size_t(1) << 20;  // (allocate_array's own blocks)
 }  // namespace
 
 void* allocate_array(size_t bytes, size_t align) {
+  CGPIPE_CHECK(align != 0 && (align & (align - 1)) == 0 && align <= kHugePage);
   if (align < alignof(std::max_align_t)) align = alignof(std::max_align_t);
   // A block of 1 MiB or more is made of whole huge pages, all advised: the part of the last
   // one past the array is zeroed with it (at most 2 MiB, once), which costs far less than the

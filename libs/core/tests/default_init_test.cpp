@@ -34,6 +34,36 @@ TEST(AllocateArray, AlignedAndWholeForAllSizes) {
   free_array(nullptr);  // like free
 }
 
+// A type whose move may throw: counts its moves.
+struct MayThrowOnMove {
+  inline static int moves = 0;
+  int x = 0;
+  MayThrowOnMove() = default;
+  explicit MayThrowOnMove(int v) : x(v) {}
+  MayThrowOnMove(const MayThrowOnMove&) = default;
+  MayThrowOnMove(MayThrowOnMove&& o) noexcept(false) : x(o.x) { ++moves; }
+  MayThrowOnMove& operator=(const MayThrowOnMove&) = default;
+  MayThrowOnMove& operator=(MayThrowOnMove&& o) noexcept(false) {
+    x = o.x;
+    ++moves;
+    return *this;
+  }
+};
+
+TEST(ReserveHuge, CopiesWhatMayThrowOnMove) {
+  // Copied into the grown block, as std::vector's own reallocation does (a throw mid-way then
+  // leaves the source whole), with the same values.
+  std::vector<MayThrowOnMove> v;
+  v.reserve(100);
+  for (int i = 0; i < 100; ++i) v.emplace_back(i);
+  MayThrowOnMove::moves = 0;
+  reserve_huge(v, 2 * kMiB);
+  EXPECT_EQ(MayThrowOnMove::moves, 0);
+  ASSERT_GE(v.capacity(), 2 * kMiB);
+  ASSERT_EQ(v.size(), 100u);
+  for (int i = 0; i < 100; ++i) ASSERT_EQ(v[size_t(i)].x, i);
+}
+
 TEST(AllocateArray, OverflowsAreBadAlloc) {
   EXPECT_THROW(allocate_array(size_t(-1) - 10, 64), std::bad_alloc);
   ArrayAllocator<uint64_t> a;
@@ -45,8 +75,13 @@ TEST(AllocateArray, OverflowsAreBadAlloc) {
 TEST(AllocateArray, VectorsInitializeAsStdVector) {
   ArrayVector<int> v(3 * kMiB / sizeof(int), 7);
   EXPECT_EQ(std::count(v.begin(), v.end(), 7), std::ptrdiff_t(v.size()));
-  v.resize(v.size() + 5);  // value-initialized
+  // Shrunk and grown again within its capacity: the 7s left in the block must be overwritten
+  // (fresh pages would read 0 even without initialization).
+  v.resize(v.size() - 5);
+  v.resize(v.size() + 5);
   EXPECT_EQ(std::count(v.end() - 5, v.end(), 0), 5);
+  EXPECT_TRUE(ArrayAllocator<int>() == ArrayAllocator<double>());
+  EXPECT_TRUE(DefaultInitAllocator<int>() == DefaultInitAllocator<char>());
   DefaultInitVector<int> d(10, 3);  // an explicit value still initializes
   EXPECT_EQ(std::count(d.begin(), d.end(), 3), 10);
 }

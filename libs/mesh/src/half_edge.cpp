@@ -105,25 +105,24 @@ void HalfEdgeMesh::rebind() { points_ = get_vertex_property<glm::vec3>(kPointPro
 void HalfEdgeMesh::resize(uint32_t nv, uint32_t ne, uint32_t nf) {
   deleted_vertices_ = deleted_edges_ = deleted_faces_ = 0;
   // The arrays filled side by side (their first-touch page faults are most of the cost).
-  auto fill = [](auto& v, size_t n, auto value) { v.assign(n, value); };
   parallel_for(7, 1, [&](int64_t b, int64_t e) {
     for (int64_t task = b; task < e; ++task) switch (task) {
-        case 0: fill(halfedge_vertex_, 2 * size_t(ne), kInvalidIndex); break;
-        case 1: fill(halfedge_next_, 2 * size_t(ne), kInvalidIndex); break;
-        case 2: fill(halfedge_prev_, 2 * size_t(ne), kInvalidIndex); break;
-        case 3: fill(halfedge_face_, 2 * size_t(ne), kInvalidIndex); break;
+        case 0: halfedge_vertex_.assign(2 * size_t(ne), kInvalidIndex); break;
+        case 1: halfedge_next_.assign(2 * size_t(ne), kInvalidIndex); break;
+        case 2: halfedge_prev_.assign(2 * size_t(ne), kInvalidIndex); break;
+        case 3: halfedge_face_.assign(2 * size_t(ne), kInvalidIndex); break;
         case 4:
-          fill(vertex_outgoing_, nv, kInvalidIndex);
-          fill(vertex_deleted_, nv, uint8_t(0));
+          vertex_outgoing_.assign(nv, kInvalidIndex);
+          vertex_deleted_.assign(nv, 0);
           vprops_.resize(nv);
           break;
         case 5:
-          fill(face_halfedge_, nf, kInvalidIndex);
-          fill(face_deleted_, nf, uint8_t(0));
+          face_halfedge_.assign(nf, kInvalidIndex);
+          face_deleted_.assign(nf, 0);
           fprops_.resize(nf);
           break;
         default:
-          fill(edge_deleted_, ne, uint8_t(0));
+          edge_deleted_.assign(ne, 0);
           eprops_.resize(ne);
           hprops_.resize(2 * size_t(ne));
       }

@@ -517,7 +517,9 @@ Bvh build_bvh(std::span<const Bbox3f> boxes, const BvhOptions& opt) {
   if (root.parts.empty()) {
     bvh.nodes = std::move(root.nodes);
   } else {
-    reserve_huge(bvh.nodes, 2 * size_t(n) / size_t(opt.leaf_block) + 1);
+    const size_t most = 2 * size_t(n) / size_t(opt.leaf_block) + 1;
+    reserve_huge(bvh.nodes, most);  // (on huge pages from 4 MiB)
+    bvh.nodes.reserve(most);
     Builder::flatten(root, bvh.nodes);
   }
   reserve_huge(bvh.order, n);

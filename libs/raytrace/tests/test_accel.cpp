@@ -114,6 +114,53 @@ scene::Scene instanced_scene(int n, uint64_t seed) {
   return s;
 }
 
+// The scene build writes each face's fan in parallel at its own place: 6000 faces (several
+// parallel chunks) of 3, 4 and 5 corners, each a convex polygon in its own grid cell at its
+// own height with its own material, and the same with 2-corner faces mixed in (no triangle; the
+// prefix-sum placement). Every face's centre ray must hit that face (height and material), a
+// 2-corner face's none, and the count is the sum of size - 2.
+TEST(SceneBuild, EveryFaceFanInItsPlace) {
+  for (bool with_pairs : {false, true}) {
+    scene::Scene s;
+    s.materials.resize(3);
+    scene::Object o;
+    o.kind = scene::ObjectKind::Mesh;
+    mesh::IndexedMesh& m = o.mesh;
+    const int cols = 100, faces = 6000;
+    size_t want_triangles = 0;
+    std::vector<int> size_of(faces);
+    auto height = [](int f) { return 0.01f * float(f % 7); };
+    for (int f = 0; f < faces; ++f) {
+      const int k = with_pairs ? 2 + f % 4 : 3 + f % 3;
+      size_of[size_t(f)] = k;
+      const glm::vec2 c(float(f % cols) + 0.5f, float(f / cols) + 0.5f);
+      for (int i = 0; i < k; ++i) {
+        const float a = 2.0f * 3.14159265f * float(i) / float(k);
+        m.positions.push_back(glm::vec3(c + 0.4f * glm::vec2(std::cos(a), std::sin(a)), height(f)));
+        m.face_vertices.push_back(uint32_t(m.positions.size() - 1));
+      }
+      m.face_offsets.push_back(uint32_t(m.face_vertices.size()));
+      m.face_materials.push_back(f % 3);
+      want_triangles += size_t(k >= 3 ? k - 2 : 0);
+    }
+    s.objects.push_back(std::move(o));
+    TraceScene ts(s);
+    EXPECT_EQ(ts.num_triangles(), want_triangles) << with_pairs;
+    int wrong = 0;
+    for (int f = 0; f < faces; ++f) {
+      const glm::vec2 c(float(f % cols) + 0.5f, float(f / cols) + 0.5f);
+      Hit h;
+      const bool hit = ts.intersect(Ray{glm::vec3(c, 10.0f), glm::vec3(0, 0, -1)}, kInf, h);
+      if (size_of[size_t(f)] < 3) {
+        wrong += hit;
+        continue;
+      }
+      wrong += !hit || std::abs(h.t - (10.0f - height(f))) > 1e-4f || h.material != f % 3;
+    }
+    EXPECT_EQ(wrong, 0) << with_pairs;
+  }
+}
+
 TEST(Instancing, HitsEqualBruteForceAndTheFlattenedScene) {
   const int n = 40;
   const scene::Scene s = instanced_scene(n, 5);

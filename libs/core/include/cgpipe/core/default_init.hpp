@@ -16,6 +16,7 @@
 #include <cstddef>
 #include <iterator>
 #include <new>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -30,18 +31,22 @@ void free_array(void* p) noexcept;
 void advise_huge_pages(const void* p, size_t bytes) noexcept;
 
 // Before a resize or assign to n elements of a vector with the standard allocator: when that
-// needs a block of 4 MiB or more, grows the capacity as resize would (to n, or twice the old
-// capacity) into a block advised before the elements are moved in, whose whole huge pages
-// the moves and the fill then touch.
+// needs a block of 4 MiB or more, grows the capacity as libstdc++'s resize would (to n, or
+// twice the size) into a block advised before the elements move in (moved when that cannot
+// throw, else copied, as the vector's own reallocation does), so the moves and the fill touch
+// its whole huge pages. A throw leaves v as it was.
 template <class V>
 void reserve_huge(V& v, size_t n) {
   using T = typename V::value_type;
   if (v.capacity() >= n || n < (size_t(4) << 20) / sizeof(T)) return;
-  const size_t cap = v.capacity() <= v.max_size() / 2 ? 2 * v.capacity() : v.max_size();
+  const size_t twice = v.size() <= v.max_size() / 2 ? 2 * v.size() : v.max_size();
   V grown(v.get_allocator());
-  grown.reserve(cap > n ? cap : n);
+  grown.reserve(twice > n ? twice : n);
   advise_huge_pages(grown.data(), grown.capacity() * sizeof(T));
-  grown.insert(grown.end(), std::make_move_iterator(v.begin()), std::make_move_iterator(v.end()));
+  if constexpr (std::is_nothrow_move_constructible_v<T> || !std::is_copy_constructible_v<T>)
+    grown.insert(grown.end(), std::make_move_iterator(v.begin()), std::make_move_iterator(v.end()));
+  else
+    grown.insert(grown.end(), v.begin(), v.end());
   v.swap(grown);
 }
 
@@ -57,8 +62,14 @@ struct ArrayAllocator {
     return static_cast<T*>(allocate_array(n * sizeof(T), alignof(T)));
   }
   void deallocate(T* p, size_t) noexcept { free_array(p); }
-  friend bool operator==(const ArrayAllocator&, const ArrayAllocator&) { return true; }
+  // (no rebind member: DefaultInitAllocator<T> rebinds to DefaultInitAllocator<U>)
 };
+
+// Any two free each other's blocks (DefaultInitAllocators compare through their base).
+template <typename T, typename U>
+bool operator==(const ArrayAllocator<T>&, const ArrayAllocator<U>&) {
+  return true;
+}
 
 template <typename T>
 struct DefaultInitAllocator : ArrayAllocator<T> {
@@ -73,7 +84,6 @@ struct DefaultInitAllocator : ArrayAllocator<T> {
   void construct(U* p, A&&... a) {
     ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
   }
-  friend bool operator==(const DefaultInitAllocator&, const DefaultInitAllocator&) { return true; }
 };
 
 // A vector on allocate_array's storage (large ones on huge pages), values initialized as usual.
