@@ -23,7 +23,9 @@ TEST(AllocateArray, AlignedAndWholeForAllSizes) {
       ASSERT_NE(p, nullptr);
       const uintptr_t at = reinterpret_cast<uintptr_t>(p);
       EXPECT_EQ(at % std::max<size_t>(align, alignof(std::max_align_t)), 0u) << bytes << " " << align;
-      if (bytes >= kMiB) EXPECT_EQ(at % (2 * kMiB), 0u) << bytes;  // whole huge pages
+      if (bytes >= kMiB) {
+        EXPECT_EQ(at % (2 * kMiB), 0u) << bytes;  // whole huge pages
+      }
       for (size_t i = 0; i < bytes; ++i) p[i] = static_cast<unsigned char>(i * 7 + 1);
       bool same = true;
       for (size_t i = 0; i < bytes; ++i) same &= p[i] == static_cast<unsigned char>(i * 7 + 1);
