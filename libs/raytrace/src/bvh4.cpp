@@ -44,7 +44,6 @@ struct Collapser {
       bool triangles = false;
       for (int lane = 0; lane < 4; ++lane) triangles |= p.prim[lane] != kNoPrim && !(p.flags & (1u << lane));
       if (!triangles) p.flags |= kPackNoTriangles;
-      reserve_huge(out.packs, out.packs.size() + 1);  // (growing on huge pages, as reserved)
       out.packs.push_back(p);
     }
     out.packs.back().flags |= kPackLast;
@@ -71,7 +70,6 @@ struct Collapser {
       ++count;
     }
     const uint32_t me = uint32_t(out.nodes.size());
-    reserve_huge(out.nodes, out.nodes.size() + 1);
     out.nodes.emplace_back();
     Bvh4Node nd;
     for (int i = 0; i < 4; ++i) {
@@ -92,9 +90,16 @@ struct Collapser {
 Bvh4 collapse_bvh4(const Bvh& bvh, const TriangleVertices& vertices) {
   Bvh4 out;
   if (bvh.nodes.empty()) return out;
-  // (large ones on transparent huge pages, as Embree's: fewer TLB misses when tracing)
-  out.nodes.reserve(bvh.nodes.size() / 3 + 1);
-  out.packs.reserve(bvh.order.size() / 2 + 1);
+  // Reserved for all they will hold, so neither grows, and advised for transparent huge pages
+  // (as Embree's: fewer TLB misses when tracing): a leaf makes one pack per 4 primitives, and
+  // each BVH4 node takes its own interior node of the binary tree (at most that many; the
+  // untouched rest of the reservation costs no memory).
+  size_t packs = 0, interior = 0;
+  for (const BvhNode& n : bvh.nodes)
+    if (n.leaf()) packs += (size_t(n.count) + 3) / 4;
+    else ++interior;
+  out.nodes.reserve(interior);
+  out.packs.reserve(packs);
   advise_huge_pages(out.nodes.data(), out.nodes.capacity() * sizeof(Bvh4Node));
   advise_huge_pages(out.packs.data(), out.packs.capacity() * sizeof(PrimPack4));
   Collapser c{bvh, vertices, out};

@@ -268,26 +268,16 @@ void append_world_triangles(const scene::Scene& s, int object, std::vector<World
   const mesh::IndexedMesh& m = ob.mesh;
   const glm::mat3 nm = glm::inverseTranspose(glm::mat3(ob.world_from_object));
   // Each face's fan of size - 2 triangles (none below 3 corners), in face order: face f's
-  // first triangle follows the fans of the faces before it (face_offsets[f] - face_offsets[0]
-  // - 2f when every face has 3 or more). The array grows once (on huge pages when large; its
-  // resize still value-initializes serially) and the triangles are written in parallel, with
-  // the same values as one loop.
-  const uint32_t nf = m.num_faces(), c0 = m.face_offsets[0];
-  std::vector<uint64_t> first_tri;
-  uint64_t count = 0;
-  bool all_triangles_or_more = true;
-  for (uint32_t f = 0; f < nf && all_triangles_or_more; ++f)
-    all_triangles_or_more = m.face_offsets[f + 1] - m.face_offsets[f] >= 3;
-  if (all_triangles_or_more) {
-    count = uint64_t(m.face_offsets[nf] - c0) - 2 * uint64_t(nf);
-  } else {
-    first_tri.resize(size_t(nf) + 1);
-    for (uint32_t f = 0; f < nf; ++f) {
-      const uint32_t size = m.face_offsets[f + 1] - m.face_offsets[f];
-      first_tri[f + 1] = first_tri[f] + (size >= 3 ? size - 2 : 0);
-    }
-    count = first_tri[nf];
+  // first triangle follows the fans of the faces before it (a prefix sum). The array grows
+  // once (on huge pages when large; its resize still value-initializes serially) and the
+  // triangles are written in parallel, with the same values as one loop.
+  const uint32_t nf = m.num_faces();
+  ArrayVector<uint64_t> first_tri(size_t(nf) + 1, 0);
+  for (uint32_t f = 0; f < nf; ++f) {
+    const uint32_t size = m.face_offsets[f + 1] - m.face_offsets[f];
+    first_tri[f + 1] = first_tri[f] + (size >= 3 ? size - 2 : 0);
   }
+  const uint64_t count = first_tri[nf];
   const size_t base = out.size();
   reserve_huge(out, base + count);
   out.resize(base + count);
@@ -296,7 +286,7 @@ void append_world_triangles(const scene::Scene& s, int object, std::vector<World
     for (int64_t fi = b; fi < e; ++fi) {
       const uint32_t f = uint32_t(fi);
       const uint32_t first = m.face_offsets[f], size = m.face_offsets[f + 1] - first;
-      WorldTriangle* t = dst + (first_tri.empty() ? uint64_t(first - c0) - 2 * uint64_t(f) : first_tri[f]);
+      WorldTriangle* t = dst + first_tri[f];
       for (uint32_t k = 1; k + 1 < size; ++k, ++t) {  // fan
         const uint32_t corners[3] = {first, first + k, first + k + 1};
         for (int i = 0; i < 3; ++i) {
@@ -374,8 +364,7 @@ TraceScene::TraceScene(const scene::Scene& s, const BvhOptions& bvh_opt) : scene
   }
   build_instances(s, shared, bvh_opt);
   const size_t nt = triangles_.size();
-  // (every box written below; Bbox3f's own initializers still run serially in the constructor)
-  DefaultInitVector<Bbox3f> boxes(nt + analytic_.size() + instances_.size());
+  ArrayVector<Bbox3f> boxes(nt + analytic_.size() + instances_.size());  // (each set below)
   parallel_for(int64_t(nt), 1 << 14, [&](int64_t b, int64_t e) {
     for (int64_t i = b; i < e; ++i) {
       const WorldTriangle& t = triangles_[size_t(i)];
