@@ -397,6 +397,64 @@ BuildOnly build_embree(const std::vector<Bbox3f>& boxes, int threads) {
 
 // Embree's whole scene build (embree_scene: buffers filled and committed, as run_embree)
 // for --build-only, best of g_reps like TraceScene's.
+// --interleaved: single-ray primary rays, the two tracers alternating band by band (24 rows,
+// ~5 ms: the reps of one tracer, then the other's, each warm in its own data as in the
+// whole-image runs) so both see the same machine; per band the best of the reps, summed. On
+// a shared VM whose speed drifts between the phases above this is the steadier ratio.
+void interleaved_primary(const Case& c, const std::vector<Ray>& rays, int threads) {
+  const TraceScene ts(c.scene);
+  const std::string cfg = "threads=" + std::to_string(threads);
+  RTCDevice dev = rtcNewDevice(cfg.c_str());
+  RTCScene sc = embree_scene(dev, c);
+  constexpr int kBand = 24;
+  std::vector<float> ours(rays.size(), kInf), theirs(rays.size(), kInf);
+  double sum_ours = 0, sum_theirs = 0;
+  for (int y0 = 0; y0 < kH; y0 += kBand) {
+    const int y1 = std::min(kH, y0 + kBand);
+    double best_ours = 1e300, best_theirs = 1e300;
+    for (int rep = 0; rep < g_reps; ++rep) {
+      const double t0 = cpu_ms();
+      parallel_for(y1 - y0, 1, [&](int64_t a, int64_t b) {
+        for (int64_t i = (y0 + a) * kW; i < (y0 + b) * kW; ++i) {
+          Hit h;
+          if (ts.intersect(rays[size_t(i)], kInf, h)) ours[size_t(i)] = h.t;
+        }
+      });
+      best_ours = std::min(best_ours, cpu_ms() - t0);
+    }
+    for (int rep = 0; rep < g_reps; ++rep) {
+      const double t0 = cpu_ms();
+      parallel_for(y1 - y0, 1, [&](int64_t a, int64_t b) {
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        for (int64_t i = (y0 + a) * kW; i < (y0 + b) * kW; ++i) {
+          const Ray& ray = rays[size_t(i)];
+          RTCRayHit rh{};
+          rh.ray.org_x = ray.origin.x, rh.ray.org_y = ray.origin.y, rh.ray.org_z = ray.origin.z;
+          rh.ray.dir_x = ray.direction.x, rh.ray.dir_y = ray.direction.y, rh.ray.dir_z = ray.direction.z;
+          rh.ray.tnear = 0, rh.ray.tfar = kInf, rh.ray.mask = ~0u;
+          rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+          rtcIntersect1(sc, &ctx, &rh);
+          if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) theirs[size_t(i)] = rh.ray.tfar;
+        }
+      });
+      best_theirs = std::min(best_theirs, cpu_ms() - t0);
+    }
+    sum_ours += best_ours, sum_theirs += best_theirs;
+  }
+  int64_t differ = 0;
+  for (size_t i = 0; i < rays.size(); ++i)
+    differ += std::isfinite(ours[i]) != std::isfinite(theirs[i]) ||
+              (std::isfinite(ours[i]) && std::abs(ours[i] - theirs[i]) > 1e-4f * ours[i]);
+  const double mr = double(rays.size()) / 1e3;
+  std::printf("%s, %d thread(s), interleaved primary (CPU time, best of %d per %d-row band): cgpipe %.2f, Embree %.2f "
+              "Mrays/s per CPU | cgpipe/Embree speed %.3fx | %lld hits differ\n",
+              c.name.c_str(), threads, g_reps, kBand, mr / sum_ours, mr / sum_theirs, sum_theirs / sum_ours,
+              (long long)differ);
+  rtcReleaseScene(sc);
+  rtcReleaseDevice(dev);
+}
+
 Ms build_embree_scene(const Case& c, int threads) {
   std::string cfg = "threads=" + std::to_string(threads);
   RTCDevice dev = rtcNewDevice(cfg.c_str());
@@ -415,15 +473,17 @@ int main(int argc, char** argv) {
   bool build_only = false;   // --build-only: the builds alone (no rays)
   bool embree = true;        // --no-embree (with --build-only): build_bvh alone
   int reps = 0;              // --reps N: best of N runs (else 3, 7 with --build-only)
+  bool interleave = false;   // --interleaved: the primary rays alone, the tracers alternating
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--case") && i + 1 < argc) only = argv[++i];
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) only_threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-builder")) builder = false;
     else if (!std::strcmp(argv[i], "--build-only")) build_only = true, g_reps = 7;
     else if (!std::strcmp(argv[i], "--no-embree")) embree = false;
+    else if (!std::strcmp(argv[i], "--interleaved")) interleave = true;
     else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
     else {
-      std::fprintf(stderr, "usage: %s [--case bunny|sphere-1M] [--threads N] [--no-builder] [--build-only] [--no-embree] [--reps N]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--case bunny|sphere-1M] [--threads N] [--no-builder] [--build-only] [--no-embree] [--reps N] [--interleaved]\n", argv[0]);
       return 2;
     }
   }
@@ -480,6 +540,14 @@ int main(int argc, char** argv) {
 #else
         std::printf("\n");
 #endif
+      }
+      if (interleave) {
+#ifdef CGPIPE_HAVE_EMBREE
+        interleaved_primary(c, rays, threads);
+#else
+        std::printf("%s: --interleaved needs Embree (not found)\n", c.name.c_str());
+#endif
+        continue;
       }
       if (build_only) {
         const Ms ts = best_of([&] { TraceScene t(c.scene); });

@@ -1,10 +1,10 @@
 // BVH4 traversal kernels (internal): the 4-wide slab test (pbrt-v4's Bounds3::IntersectP
-// with its 1 + 2 gamma(3) widening of t_far, per lane), nearest-hit traversal ordered by the
-// children's entry distance, depth-first any-hit traversal in the binary tree's leaf order,
-// and a 4-wide watertight triangle test that rejects only lanes the scalar test
-// (intersect.cpp) rejects and completes the lanes it decides with the scalar test's own
-// remaining operations (the scalar test itself only for edge functions exactly 0), so every
-// hit is intersect_triangle's bit for bit.
+// with its 1 + 2 gamma(3) widening of t_far, per lane; single rays fold it into the inverse
+// direction), nearest-hit traversal ordered by the children's entry distance, depth-first
+// any-hit traversal in the binary tree's leaf order, and a 4-wide watertight triangle test
+// that rejects only lanes the scalar test (intersect.cpp) rejects and completes the lanes it
+// decides with the scalar test's own remaining operations (the scalar test itself only for
+// edge functions exactly 0), so every hit is intersect_triangle's bit for bit.
 #pragma once
 
 // CGPIPE_BVH4_PORTABLE (defined before including) selects the portable F4 even where SSE2
@@ -178,9 +178,13 @@ struct F4 {  // portable fallback with the same semantics
 
 inline int first_lane(int mask) { return __builtin_ctz(unsigned(mask)); }
 
+// pbrt-v4's widening of a slab test's far distances (Bounds3::IntersectP).
+inline constexpr float kSlabWiden = 1 + 2 * gamma_bound(3);
+
 // The per-ray constants of the 4-wide tests.
 struct Ray4 {
   F4 o[3], inv[3];
+  F4 inv_far[3];  // inv times pbrt's widening 1 + 2 gamma(3), for the far planes (hit_boxes)
   int neg[3];
   int kx, ky, kz;
   F4 sx, sy, sz;
@@ -193,6 +197,7 @@ struct Ray4 {
       const float inv_d = 1.0f / direction[a];
       o[a] = F4::all(origin[a]);
       inv[a] = F4::all(inv_d);
+      inv_far[a] = F4::all(inv_d * kSlabWiden);
       neg[a] = inv_d < 0;
     }
     kx = ky = kz = 0;
@@ -204,14 +209,19 @@ struct Ray4 {
 };
 
 // Lanes whose child box the ray enters at some t in [0, t_max]; the entry distances in tn.
+// A far distance is (far - o) * (inv * w), w = kSlabWiden, where pbrt computes
+// ((far - o) * inv) * w: the same four roundings (subtraction, the division behind inv, two
+// products) of the same exact value times w, so pbrt's bound holds as it is (a box the ray
+// enters is never dropped; tested on grazing rays against exact arithmetic), and the widening
+// multiply leaves the per-node chain that decides the next node (5% of a primary ray's time
+// on the 1M sphere). The entry distances are pbrt's.
 inline int hit_boxes(const Bvh4Node& n, const Ray4& r, float t_max, float tn[4]) {
-  const F4 widen = F4::all(1 + 2 * gamma_bound(3));
   F4 t0 = F4::all(0.0f), t1 = F4::all(t_max);
   for (int a = 0; a < 3; ++a) {
     const F4 near = F4::load(r.neg[a] ? n.hi[a] : n.lo[a]);
     const F4 far = F4::load(r.neg[a] ? n.lo[a] : n.hi[a]);
     t0 = F4::max_keep((near - r.o[a]) * r.inv[a], t0);
-    t1 = F4::min_keep(((far - r.o[a]) * r.inv[a]) * widen, t1);
+    t1 = F4::min_keep((far - r.o[a]) * r.inv_far[a], t1);
   }
   t0.store(tn);
   return (t0 <= t1).mask();
@@ -414,7 +424,7 @@ struct PacketNode {
 // distances in t0.
 template <int C>
 inline F4 packet_hit_box(const PacketNode& n, const Packet4& p, F4 t_max, F4& t0) {
-  const F4 widen = F4::all(1 + 2 * gamma_bound(3));
+  const F4 widen = F4::all(kSlabWiden);
   t0 = F4::all(0.0f);
   F4 tf = F4::all(std::numeric_limits<float>::infinity());
   // The widening multiplies the smallest far distance once: rounding is monotone, so

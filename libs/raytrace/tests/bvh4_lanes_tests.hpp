@@ -122,6 +122,104 @@ TEST(CGPIPE_LANES_SUITE, SingleRayLanesEqualTheScalarTest) {
   EXPECT_GT(zero_lanes, 1000);  // the exact edge and vertex cases were exercised
 }
 
+// Exact reference for the slab test: does origin + t d, 0 <= t <= t_max (t_max = inf: no
+// bound), meet the closed box [lo, hi]? On grid values (multiples of 1/64, |x| <= 64) every
+// difference and every product of two is exact in double, so the entry and exit distances
+// (p - o) / d are compared exactly, cross-multiplied with positive denominators.
+bool exact_enters(glm::vec3 lo, glm::vec3 hi, glm::vec3 o, glm::vec3 d, float t_max) {
+  struct Frac {
+    double num, den;  // den > 0
+  };
+  std::vector<Frac> lower{{0, 1}}, upper;
+  if (std::isfinite(t_max)) upper.push_back({t_max, 1});
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] == 0) {
+      if (o[a] < lo[a] || o[a] > hi[a]) return false;
+      continue;
+    }
+    const double s = d[a] > 0 ? 1 : -1, den = s * double(d[a]);
+    const double near = d[a] > 0 ? lo[a] : hi[a], far = d[a] > 0 ? hi[a] : lo[a];
+    lower.push_back({s * (near - double(o[a])), den});
+    upper.push_back({s * (far - double(o[a])), den});
+  }
+  for (const Frac& l : lower)
+    for (const Frac& u : upper)
+      if (l.num * u.den > u.num * l.den) return false;
+  return true;
+}
+
+// The 4-wide slab test never drops a box the ray enters within [0, t_max], grazing cases
+// included: rays through box corners and edges, rays in a face's plane (a zero direction
+// component, the origin on the plane: NaN distances), origins on faces; empty lanes
+// (lo = +inf, hi = -inf) are never entered. Against the exact test above.
+TEST(CGPIPE_LANES_SUITE, BoxTestKeepsEveryBoxTheRayEnters) {
+  Pcg32 rng(77);
+  auto grid = [&](int lo, int hi) { return float(rng.uniform_int(lo * 64, hi * 64)) / 64.0f; };
+  auto gvec = [&](int lo, int hi) { return glm::vec3(grid(lo, hi), grid(lo, hi), grid(lo, hi)); };
+  int entered = 0, grazing = 0;
+  for (int k = 0; k < 200000; ++k) {
+    Bvh4Node n{};
+    glm::vec3 lo[4], hi[4];
+    for (int c = 0; c < 4; ++c) {
+      const glm::vec3 a = gvec(-8, 8), b = a + glm::vec3(grid(0, 4), grid(0, 4), grid(0, 4));
+      lo[c] = a, hi[c] = b;
+      for (int ax = 0; ax < 3; ++ax) n.lo[ax][c] = a[ax], n.hi[ax][c] = b[ax];
+    }
+    const int empty = k % 7 == 0 ? int(rng.uniform_int(0, 3)) : -1;
+    if (empty >= 0)
+      for (int ax = 0; ax < 3; ++ax) n.lo[ax][empty] = kInf, n.hi[ax][empty] = -kInf;
+    glm::vec3 o = gvec(-12, 12), d = gvec(-2, 2);
+    const int c0 = int(rng.uniform_int(0, 3));
+    switch (k % 5) {
+      case 0: {  // at a corner of child c0
+        const glm::vec3 corner(rng.uniform_float() < 0.5f ? lo[c0].x : hi[c0].x,
+                               rng.uniform_float() < 0.5f ? lo[c0].y : hi[c0].y,
+                               rng.uniform_float() < 0.5f ? lo[c0].z : hi[c0].z);
+        d = corner - o;
+        break;
+      }
+      case 1: {  // at a point on an edge of child c0 (two coordinates on planes)
+        glm::vec3 p = 0.5f * (lo[c0] + hi[c0]);
+        const int free_axis = int(rng.uniform_int(0, 2));
+        for (int ax = 0; ax < 3; ++ax)
+          if (ax != free_axis) p[ax] = rng.uniform_float() < 0.5f ? lo[c0][ax] : hi[c0][ax];
+        d = p - o;
+        break;
+      }
+      case 2: {  // in the plane of a face of child c0 (a zero direction component)
+        const int ax = int(rng.uniform_int(0, 2));
+        o[ax] = rng.uniform_float() < 0.5f ? lo[c0][ax] : hi[c0][ax];
+        d[ax] = 0;
+        break;
+      }
+      case 3:  // the origin on a face of child c0
+        o = 0.5f * (lo[c0] + hi[c0]);
+        o[int(rng.uniform_int(0, 2))] = lo[c0][int(rng.uniform_int(0, 2))];
+        break;
+      default:
+        break;
+    }
+    if (d == glm::vec3(0)) continue;
+    const float t_max = k % 3 == 0 ? grid(0, 2) : kInf;
+    const detail::Ray4 r4(o, d);
+    float tn[4];
+    const int mask = detail::hit_boxes(n, r4, t_max, tn);
+    for (int c = 0; c < 4; ++c) {
+      const bool in = c != empty && exact_enters(lo[c], hi[c], o, d, t_max);
+      if (c == empty) {
+        EXPECT_FALSE(mask & (1 << c)) << k << " child " << c;
+        continue;
+      }
+      if (!in) continue;
+      ++entered;
+      grazing += k % 5 < 3 && c == c0;
+      EXPECT_TRUE(mask & (1 << c)) << k << " child " << c;
+    }
+  }
+  EXPECT_GT(entered, 50000);
+  EXPECT_GT(grazing, 20000);  // the corner, edge and in-plane cases were exercised
+}
+
 TEST(CGPIPE_LANES_SUITE, PacketLanesEqualTheScalarTest) {
   Pcg32 rng(22);
   int hits = 0;
