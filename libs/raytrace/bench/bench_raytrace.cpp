@@ -6,7 +6,8 @@
 // wall and process CPU time (the machine is shared: CPU time is the fairer comparison).
 // Arguments: [--case bunny|sphere-1M] [--threads N] [--no-builder] [--build-only] (the
 // builds alone: the builders on the same boxes and TraceScene, best of 7 runs, no rays)
-// [--no-embree] (with --build-only: build_bvh alone, for profiling) [--reps N] (best of N).
+// [--no-embree] (with --build-only: build_bvh alone, for profiling) [--reps N] (best of N)
+// [--interleaved] (single-ray primary rays alone, the two tracers alternating band by band).
 #include <glm/geometric.hpp>
 
 #include <algorithm>
