@@ -400,8 +400,10 @@ BuildOnly build_embree(const std::vector<Bbox3f>& boxes, int threads) {
 // for --build-only, best of g_reps like TraceScene's.
 // --interleaved: single-ray primary rays, the two tracers alternating band by band (24 rows,
 // ~5 ms: the reps of one tracer, then the other's, each warm in its own data as in the
-// whole-image runs) so both see the same machine; per band the best of the reps, summed. On
-// a shared VM whose speed drifts between the phases above this is the steadier ratio.
+// whole-image runs) so both see the same machine; per band the best of the reps, summed, in
+// wall time (a band is ~5 ms: the process CPU time of a second thread still running lags by
+// up to a scheduler tick). On a shared VM whose speed drifts between the phases above this is
+// the steadier ratio.
 void interleaved_primary(const Case& c, const std::vector<Ray>& rays, int threads) {
   const TraceScene ts(c.scene);
   const std::string cfg = "threads=" + std::to_string(threads);
@@ -414,17 +416,17 @@ void interleaved_primary(const Case& c, const std::vector<Ray>& rays, int thread
     const int y1 = std::min(kH, y0 + kBand);
     double best_ours = 1e300, best_theirs = 1e300;
     for (int rep = 0; rep < g_reps; ++rep) {
-      const double t0 = cpu_ms();
+      const double t0 = now_ms();
       parallel_for(y1 - y0, 1, [&](int64_t a, int64_t b) {
         for (int64_t i = (y0 + a) * kW; i < (y0 + b) * kW; ++i) {
           Hit h;
           if (ts.intersect(rays[size_t(i)], kInf, h)) ours[size_t(i)] = h.t;
         }
       });
-      best_ours = std::min(best_ours, cpu_ms() - t0);
+      best_ours = std::min(best_ours, now_ms() - t0);
     }
     for (int rep = 0; rep < g_reps; ++rep) {
-      const double t0 = cpu_ms();
+      const double t0 = now_ms();
       parallel_for(y1 - y0, 1, [&](int64_t a, int64_t b) {
         RTCIntersectContext ctx;
         rtcInitIntersectContext(&ctx);
@@ -439,7 +441,7 @@ void interleaved_primary(const Case& c, const std::vector<Ray>& rays, int thread
           if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) theirs[size_t(i)] = rh.ray.tfar;
         }
       });
-      best_theirs = std::min(best_theirs, cpu_ms() - t0);
+      best_theirs = std::min(best_theirs, now_ms() - t0);
     }
     sum_ours += best_ours, sum_theirs += best_theirs;
   }
@@ -448,8 +450,8 @@ void interleaved_primary(const Case& c, const std::vector<Ray>& rays, int thread
     differ += std::isfinite(ours[i]) != std::isfinite(theirs[i]) ||
               (std::isfinite(ours[i]) && std::abs(ours[i] - theirs[i]) > 1e-4f * ours[i]);
   const double mr = double(rays.size()) / 1e3;
-  std::printf("%s, %d thread(s), interleaved primary (CPU time, best of %d per %d-row band): cgpipe %.2f, Embree %.2f "
-              "Mrays/s per CPU | cgpipe/Embree speed %.3fx | %lld hits differ\n",
+  std::printf("%s, %d thread(s), interleaved primary (wall time, best of %d per %d-row band): cgpipe %.2f, Embree %.2f "
+              "Mrays/s | cgpipe/Embree speed %.3fx | %lld hits differ\n",
               c.name.c_str(), threads, g_reps, kBand, mr / sum_ours, mr / sum_theirs, sum_theirs / sum_ours,
               (long long)differ);
   rtcReleaseScene(sc);

@@ -197,7 +197,7 @@ struct Ray4 {
       const float inv_d = 1.0f / direction[a];
       o[a] = F4::all(origin[a]);
       inv[a] = F4::all(inv_d);
-      inv_far[a] = F4::all(inv_d * kSlabWiden);
+      inv_far[a] = inv[a] * F4::all(kSlabWiden);  // lane by lane the float product inv_d * w
       neg[a] = inv_d < 0;
     }
     kx = ky = kz = 0;
