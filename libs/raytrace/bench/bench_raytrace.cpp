@@ -135,6 +135,18 @@ BuildOnly build_cgpipe(const std::vector<Bbox3f>& boxes) {
   return r;
 }
 
+// Single-ray primary rays of image rows [row0, row1), `grain` rows a task: t[pixel] = the
+// nearest hit's distance (left as it was on a miss).
+void cgpipe_primary(const TraceScene& ts, const std::vector<Ray>& rays, int64_t row0, int64_t row1, int64_t grain,
+                    std::vector<float>& t) {
+  parallel_for(row1 - row0, grain, [&](int64_t a, int64_t b) {
+    for (int64_t i = (row0 + a) * kW; i < (row0 + b) * kW; ++i) {
+      Hit h;
+      if (ts.intersect(rays[size_t(i)], kInf, h)) t[size_t(i)] = h.t;
+    }
+  });
+}
+
 Timing run_cgpipe(const Case& c, const std::vector<Ray>& rays) {
   Timing r;
   double t0 = now_ms();
@@ -143,14 +155,7 @@ Timing run_cgpipe(const Case& c, const std::vector<Ray>& rays) {
   r.t.assign(rays.size(), kInf);
   std::vector<Ray> shadow(rays.size());
   std::vector<float> shadow_tmax(rays.size(), -1);
-  r.primary_ms = best_of([&] {
-    parallel_for(kH, 8, [&](int64_t y0, int64_t y1) {
-      for (int64_t i = y0 * kW; i < y1 * kW; ++i) {
-        Hit h;
-        if (ts.intersect(rays[size_t(i)], kInf, h)) r.t[size_t(i)] = h.t;
-      }
-    });
-  });
+  r.primary_ms = best_of([&] { cgpipe_primary(ts, rays, 0, kH, 8, r.t); });
   // Primary rays again as 2x2 pixel packets (intersect4).
   std::vector<float> t4(rays.size(), kInf);
   r.packet_ms = best_of([&] {
@@ -246,6 +251,25 @@ RTCScene embree_scene(RTCDevice dev, const Case& c) {
   return sc;
 }
 
+// cgpipe_primary with rtcIntersect1.
+void embree_primary(RTCScene sc, const std::vector<Ray>& rays, int64_t row0, int64_t row1, int64_t grain,
+                    std::vector<float>& t) {
+  parallel_for(row1 - row0, grain, [&](int64_t a, int64_t b) {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    for (int64_t i = (row0 + a) * kW; i < (row0 + b) * kW; ++i) {
+      const Ray& ray = rays[size_t(i)];
+      RTCRayHit rh{};
+      rh.ray.org_x = ray.origin.x, rh.ray.org_y = ray.origin.y, rh.ray.org_z = ray.origin.z;
+      rh.ray.dir_x = ray.direction.x, rh.ray.dir_y = ray.direction.y, rh.ray.dir_z = ray.direction.z;
+      rh.ray.tnear = 0, rh.ray.tfar = kInf, rh.ray.mask = ~0u;
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(sc, &ctx, &rh);
+      if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) t[size_t(i)] = rh.ray.tfar;
+    }
+  });
+}
+
 Timing run_embree(const Case& c, const std::vector<Ray>& rays, int threads, const Timing& ours) {
   Timing r;
   std::string cfg = "threads=" + std::to_string(threads);
@@ -254,22 +278,7 @@ Timing run_embree(const Case& c, const std::vector<Ray>& rays, int threads, cons
   RTCScene sc = embree_scene(dev, c);
   r.build_ms = now_ms() - t0;
   r.t.assign(rays.size(), kInf);
-  r.primary_ms = best_of([&] {
-  parallel_for(kH, 8, [&](int64_t y0, int64_t y1) {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    for (int64_t i = y0 * kW; i < y1 * kW; ++i) {
-      const Ray& ray = rays[size_t(i)];
-      RTCRayHit rh{};
-      rh.ray.org_x = ray.origin.x, rh.ray.org_y = ray.origin.y, rh.ray.org_z = ray.origin.z;
-      rh.ray.dir_x = ray.direction.x, rh.ray.dir_y = ray.direction.y, rh.ray.dir_z = ray.direction.z;
-      rh.ray.tnear = 0, rh.ray.tfar = kInf, rh.ray.mask = ~0u;
-      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rtcIntersect1(sc, &ctx, &rh);
-      if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) r.t[size_t(i)] = rh.ray.tfar;
-    }
-  });
-  });
+  r.primary_ms = best_of([&] { embree_primary(sc, rays, 0, kH, 8, r.t); });
   r.packet_ms = best_of([&] {
     parallel_for(kH / 2, 4, [&](int64_t y0, int64_t y1) {
       RTCIntersectContext ctx;
@@ -417,30 +426,12 @@ void interleaved_primary(const Case& c, const std::vector<Ray>& rays, int thread
     double best_ours = 1e300, best_theirs = 1e300;
     for (int rep = 0; rep < g_reps; ++rep) {
       const double t0 = now_ms();
-      parallel_for(y1 - y0, 1, [&](int64_t a, int64_t b) {
-        for (int64_t i = (y0 + a) * kW; i < (y0 + b) * kW; ++i) {
-          Hit h;
-          if (ts.intersect(rays[size_t(i)], kInf, h)) ours[size_t(i)] = h.t;
-        }
-      });
+      cgpipe_primary(ts, rays, y0, y1, 1, ours);
       best_ours = std::min(best_ours, now_ms() - t0);
     }
     for (int rep = 0; rep < g_reps; ++rep) {
       const double t0 = now_ms();
-      parallel_for(y1 - y0, 1, [&](int64_t a, int64_t b) {
-        RTCIntersectContext ctx;
-        rtcInitIntersectContext(&ctx);
-        for (int64_t i = (y0 + a) * kW; i < (y0 + b) * kW; ++i) {
-          const Ray& ray = rays[size_t(i)];
-          RTCRayHit rh{};
-          rh.ray.org_x = ray.origin.x, rh.ray.org_y = ray.origin.y, rh.ray.org_z = ray.origin.z;
-          rh.ray.dir_x = ray.direction.x, rh.ray.dir_y = ray.direction.y, rh.ray.dir_z = ray.direction.z;
-          rh.ray.tnear = 0, rh.ray.tfar = kInf, rh.ray.mask = ~0u;
-          rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-          rtcIntersect1(sc, &ctx, &rh);
-          if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) theirs[size_t(i)] = rh.ray.tfar;
-        }
-      });
+      embree_primary(sc, rays, y0, y1, 1, theirs);
       best_theirs = std::min(best_theirs, now_ms() - t0);
     }
     sum_ours += best_ours, sum_theirs += best_theirs;
