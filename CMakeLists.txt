@@ -40,6 +40,11 @@ if(CGPIPE_SANITIZE)
     -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(cgpipe_sanitize INTERFACE -fsanitize=address,undefined)
 endif()
+if(CGPIPE_BUILD_FUZZ AND (CGPIPE_BUILD_TESTS OR CGPIPE_BUILD_BENCH))
+  # Their executables would link the instrumented libraries without libFuzzer's runtime.
+  message(FATAL_ERROR "CGPIPE_BUILD_FUZZ builds the libFuzzer targets alone: set CGPIPE_BUILD_TESTS=OFF "
+                      "and CGPIPE_BUILD_BENCH=OFF (the fuzz preset does)")
+endif()
 if(CGPIPE_BUILD_FUZZ)
   # The libraries the fuzz targets call need coverage and ASan too, or libFuzzer is blind.
   target_compile_options(cgpipe_sanitize INTERFACE
@@ -77,7 +82,11 @@ add_library(cgpipe::cgpipe ALIAS cgpipe)
 target_link_libraries(cgpipe INTERFACE ${CGPIPE_MODULES})
 install(TARGETS cgpipe EXPORT cgpipeTargets)
 
-add_subdirectory(apps/cgpipe)
+# The fuzz build is the libFuzzer targets alone (the program would link the instrumented
+# libraries without the fuzzer runtime that defines the coverage callbacks).
+if(NOT CGPIPE_BUILD_FUZZ)
+  add_subdirectory(apps/cgpipe)
+endif()
 add_subdirectory(fuzz)
 if(CGPIPE_BUILD_TESTS)
   add_subdirectory(tests/osmesa)  # the OpenGL agreement test; skips itself without OSMesa
