@@ -12,7 +12,6 @@
 #include <cstring>
 #include <limits>
 #include <mutex>
-#include <unordered_map>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -43,17 +42,43 @@ namespace {
 // The most triangles displacement tessellates one mesh to.
 constexpr uint64_t kMaxDisplacedTriangles = uint64_t(1) << 22;
 
-struct CornerKey {
-  uint32_t v, n, u;
-  bool operator==(const CornerKey&) const = default;
-};
-struct CornerKeyHash {
-  size_t operator()(const CornerKey& k) const {
-    uint64_t h = (uint64_t(k.v) * 0x9E3779B97F4A7C15ull) ^ (uint64_t(k.n) * 0xC2B2AE3D27D4EB4Full) ^
-                 (uint64_t(k.u) * 0x165667B19E3779F9ull);
-    return size_t(h ^ (h >> 29));
+// One vertex per distinct (position, normal, uv) index triple of a mesh with per-corner
+// attributes: corner_vertex[c] is corner c's vertex, numbered in order of first occurrence,
+// and source_corner[v] the first corner of vertex v. An open-addressing table of
+// representative corners (at most half full; the keys are read back from the corners), so
+// a 35M-corner mesh takes no node per entry (std::unordered_map took 9 s for one).
+void number_corner_vertices(const mesh::IndexedMesh& im, std::vector<uint32_t>& corner_vertex,
+                            std::vector<uint32_t>& source_corner) {
+  const uint32_t corners = im.num_corners();
+  const bool pn = im.normals.binding == mesh::Binding::PerCorner, pu = im.uvs.binding == mesh::Binding::PerCorner;
+  auto n_of = [&](uint32_t c) { return pn ? im.normals.indices[c] : 0u; };
+  auto u_of = [&](uint32_t c) { return pu ? im.uvs.indices[c] : 0u; };
+  auto hash = [&](uint32_t c) {
+    const uint64_t h = (uint64_t(im.face_vertices[c]) * 0x9E3779B97F4A7C15ull) ^
+                       (uint64_t(n_of(c)) * 0xC2B2AE3D27D4EB4Full) ^ (uint64_t(u_of(c)) * 0x165667B19E3779F9ull);
+    return h ^ (h >> 29);
+  };
+  constexpr uint32_t kFree = ~0u;
+  const size_t size = std::bit_ceil(std::max<size_t>(16, 2 * size_t(corners)));
+  std::vector<uint32_t> table(size, kFree);
+  corner_vertex.resize(corners);
+  source_corner.clear();
+  for (uint32_t c = 0; c < corners; ++c) {
+    for (size_t slot = hash(c) & (size - 1);; slot = (slot + 1) & (size - 1)) {
+      const uint32_t r = table[slot];
+      if (r == kFree) {
+        table[slot] = c;
+        corner_vertex[c] = uint32_t(source_corner.size());
+        source_corner.push_back(c);
+        break;
+      }
+      if (im.face_vertices[r] == im.face_vertices[c] && n_of(r) == n_of(c) && u_of(r) == u_of(c)) {
+        corner_vertex[c] = corner_vertex[r];
+        break;
+      }
+    }
   }
-};
+}
 
 // Splits one scene object into RasterMeshes of one material each, with one vertex per
 // distinct (position, normal, uv) corner; polygons are fanned (SPEC section 3).
@@ -77,20 +102,10 @@ void add_object(const scene::Object& obj, uint32_t object_index, int num_materia
   check_attribute(im.normals, "normals");
   check_attribute(im.uvs, "uvs");
   const bool per_corner = im.normals.binding == mesh::Binding::PerCorner || im.uvs.binding == mesh::Binding::PerCorner;
-  std::vector<uint32_t> corner_vertex(im.num_corners());
+  std::vector<uint32_t> corner_vertex;
   std::vector<uint32_t> vertex_source_corner;  // a corner of each new vertex
-  if (!per_corner) {
-    for (uint32_t c = 0; c < im.num_corners(); ++c) corner_vertex[c] = im.face_vertices[c];
-  } else {
-    std::unordered_map<CornerKey, uint32_t, CornerKeyHash> ids;
-    for (uint32_t c = 0; c < im.num_corners(); ++c) {
-      CornerKey k{im.face_vertices[c], im.normals.binding == mesh::Binding::PerCorner ? im.normals.indices[c] : 0u,
-                  im.uvs.binding == mesh::Binding::PerCorner ? im.uvs.indices[c] : 0u};
-      auto [it, inserted] = ids.emplace(k, uint32_t(vertex_source_corner.size()));
-      if (inserted) vertex_source_corner.push_back(c);
-      corner_vertex[c] = it->second;
-    }
-  }
+  if (!per_corner) corner_vertex.assign(im.face_vertices.begin(), im.face_vertices.end());
+  else number_corner_vertices(im, corner_vertex, vertex_source_corner);
   const uint32_t num_vertices = per_corner ? uint32_t(vertex_source_corner.size()) : im.num_vertices();
   auto source_position = [&](uint32_t v) {
     return per_corner ? im.positions[im.face_vertices[vertex_source_corner[v]]] : im.positions[v];

@@ -4,10 +4,13 @@
 // analytic ray-plane reference, near-plane clipping, mip level selection.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <map>
 #include <limits>
 
 #include "cgpipe/core/parallel.hpp"
+#include "cgpipe/core/rng.hpp"
 #include "cgpipe/core/transform3d.hpp"
 #include "cgpipe/raster/lighting.hpp"
 #include "cgpipe/raster/pipeline.hpp"
@@ -32,6 +35,57 @@ int64_t count_differing(const ImageF& a, const ImageF& b, float tol = 0) {
       n += d;
     }
   return n;
+}
+
+// Per-corner normals and uvs: one output vertex per distinct (position, normal, uv) index
+// triple, numbered in order of first occurrence, and every triangle corner sees its own
+// corner's attributes. Against a std::map over the corners.
+TEST(Pipeline, PerCornerAttributesGiveOneVertexPerDistinctCornerKey) {
+  mesh::IndexedMesh m;
+  constexpr int kN = 40;  // a kN x kN grid of vertices, two triangles a cell
+  for (int y = 0; y < kN; ++y)
+    for (int x = 0; x < kN; ++x) m.positions.push_back(glm::vec3(float(x), float(y), 0.1f * float((x * y) % 7)));
+  for (int y = 0; y + 1 < kN; ++y)
+    for (int x = 0; x + 1 < kN; ++x) {
+      const uint32_t a = uint32_t(y * kN + x), b = a + 1, c = a + kN + 1, d = a + kN;
+      m.add_face({a, b, c});
+      m.add_face({a, c, d});
+    }
+  // Few distinct values, so corners share keys and vertices split along "seams".
+  m.normals.binding = mesh::Binding::PerCorner;
+  m.uvs.binding = mesh::Binding::PerCorner;
+  for (int i = 0; i < 3; ++i) m.normals.values.push_back(glm::normalize(glm::vec3(float(i), 1.0f, 2.0f)));
+  for (int i = 0; i < 5; ++i) m.uvs.values.push_back(glm::vec2(0.25f * float(i), 1.0f - 0.125f * float(i)));
+  Pcg32 rng(12345);
+  auto next = [&](uint32_t n) { return uint32_t(rng.uniform_int(0, int64_t(n) - 1)); };
+  for (uint32_t c = 0; c < m.num_corners(); ++c) {
+    m.normals.indices.push_back(m.face_vertices[c] % 11 == 0 ? next(3) : m.face_vertices[c] % 3);
+    m.uvs.indices.push_back(m.face_vertices[c] % 13 == 0 ? next(5) : m.face_vertices[c] % 5);
+  }
+  scene::Object o;
+  o.mesh = m;
+  const std::vector<scene::Material> materials(1);
+  const std::vector<RasterMesh> out = prepare_object_meshes(o, 0, materials);
+  ASSERT_EQ(out.size(), 1u);
+  const RasterMesh& r = out[0];
+  // The reference numbering: first occurrence of each key in corner order.
+  std::map<std::array<uint32_t, 3>, uint32_t> ids;
+  std::vector<uint32_t> expect_vertex(m.num_corners());
+  for (uint32_t c = 0; c < m.num_corners(); ++c) {
+    const std::array<uint32_t, 3> k{m.face_vertices[c], m.normals.indices[c], m.uvs.indices[c]};
+    expect_vertex[c] = ids.emplace(k, uint32_t(ids.size())).first->second;
+  }
+  ASSERT_EQ(r.positions.size(), ids.size());
+  ASSERT_LT(ids.size(), size_t(m.num_corners()));  // keys are shared
+  ASSERT_GT(ids.size(), size_t(kN * kN));          // and vertices split
+  ASSERT_EQ(r.indices.size(), size_t(m.num_corners()));
+  for (uint32_t c = 0; c < m.num_corners(); ++c) {
+    EXPECT_EQ(r.indices[c], expect_vertex[c]) << c;
+    const uint32_t v = r.indices[c];
+    EXPECT_EQ(r.positions[v], m.positions[m.face_vertices[c]]) << c;
+    EXPECT_EQ(r.uvs[v], m.uvs.values[m.uvs.indices[c]]) << c;
+    EXPECT_LT(glm::length(r.normals[v] - m.normals.values[m.normals.indices[c]]), 1e-6f) << c;
+  }
 }
 
 TEST(Pipeline, ClosedConvexMeshCoversEachPixelOnceFrontAndOnceBack) {
