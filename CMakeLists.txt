@@ -46,6 +46,8 @@ if(CGPIPE_BUILD_FUZZ AND (CGPIPE_BUILD_TESTS OR CGPIPE_BUILD_BENCH))
                       "and CGPIPE_BUILD_BENCH=OFF (the fuzz preset does)")
 endif()
 if(CGPIPE_BUILD_FUZZ)
+  # Installed, they would fail any consumer's link the same way (the first install rule).
+  install(CODE "message(FATAL_ERROR \"a CGPIPE_BUILD_FUZZ build is not installable: its libraries are instrumented for libFuzzer\")")
   # The libraries the fuzz targets call need coverage and ASan too, or libFuzzer is blind.
   target_compile_options(cgpipe_sanitize INTERFACE
     $<BUILD_INTERFACE:-fsanitize=fuzzer-no-link,address,undefined> $<BUILD_INTERFACE:-fno-omit-frame-pointer>)

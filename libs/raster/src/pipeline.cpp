@@ -44,9 +44,10 @@ constexpr uint64_t kMaxDisplacedTriangles = uint64_t(1) << 22;
 
 // One vertex per distinct (position, normal, uv) index triple of a mesh with per-corner
 // attributes: corner_vertex[c] is corner c's vertex, numbered in order of first occurrence,
-// and source_corner[v] the first corner of vertex v. An open-addressing table of
-// representative corners (at most half full; the keys are read back from the corners), so
-// a 35M-corner mesh takes no node per entry (std::unordered_map took 9 s for one).
+// and source_corner[v] the first corner of vertex v. An open-addressing table of those
+// representative corners (4 bytes a slot, the keys read back from the corners), sized for
+// twice the position count and doubled whenever it is half full, so about 8-16 bytes per
+// distinct key; std::unordered_map allocated a node per key (9 s of a 35M-corner sweep).
 void number_corner_vertices(const mesh::IndexedMesh& im, std::vector<uint32_t>& corner_vertex,
                             std::vector<uint32_t>& source_corner) {
   const uint32_t corners = im.num_corners();
@@ -59,7 +60,7 @@ void number_corner_vertices(const mesh::IndexedMesh& im, std::vector<uint32_t>& 
     return h ^ (h >> 29);
   };
   constexpr uint32_t kFree = ~0u;
-  const size_t size = std::bit_ceil(std::max<size_t>(16, 2 * size_t(corners)));
+  size_t size = std::bit_ceil(std::max<size_t>(16, 2 * size_t(im.num_vertices())));
   std::vector<uint32_t> table(size, kFree);
   corner_vertex.resize(corners);
   source_corner.clear();
@@ -75,6 +76,15 @@ void number_corner_vertices(const mesh::IndexedMesh& im, std::vector<uint32_t>& 
       if (im.face_vertices[r] == im.face_vertices[c] && n_of(r) == n_of(c) && u_of(r) == u_of(c)) {
         corner_vertex[c] = corner_vertex[r];
         break;
+      }
+    }
+    if (2 * source_corner.size() > size) {  // half full: the representatives into twice the slots
+      size *= 2;
+      table.assign(size, kFree);
+      for (uint32_t r : source_corner) {
+        size_t slot = hash(r) & (size - 1);
+        while (table[slot] != kFree) slot = (slot + 1) & (size - 1);
+        table[slot] = r;
       }
     }
   }

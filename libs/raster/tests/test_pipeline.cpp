@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <bit>
 #include <cmath>
 #include <map>
 #include <limits>
@@ -39,52 +40,67 @@ int64_t count_differing(const ImageF& a, const ImageF& b, float tol = 0) {
 
 // Per-corner normals and uvs: one output vertex per distinct (position, normal, uv) index
 // triple, numbered in order of first occurrence, and every triangle corner sees its own
-// corner's attributes. Against a std::map over the corners.
+// corner's attributes. Against a std::map over the corners; per-corner normals and uvs, each
+// alone (the other per vertex), and a mesh small next to its corner count (the table grows).
 TEST(Pipeline, PerCornerAttributesGiveOneVertexPerDistinctCornerKey) {
-  mesh::IndexedMesh m;
-  constexpr int kN = 40;  // a kN x kN grid of vertices, two triangles a cell
-  for (int y = 0; y < kN; ++y)
-    for (int x = 0; x < kN; ++x) m.positions.push_back(glm::vec3(float(x), float(y), 0.1f * float((x * y) % 7)));
-  for (int y = 0; y + 1 < kN; ++y)
-    for (int x = 0; x + 1 < kN; ++x) {
-      const uint32_t a = uint32_t(y * kN + x), b = a + 1, c = a + kN + 1, d = a + kN;
-      m.add_face({a, b, c});
-      m.add_face({a, c, d});
+  for (int variant = 0; variant < 3; ++variant) {
+    SCOPED_TRACE(variant);
+    const bool pn = variant != 2, pu = variant != 1;
+    mesh::IndexedMesh m;
+    constexpr int kN = 40;  // a kN x kN grid of vertices, two triangles a cell
+    for (int y = 0; y < kN; ++y)
+      for (int x = 0; x < kN; ++x) m.positions.push_back(glm::vec3(float(x), float(y), 0.1f * float((x * y) % 7)));
+    for (int y = 0; y + 1 < kN; ++y)
+      for (int x = 0; x + 1 < kN; ++x) {
+        const uint32_t a = uint32_t(y * kN + x), b = a + 1, c = a + kN + 1, d = a + kN;
+        m.add_face({a, b, c});
+        m.add_face({a, c, d});
+      }
+    // Few distinct values, so corners share keys and vertices split along "seams"; some
+    // vertices get a different key at every corner (the table grows past its first size).
+    Pcg32 rng(12345);
+    auto next = [&](uint32_t n) { return uint32_t(rng.uniform_int(0, int64_t(n) - 1)); };
+    m.normals.binding = pn ? mesh::Binding::PerCorner : mesh::Binding::PerVertex;
+    m.uvs.binding = pu ? mesh::Binding::PerCorner : mesh::Binding::PerVertex;
+    for (int i = 0; i < 3; ++i) m.normals.values.push_back(glm::normalize(glm::vec3(float(i), 1.0f, 2.0f)));
+    for (int i = 0; i < 64; ++i) m.uvs.values.push_back(glm::vec2(0.25f * float(i % 5), 1.0f - 0.125f * float(i)));
+    if (!pn) m.normals.values.assign(m.positions.size(), m.normals.values[1]);
+    if (!pu) m.uvs.values.assign(m.positions.size(), m.uvs.values[2]);
+    for (uint32_t c = 0; c < m.num_corners(); ++c) {
+      const uint32_t v = m.face_vertices[c];
+      if (pn) m.normals.indices.push_back(v % 11 == 0 ? next(3) : v % 3);
+      if (pu) m.uvs.indices.push_back(v % 13 == 0 ? next(5) : v % 7 == 0 ? next(64) : v % 5);
     }
-  // Few distinct values, so corners share keys and vertices split along "seams".
-  m.normals.binding = mesh::Binding::PerCorner;
-  m.uvs.binding = mesh::Binding::PerCorner;
-  for (int i = 0; i < 3; ++i) m.normals.values.push_back(glm::normalize(glm::vec3(float(i), 1.0f, 2.0f)));
-  for (int i = 0; i < 5; ++i) m.uvs.values.push_back(glm::vec2(0.25f * float(i), 1.0f - 0.125f * float(i)));
-  Pcg32 rng(12345);
-  auto next = [&](uint32_t n) { return uint32_t(rng.uniform_int(0, int64_t(n) - 1)); };
-  for (uint32_t c = 0; c < m.num_corners(); ++c) {
-    m.normals.indices.push_back(m.face_vertices[c] % 11 == 0 ? next(3) : m.face_vertices[c] % 3);
-    m.uvs.indices.push_back(m.face_vertices[c] % 13 == 0 ? next(5) : m.face_vertices[c] % 5);
-  }
-  scene::Object o;
-  o.mesh = m;
-  const std::vector<scene::Material> materials(1);
-  const std::vector<RasterMesh> out = prepare_object_meshes(o, 0, materials);
-  ASSERT_EQ(out.size(), 1u);
-  const RasterMesh& r = out[0];
-  // The reference numbering: first occurrence of each key in corner order.
-  std::map<std::array<uint32_t, 3>, uint32_t> ids;
-  std::vector<uint32_t> expect_vertex(m.num_corners());
-  for (uint32_t c = 0; c < m.num_corners(); ++c) {
-    const std::array<uint32_t, 3> k{m.face_vertices[c], m.normals.indices[c], m.uvs.indices[c]};
-    expect_vertex[c] = ids.emplace(k, uint32_t(ids.size())).first->second;
-  }
-  ASSERT_EQ(r.positions.size(), ids.size());
-  ASSERT_LT(ids.size(), size_t(m.num_corners()));  // keys are shared
-  ASSERT_GT(ids.size(), size_t(kN * kN));          // and vertices split
-  ASSERT_EQ(r.indices.size(), size_t(m.num_corners()));
-  for (uint32_t c = 0; c < m.num_corners(); ++c) {
-    EXPECT_EQ(r.indices[c], expect_vertex[c]) << c;
-    const uint32_t v = r.indices[c];
-    EXPECT_EQ(r.positions[v], m.positions[m.face_vertices[c]]) << c;
-    EXPECT_EQ(r.uvs[v], m.uvs.values[m.uvs.indices[c]]) << c;
-    EXPECT_LT(glm::length(r.normals[v] - m.normals.values[m.normals.indices[c]]), 1e-6f) << c;
+    auto n_at = [&](uint32_t c) { return pn ? m.normals.indices[c] : 0u; };
+    auto u_at = [&](uint32_t c) { return pu ? m.uvs.indices[c] : 0u; };
+    scene::Object o;
+    o.mesh = m;
+    const std::vector<scene::Material> materials(1);
+    const std::vector<RasterMesh> out = prepare_object_meshes(o, 0, materials);
+    ASSERT_EQ(out.size(), 1u);
+    const RasterMesh& r = out[0];
+    // The reference numbering: first occurrence of each key in corner order.
+    std::map<std::array<uint32_t, 3>, uint32_t> ids;
+    std::vector<uint32_t> expect_vertex(m.num_corners());
+    for (uint32_t c = 0; c < m.num_corners(); ++c) {
+      const std::array<uint32_t, 3> k{m.face_vertices[c], n_at(c), u_at(c)};
+      expect_vertex[c] = ids.emplace(k, uint32_t(ids.size())).first->second;
+    }
+    ASSERT_EQ(r.positions.size(), ids.size());
+    ASSERT_LT(ids.size(), size_t(m.num_corners()));  // keys are shared
+    ASSERT_GT(ids.size(), size_t(kN * kN));          // and vertices split
+    if (pu) {  // past half the first table's slots (bit_ceil(2 kN^2)): the table grew
+      ASSERT_GT(ids.size(), std::bit_ceil(size_t(2 * kN * kN)) / 2);
+    }
+    // (output corners follow the input's: triangles of one material, in face order)
+    ASSERT_EQ(r.indices.size(), size_t(m.num_corners()));
+    for (uint32_t c = 0; c < m.num_corners(); ++c) {
+      EXPECT_EQ(r.indices[c], expect_vertex[c]) << c;
+      const uint32_t v = r.indices[c];
+      EXPECT_EQ(r.positions[v], m.positions[m.face_vertices[c]]) << c;
+      EXPECT_EQ(r.uvs[v], m.uvs.at(c, m.face_vertices[c])) << c;
+      EXPECT_LT(glm::length(r.normals[v] - m.normals.at(c, m.face_vertices[c])), 1e-6f) << c;
+    }
   }
 }
 

@@ -7,7 +7,8 @@
 // Arguments: [--case bunny|sphere-1M] [--threads N] [--no-builder] [--build-only] (the
 // builds alone: the builders on the same boxes and TraceScene, best of 7 runs, no rays)
 // [--no-embree] (with --build-only: build_bvh alone, for profiling) [--reps N] (best of N)
-// [--interleaved] (single-ray primary rays alone, the two tracers alternating band by band).
+// [--interleaved] (single-ray primary rays alone, the two tracers alternating band by band;
+// no builder rows).
 #include <glm/geometric.hpp>
 
 #include <algorithm>
@@ -405,8 +406,6 @@ BuildOnly build_embree(const std::vector<Bbox3f>& boxes, int threads) {
   return r;
 }
 
-// Embree's whole scene build (embree_scene: buffers filled and committed, as run_embree)
-// for --build-only, best of g_reps like TraceScene's.
 // --interleaved: single-ray primary rays, the two tracers alternating band by band (24 rows,
 // ~5 ms: the reps of one tracer, then the other's, each warm in its own data as in the
 // whole-image runs) so both see the same machine; per band the best of the reps, summed, in
@@ -449,6 +448,8 @@ void interleaved_primary(const Case& c, const std::vector<Ray>& rays, int thread
   rtcReleaseDevice(dev);
 }
 
+// Embree's whole scene build (embree_scene: buffers filled and committed, as run_embree)
+// for --build-only, best of g_reps like TraceScene's.
 Ms build_embree_scene(const Case& c, int threads) {
   std::string cfg = "threads=" + std::to_string(threads);
   RTCDevice dev = rtcNewDevice(cfg.c_str());
@@ -481,6 +482,11 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (interleave && build_only) {
+    std::fprintf(stderr, "%s: --interleaved traces rays; it does not combine with --build-only\n", argv[0]);
+    return 2;
+  }
+  if (interleave) builder = false;  // the primary rays alone
   if (!embree && !build_only) {
     std::fprintf(stderr, "%s: --no-embree needs --build-only (the ray comparisons print Embree's side)\n", argv[0]);
     return 2;

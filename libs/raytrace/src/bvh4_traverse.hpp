@@ -178,13 +178,18 @@ struct F4 {  // portable fallback with the same semantics
 
 inline int first_lane(int mask) { return __builtin_ctz(unsigned(mask)); }
 
-// pbrt-v4's widening of a slab test's far distances (Bounds3::IntersectP).
-inline constexpr float kSlabWiden = 1 + 2 * gamma_bound(3);
+// The widening of a slab test's far distances (pbrt-v4's Bounds3::IntersectP, there
+// 1 + 2 gamma(3)). An entry distance has three roundings (the subtraction, the division
+// behind inv, the product), an exit distance four (the widening's own product as well), so
+// entry <= exit exactly implies computed entry <= computed exit when w (1 - u)^4 >= (1 + u)^3,
+// about 1 + 7u: 1 + 2 gamma(4) (1 + 8u in float) is, pbrt's 1 + 6u is not quite.
+inline constexpr float kSlabWiden = 1 + 2 * gamma_bound(4);
+static_assert(kSlabWiden == 1 + 0x1p-21f);  // 1 + 8u, u = 2^-24
 
 // The per-ray constants of the 4-wide tests.
 struct Ray4 {
   F4 o[3], inv[3];
-  F4 inv_far[3];  // inv times pbrt's widening 1 + 2 gamma(3), for the far planes (hit_boxes)
+  F4 inv_far[3];  // inv times kSlabWiden, for the far planes (hit_boxes)
   int neg[3];
   int kx, ky, kz;
   F4 sx, sy, sz;
@@ -211,10 +216,12 @@ struct Ray4 {
 // Lanes whose child box the ray enters at some t in [0, t_max]; the entry distances in tn.
 // A far distance is (far - o) * (inv * w), w = kSlabWiden, where pbrt computes
 // ((far - o) * inv) * w: the same four roundings (subtraction, the division behind inv, two
-// products) of the same exact value times w, so pbrt's bound holds as it is (a box the ray
-// enters is never dropped; tested on grazing rays against exact arithmetic), and the widening
-// multiply leaves the per-node chain that decides the next node (5% of a primary ray's time
-// on the 1M sphere). The entry distances are pbrt's.
+// products) of the same exact value times w, so the bound of kSlabWiden holds as it is (a
+// box the ray enters before t_max is never dropped; tested on grazing rays against exact
+// arithmetic), and the widening multiply leaves the per-node chain that decides the next node
+// (2-3% of a primary ray's time on the 1M sphere). t_max itself is not widened, as in pbrt: a
+// box entered within rounding of t_max may be dropped (a hit there is no nearer than t_max to
+// float precision). The entry distances are pbrt's.
 inline int hit_boxes(const Bvh4Node& n, const Ray4& r, float t_max, float tn[4]) {
   F4 t0 = F4::all(0.0f), t1 = F4::all(t_max);
   for (int a = 0; a < 3; ++a) {
@@ -429,7 +436,9 @@ inline F4 packet_hit_box(const PacketNode& n, const Packet4& p, F4 t_max, F4& t0
   F4 tf = F4::all(std::numeric_limits<float>::infinity());
   // The widening multiplies the smallest far distance once: rounding is monotone, so
   // min(f_a * w) = min(f_a) * w, and NaN distances are skipped either way (t_max when all
-  // are); the mask is that of widening each axis as hit_boxes does.
+  // are): the mask of widening each axis, with the same four roundings per exit distance as
+  // hit_boxes (which widens inv instead; the two masks may differ in the last bit, both
+  // conservative).
   for (int a = 0; a < 3; ++a) {
     t0 = F4::max_keep((n.near[a].template broadcast<C>() - p.o[a]) * p.inv[a], t0);
     tf = F4::min_keep((n.far[a].template broadcast<C>() - p.o[a]) * p.inv[a], tf);

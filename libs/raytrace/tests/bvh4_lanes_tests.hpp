@@ -123,10 +123,12 @@ TEST(CGPIPE_LANES_SUITE, SingleRayLanesEqualTheScalarTest) {
 }
 
 // Exact reference for the slab test: does origin + t d, 0 <= t <= t_max (t_max = inf: no
-// bound), meet the closed box [lo, hi]? On grid values (multiples of 1/64, |x| <= 64) every
-// difference and every product of two is exact in double, so the entry and exit distances
-// (p - o) / d are compared exactly, cross-multiplied with positive denominators.
-bool exact_enters(glm::vec3 lo, glm::vec3 hi, glm::vec3 o, glm::vec3 d, float t_max) {
+// bound), meet the closed box [lo, hi]? On the test's values (multiples of 1/1024 below 64 in
+// magnitude, directions on that grid or tiny powers of two times a short mantissa, t_max a
+// grid value scaled by 1 - 2^-20) every difference, and every product of a difference and a
+// direction component, is exact in double, so the entry and exit distances (p - o) / d are
+// compared exactly, cross-multiplied with positive denominators.
+bool exact_enters(glm::vec3 lo, glm::vec3 hi, glm::vec3 o, glm::vec3 d, double t_max) {
   struct Frac {
     double num, den;  // den > 0
   };
@@ -148,16 +150,20 @@ bool exact_enters(glm::vec3 lo, glm::vec3 hi, glm::vec3 o, glm::vec3 d, float t_
   return true;
 }
 
-// The 4-wide slab test never drops a box the ray enters within [0, t_max], grazing cases
-// included: rays through box corners and edges, rays in a face's plane (a zero direction
-// component, the origin on the plane: NaN distances), origins on faces; empty lanes
-// (lo = +inf, hi = -inf) are never entered. Against the exact test above.
+// The 4-wide slab test never drops a box the ray enters before t_max, grazing cases
+// included: rays through box corners (also at distances other than 1, where the roundings of
+// the entry and exit distances do not cancel) and edges, rays in a face's plane (a zero
+// direction component of either sign, the origin on the plane: NaN distances), origins on
+// faces, direction components so small that the inverse (or the widened inverse) overflows;
+// empty lanes (lo = +inf, hi = -inf) are never entered. Against the exact test above, with
+// t_max itself not widened (as in pbrt): a box entered within 2^-20 t_max of t_max is exempt.
 TEST(CGPIPE_LANES_SUITE, BoxTestKeepsEveryBoxTheRayEnters) {
   Pcg32 rng(77);
   auto grid = [&](int lo, int hi) { return float(rng.uniform_int(lo * 64, hi * 64)) / 64.0f; };
   auto gvec = [&](int lo, int hi) { return glm::vec3(grid(lo, hi), grid(lo, hi), grid(lo, hi)); };
-  int entered = 0, grazing = 0;
-  for (int k = 0; k < 200000; ++k) {
+  auto coin = [&] { return rng.uniform_float() < 0.5f; };
+  int entered = 0, grazing = 0, off_unit = 0, tiny = 0;
+  for (int k = 0; k < 240000; ++k) {
     Bvh4Node n{};
     glm::vec3 lo[4], hi[4];
     for (int c = 0; c < 4; ++c) {
@@ -165,59 +171,75 @@ TEST(CGPIPE_LANES_SUITE, BoxTestKeepsEveryBoxTheRayEnters) {
       lo[c] = a, hi[c] = b;
       for (int ax = 0; ax < 3; ++ax) n.lo[ax][c] = a[ax], n.hi[ax][c] = b[ax];
     }
-    const int empty = k % 7 == 0 ? int(rng.uniform_int(0, 3)) : -1;
+    const int empty = k % 11 == 0 ? int(rng.uniform_int(0, 3)) : -1;
     if (empty >= 0)
       for (int ax = 0; ax < 3; ++ax) n.lo[ax][empty] = kInf, n.hi[ax][empty] = -kInf;
     glm::vec3 o = gvec(-12, 12), d = gvec(-2, 2);
     const int c0 = int(rng.uniform_int(0, 3));
-    switch (k % 5) {
-      case 0: {  // at a corner of child c0
-        const glm::vec3 corner(rng.uniform_float() < 0.5f ? lo[c0].x : hi[c0].x,
-                               rng.uniform_float() < 0.5f ? lo[c0].y : hi[c0].y,
-                               rng.uniform_float() < 0.5f ? lo[c0].z : hi[c0].z);
+    const glm::vec3 corner(coin() ? lo[c0].x : hi[c0].x, coin() ? lo[c0].y : hi[c0].y, coin() ? lo[c0].z : hi[c0].z);
+    const int kind = k % 7;
+    switch (kind) {
+      case 0:  // at a corner of child c0
         d = corner - o;
         break;
-      }
       case 1: {  // at a point on an edge of child c0 (two coordinates on planes)
         glm::vec3 p = 0.5f * (lo[c0] + hi[c0]);
         const int free_axis = int(rng.uniform_int(0, 2));
         for (int ax = 0; ax < 3; ++ax)
-          if (ax != free_axis) p[ax] = rng.uniform_float() < 0.5f ? lo[c0][ax] : hi[c0][ax];
+          if (ax != free_axis) p[ax] = coin() ? lo[c0][ax] : hi[c0][ax];
         d = p - o;
         break;
       }
-      case 2: {  // in the plane of a face of child c0 (a zero direction component)
+      case 2: {  // in the plane of a face of child c0 (a zero direction component, +0 or -0)
         const int ax = int(rng.uniform_int(0, 2));
-        o[ax] = rng.uniform_float() < 0.5f ? lo[c0][ax] : hi[c0][ax];
-        d[ax] = 0;
+        o[ax] = coin() ? lo[c0][ax] : hi[c0][ax];
+        d[ax] = coin() ? 0.0f : -0.0f;
         break;
       }
-      case 3:  // the origin on a face of child c0
+      case 3: {  // the origin on a face of child c0
+        const int ax = int(rng.uniform_int(0, 2));
         o = 0.5f * (lo[c0] + hi[c0]);
-        o[int(rng.uniform_int(0, 2))] = lo[c0][int(rng.uniform_int(0, 2))];
+        o[ax] = coin() ? lo[c0][ax] : hi[c0][ax];
         break;
+      }
+      case 4: {  // through a corner of child c0 at t = j / 16 (o = corner - t d, exact)
+        const float t = float(rng.uniform_int(3, 40)) / 16.0f;
+        for (int ax = 0; ax < 3; ++ax)
+          if (d[ax] == 0) d[ax] = 1.0f / 64;
+        o = corner - t * d;
+        break;
+      }
+      case 5: {  // a tiny direction component: 1/d overflows to inf, or inv * w does
+        const int ax = int(rng.uniform_int(0, 2));
+        d[ax] = std::ldexp(1.0f + float(rng.uniform_int(0, 7)) / 8.0f, -128) * (coin() ? 1.0f : -1.0f);
+        if (coin()) o[ax] = coin() ? lo[c0][ax] : hi[c0][ax];
+        break;
+      }
       default:
         break;
     }
     if (d == glm::vec3(0)) continue;
-    const float t_max = k % 3 == 0 ? grid(0, 2) : kInf;
+    const float t_max = k % 3 == 0 ? grid(0, 3) : kInf;
     const detail::Ray4 r4(o, d);
     float tn[4];
     const int mask = detail::hit_boxes(n, r4, t_max, tn);
     for (int c = 0; c < 4; ++c) {
-      const bool in = c != empty && exact_enters(lo[c], hi[c], o, d, t_max);
       if (c == empty) {
         EXPECT_FALSE(mask & (1 << c)) << k << " child " << c;
         continue;
       }
-      if (!in) continue;
+      if (!exact_enters(lo[c], hi[c], o, d, double(t_max) * (1 - 0x1p-20))) continue;
       ++entered;
-      grazing += k % 5 < 3 && c == c0;
-      EXPECT_TRUE(mask & (1 << c)) << k << " child " << c;
+      grazing += kind < 3 && c == c0;
+      off_unit += kind == 4 && c == c0;
+      tiny += kind == 5;
+      EXPECT_TRUE(mask & (1 << c)) << k << " child " << c << " kind " << kind;
     }
   }
-  EXPECT_GT(entered, 50000);
+  EXPECT_GT(entered, 60000);
   EXPECT_GT(grazing, 20000);  // the corner, edge and in-plane cases were exercised
+  EXPECT_GT(off_unit, 10000);
+  EXPECT_GT(tiny, 500);
 }
 
 TEST(CGPIPE_LANES_SUITE, PacketLanesEqualTheScalarTest) {
