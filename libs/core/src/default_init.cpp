@@ -12,7 +12,7 @@
 namespace cgpipe {
 namespace {
 constexpr size_t kHugePage = size_t(2) << 20;
-constexpr size_t kAdviseFrom = 2 * kHugePage;  // (a vector's block: its whole pages inside)
+static_assert(kAdviseHugeFrom == 2 * kHugePage);  // (a vector's block: its whole pages inside)
 constexpr size_t kHugeFrom = size_t(1) << 20;  // (allocate_array's own blocks)
 }  // namespace
 
@@ -38,7 +38,7 @@ void free_array(void* p) noexcept { std::free(p); }
 
 void advise_huge_pages(const void* p, size_t bytes) noexcept {
 #if defined(__linux__)
-  if (bytes < kAdviseFrom) return;
+  if (bytes < kAdviseHugeFrom) return;
   const uintptr_t lo = (reinterpret_cast<uintptr_t>(p) + kHugePage - 1) / kHugePage * kHugePage;
   const uintptr_t hi = (reinterpret_cast<uintptr_t>(p) + bytes) / kHugePage * kHugePage;
   if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);

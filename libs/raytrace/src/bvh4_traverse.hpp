@@ -1,10 +1,11 @@
 // BVH4 traversal kernels (internal): the 4-wide slab test (pbrt-v4's Bounds3::IntersectP
-// with its 1 + 2 gamma(3) widening of t_far, per lane; single rays fold it into the inverse
-// direction), nearest-hit traversal ordered by the children's entry distance, depth-first
-// any-hit traversal in the binary tree's leaf order, and a 4-wide watertight triangle test
-// that rejects only lanes the scalar test (intersect.cpp) rejects and completes the lanes it
-// decides with the scalar test's own remaining operations (the scalar test itself only for
-// edge functions exactly 0), so every hit is intersect_triangle's bit for bit.
+// with its widening of t_far, per lane, here 1 + 2 gamma(4): see kSlabWiden; single rays fold
+// it into the inverse direction), nearest-hit traversal ordered by the children's entry
+// distance, depth-first any-hit traversal in the binary tree's leaf order, and a 4-wide
+// watertight triangle test that rejects only lanes the scalar test (intersect.cpp) rejects
+// and completes the lanes it decides with the scalar test's own remaining operations (the
+// scalar test itself only for edge functions exactly 0), so every hit is
+// intersect_triangle's bit for bit.
 #pragma once
 
 // CGPIPE_BVH4_PORTABLE (defined before including) selects the portable F4 even where SSE2

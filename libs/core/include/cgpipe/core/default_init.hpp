@@ -26,8 +26,11 @@ namespace cgpipe {
 // with free_array. Throws std::bad_alloc.
 void* allocate_array(size_t bytes, size_t align);
 void free_array(void* p) noexcept;
+// The smallest block advise_huge_pages advises (and reserve_huge grows into): 4 MiB, so that
+// whole 2 MiB pages lie inside it wherever it starts.
+inline constexpr size_t kAdviseHugeFrom = size_t(4) << 20;
 // Advises the whole 2 MiB pages inside [p, p + bytes) for transparent huge pages, when bytes
-// is at least 4 MiB (a no-op below, and off Linux).
+// is at least kAdviseHugeFrom (a no-op below, and off Linux).
 void advise_huge_pages(const void* p, size_t bytes) noexcept;
 
 // Before a resize or assign to n elements of a vector with the standard allocator: when that
@@ -38,7 +41,7 @@ void advise_huge_pages(const void* p, size_t bytes) noexcept;
 template <class V>
 void reserve_huge(V& v, size_t n) {
   using T = typename V::value_type;
-  if (v.capacity() >= n || n < (size_t(4) << 20) / sizeof(T)) return;
+  if (v.capacity() >= n || n < kAdviseHugeFrom / sizeof(T)) return;
   const size_t twice = v.size() <= v.max_size() / 2 ? 2 * v.size() : v.max_size();
   V grown(v.get_allocator());
   grown.reserve(twice > n ? twice : n);
